@@ -4,6 +4,11 @@
 #include <array>
 #include <bit>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define MAHERP_ALLEN_AVX512 1
+#endif
+
 namespace maherp::compiler::allen {
 namespace {
 
@@ -15,13 +20,115 @@ const std::array<std::uint8_t, 8192> weight_of = [] {
   return t;
 }();
 
+#ifdef MAHERP_ALLEN_AVX512
+// The revision sweep with AVX-512 (BW): 32 pairs at a time, compositions by in-register table
+// lookup (vpermw). For a fixed left operand a, compose(a, x) = T0[x bits 0..4] | T1[x bits 5..9] |
+// T2[x bits 10..12], three tables of at most 32 entries, one register each. Each table is itself
+// the union of the rows for the low 7 and the high 6 bits of a, so the per-revision set-up is two
+// loads and an OR per table.
+struct chunk_tables {
+  // [half row][entry]: row = the 7 low bits of a (first 128 rows) or the 6 high bits (next 64)
+  alignas(64) std::array<std::array<std::uint16_t, 32>, 192> t0, t1, t2;
+};
+
+const chunk_tables& chunks() {
+  static const chunk_tables c = [] {
+    chunk_tables t{};
+    for (unsigned row = 0; row < 192; ++row) {
+      const relation a{static_cast<std::uint16_t>(row < 128 ? row : (row - 128) << 7)};
+      for (unsigned e = 0; e < 32; ++e) {
+        t.t0[row][e] = compose(a, relation{static_cast<std::uint16_t>(e)}).bits();
+        t.t1[row][e] = compose(a, relation{static_cast<std::uint16_t>(e << 5)}).bits();
+        t.t2[row][e] = e < 8 ? compose(a, relation{static_cast<std::uint16_t>(e << 10)}).bits() : 0;
+      }
+    }
+    return t;
+  }();
+  return c;
+}
+
+struct composer {
+  __m512i t0, t1, t2;
+};
+
+__attribute__((target("avx512f,avx512bw"))) inline composer make_composer(const chunk_tables& c,
+                                                                          std::uint16_t a) {
+  const unsigned lo = a & 0x7Fu, hi = 128u + (a >> 7);
+  return {_mm512_or_si512(_mm512_load_si512(c.t0[lo].data()), _mm512_load_si512(c.t0[hi].data())),
+          _mm512_or_si512(_mm512_load_si512(c.t1[lo].data()), _mm512_load_si512(c.t1[hi].data())),
+          _mm512_or_si512(_mm512_load_si512(c.t2[lo].data()), _mm512_load_si512(c.t2[hi].data()))};
+}
+
+__attribute__((target("avx512f,avx512bw"))) inline __m512i apply(const composer& c, __m512i x) {
+  // vpermw reads the 5 low bits of each index; the shifts bring the next chunk there
+  const __m512i p0 = _mm512_permutexvar_epi16(x, c.t0);
+  const __m512i p1 = _mm512_permutexvar_epi16(_mm512_srli_epi16(x, 5), c.t1);
+  const __m512i p2 = _mm512_permutexvar_epi16(_mm512_srli_epi16(x, 10), c.t2);
+  return _mm512_or_si512(_mm512_or_si512(p0, p1), p2);
+}
+
+// Revises rows i and j for every k (R(i,k) ∩= a∘R(j,k), then R(j,k) ∩= ca∘R(i,k)): writes the
+// masks of the entries that changed, 32 per word (changed_i, changed_j), and returns the union of
+// all masks; `empty` tells whether some revised entry is empty.
+__attribute__((target("avx512f,avx512bw"))) std::uint32_t sweep_avx512(
+    const std::uint16_t* row_i, const std::uint16_t* row_j, int n, std::uint16_t a,
+    std::uint16_t ca, std::uint16_t* new_i, std::uint16_t* new_j, std::uint32_t* changed_i,
+    std::uint32_t* changed_j, bool& empty) {
+  const chunk_tables& t = chunks();
+  const composer ca_ = make_composer(t, a), cc_ = make_composer(t, ca);
+  std::uint32_t any = 0, any_empty = 0;
+  const __m512i zero = _mm512_setzero_si512();
+  for (int k = 0, w = 0; k < n; k += 32, ++w) {
+    const __mmask32 live =
+        n - k >= 32 ? ~__mmask32{0} : static_cast<__mmask32>((std::uint32_t{1} << (n - k)) - 1);
+    const __m512i rik = _mm512_maskz_loadu_epi16(live, row_i + k);
+    const __m512i rjk = _mm512_maskz_loadu_epi16(live, row_j + k);
+    const __m512i nik = _mm512_and_si512(rik, apply(ca_, rjk));
+    const __m512i njk = _mm512_and_si512(rjk, apply(cc_, nik));
+    _mm512_mask_storeu_epi16(new_i + k, live, nik);
+    _mm512_mask_storeu_epi16(new_j + k, live, njk);
+    const std::uint32_t ci = _mm512_mask_cmpneq_epi16_mask(live, nik, rik);
+    const std::uint32_t cj = _mm512_mask_cmpneq_epi16_mask(live, njk, rjk);
+    changed_i[w] = ci;
+    changed_j[w] = cj;
+    any |= ci | cj;
+    any_empty |= _mm512_mask_cmpeq_epi16_mask(live, nik, zero) |
+                 _mm512_mask_cmpeq_epi16_mask(live, njk, zero);
+  }
+  empty = any_empty != 0;
+  return any;
+}
+
+bool detect_avx512() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+}
+#else
+bool detect_avx512() {
+  return false;
+}
+#endif
+
 }  // namespace
+
+bool path_consistency::simd_available() {
+  static const bool available = detect_avx512();
+  return available;
+}
+
+void path_consistency::use_simd(bool on) {
+  simd_ = on && simd_available();
+}
+
+path_consistency::path_consistency() : simd_(simd_available()) {}
 
 void path_consistency::prepare(int n) {
   n_ = n;
   if (new_i_.size() < static_cast<std::size_t>(n)) {
     new_i_.assign(static_cast<std::size_t>(n), 0);
     new_j_.assign(static_cast<std::size_t>(n), 0);
+    changed_i_.assign(static_cast<std::size_t>(n + 31) / 32, 0);
+    changed_j_.assign(static_cast<std::size_t>(n + 31) / 32, 0);
   }
   const auto cells = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
   if (queued_.size() < cells) queued_.assign(cells, 0);
@@ -192,6 +299,44 @@ closure_result path_consistency::propagate(network& net, std::vector<trail_entry
         }
       }
     };
+#ifdef MAHERP_ALLEN_AVX512
+    if (simd_) {
+      // Same revisions, same order of changes as sweep_dense below.
+      bool empty = false;
+      if (sweep_avx512(row_i, row_j, n, a, ca, new_i_.data(), new_j_.data(), changed_i_.data(),
+                       changed_j_.data(), empty) != 0) {
+        const std::uint16_t* new_i = new_i_.data();
+        const std::uint16_t* new_j = new_j_.data();
+        for (int w = 0; w * 32 < n && !emptied; ++w) {
+          const std::uint32_t ci = changed_i_[static_cast<std::size_t>(w)];
+          const std::uint32_t cj = changed_j_[static_cast<std::size_t>(w)];
+          for (std::uint32_t bits = ci | cj; bits != 0; bits &= bits - 1) {
+            const int lane = std::countr_zero(bits);
+            const int k = w * 32 + lane;
+            if ((ci >> lane) & 1u) {
+              if (empty && new_i[k] == 0) {
+                empty_at(i, k, j);
+                break;
+              }
+              refine(i, k, new_i[k]);
+            }
+            if ((cj >> lane) & 1u) {
+              if (empty && new_j[k] == 0) {
+                empty_at(j, k, i);
+                break;
+              }
+              refine(j, k, new_j[k]);
+            }
+          }
+        }
+      }
+      if (emptied) {
+        clear();
+        return result;
+      }
+      continue;
+    }
+#endif
     // Which one: the sparse loop when at least 90 % of the entries of both rows are universal
     // (counted by a loop the compiler vectorises).
     int universal = 0;

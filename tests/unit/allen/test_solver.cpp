@@ -145,11 +145,15 @@ TEST(Closure, EqualsTheNaiveFixpoint) {
   for (int k = 0; k < 400; ++k) {
     const int n = 4 + static_cast<int>(rng() % 9);  // 4..12 intervals
     const network input = random_network(rng, n, k % 2 ? 0.5 : 0.9, k % 3 ? 6.5 : 3.0);
-    network ours = input, slow = input;
+    network ours = input, slow = input, portable = input;
     const bool pc = close(ours).consistent;
     ASSERT_EQ(pc, naive_closure(slow)) << "case " << k;
+    path_consistency scalar;
+    scalar.use_simd(false);
+    ASSERT_EQ(scalar.run(portable).consistent, pc) << "case " << k;
     if (pc) {
       ASSERT_EQ(ours, slow) << "case " << k;
+      ASSERT_EQ(portable, slow) << "case " << k;
       ++consistent;
     } else {
       ++inconsistent;
@@ -160,10 +164,14 @@ TEST(Closure, EqualsTheNaiveFixpoint) {
   // Sparse networks: closure revises mostly universal rows there (its other loop).
   for (int k = 0; k < 40; ++k) {
     const network input = random_network(rng, 40, 0.02 + 0.002 * k, k % 2 ? 6.5 : 2.0);
-    network ours = input, slow = input;
+    network ours = input, slow = input, portable = input;
     const bool pc = close(ours).consistent;
     ASSERT_EQ(pc, naive_closure(slow)) << "sparse case " << k;
+    path_consistency scalar;
+    scalar.use_simd(false);
+    ASSERT_EQ(scalar.run(portable).consistent, pc) << "sparse case " << k;
     if (pc) ASSERT_EQ(ours, slow) << "sparse case " << k;
+    if (pc) ASSERT_EQ(portable, slow) << "sparse case " << k;
   }
 }
 
@@ -189,6 +197,62 @@ TEST(Closure, IncrementalEqualsFull) {
     network expected = before;
     ASSERT_EQ(b, expected);
   }
+}
+
+// The vectorised revision (AVX-512) against the portable loop: the same closure, revision for
+// revision, on full and incremental closures of sizes around the 32-pair blocks, and the same
+// trail. Both are also compared with the naive fixpoint above through close().
+TEST(Closure, VectorisedRevisionMatchesPortable) {
+  if (!path_consistency::simd_available()) GTEST_SKIP() << "no AVX-512 BW on this processor";
+  std::mt19937 rng(11);
+  int inconsistent = 0, consistent = 0;
+  for (int k = 0; k < 300; ++k) {
+    static constexpr int sizes[] = {2, 3, 5, 17, 31, 32, 33, 47, 63, 64, 65, 97};
+    const int n = sizes[k % 12];
+    const double density = k % 4 == 0 ? 0.05 : (k % 4 == 1 ? 0.2 : (k % 4 == 2 ? 0.5 : 0.9));
+    const network input = random_network(rng, n, density, k % 3 ? 6.5 : 3.0);
+    network vec = input, port = input;
+    path_consistency pv, pp;
+    pp.use_simd(false);
+    const auto rv = pv.run(vec), rp = pp.run(port);
+    ASSERT_EQ(rv.consistent, rp.consistent) << "case " << k;
+    ASSERT_EQ(rv.revisions, rp.revisions) << "case " << k;
+    ASSERT_EQ(rv.changes, rp.changes) << "case " << k;
+    if (!rv.consistent) {
+      ASSERT_EQ(rv.empty, rp.empty) << "case " << k;
+      ASSERT_EQ(rv.via, rp.via) << "case " << k;
+      ++inconsistent;
+      continue;
+    }
+    ++consistent;
+    ASSERT_EQ(vec, port) << "case " << k;
+    if (n < 3) continue;
+    // an incremental closure from a random refinement of one pair, with its trail
+    const int i = static_cast<int>(rng() % static_cast<unsigned>(n));
+    const int j = (i + 1 + static_cast<int>(rng() % static_cast<unsigned>(n - 1))) % n;
+    const relation r = vec.at(i, j);
+    relation keep;
+    for (basic b : r)
+      if (keep.is_empty() || rng() % 2) keep = keep | relation(b);
+    vec.set(i, j, keep);
+    port.set(i, j, keep);
+    const edge e{i, j};
+    std::vector<trail_entry> tv, tp;
+    const auto iv = pv.run(vec, std::span<const edge>(&e, 1), &tv);
+    const auto ip = pp.run(port, std::span<const edge>(&e, 1), &tp);
+    ASSERT_EQ(iv.consistent, ip.consistent) << "case " << k;
+    ASSERT_EQ(iv.revisions, ip.revisions) << "case " << k;
+    ASSERT_EQ(iv.empty, ip.empty) << "case " << k;
+    ASSERT_EQ(iv.via, ip.via) << "case " << k;
+    ASSERT_EQ(vec, port) << "case " << k;
+    ASSERT_EQ(tv.size(), tp.size()) << "case " << k;
+    for (std::size_t t = 0; t < tv.size(); ++t) {
+      ASSERT_EQ(tv[t].index, tp[t].index) << "case " << k << " entry " << t;
+      ASSERT_EQ(tv[t].old_bits, tp[t].old_bits) << "case " << k << " entry " << t;
+    }
+  }
+  EXPECT_GT(consistent, 60);
+  EXPECT_GT(inconsistent, 30);
 }
 
 TEST(Solver, Allen1983IsPathConsistentButInconsistent) {

@@ -38,6 +38,12 @@ struct trail_entry {
 // buckets, FIFO within a bucket), so the most constrained relations propagate first, as in GQR.
 class path_consistency {
  public:
+  path_consistency();
+  // Whether this processor runs the vectorised revision (AVX-512 BW); it gives the same closure,
+  // revision for revision, as the portable loop.
+  static bool simd_available();
+  // Uses the vectorised revision when available (the default) or the portable loop (tests).
+  void use_simd(bool on);
   // Full closure: every non-universal pair is queued.
   closure_result run(network& net);
   // Incremental closure after the caller refined the given pairs of an already closed network.
@@ -60,6 +66,8 @@ class path_consistency {
   alignas(64) std::uint16_t a_lo_[128], c_lo_[128], a_hi_[64], c_hi_[64];
   // the revised rows i and j of the edge under revision, before they are applied
   std::vector<std::uint16_t> new_i_, new_j_;
+  std::vector<std::uint32_t> changed_i_, changed_j_;  // per 32 entries: which changed
+  bool simd_ = false;
 };
 
 // Convenience: a full closure with a temporary workspace.
