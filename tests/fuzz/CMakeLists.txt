@@ -1,8 +1,10 @@
 # libFuzzer targets (clang): build with the `fuzz` preset, run e.g.
 #   build/fuzz/tests/fuzz/fuzz_check -max_total_time=600 tests/fuzz/corpus/task
 #   build/fuzz/tests/fuzz/fuzz_tables_binary -max_total_time=600 tests/fuzz/corpus/tables_binary
+#   build/fuzz/tests/fuzz/fuzz_allen -max_total_time=600 tests/fuzz/corpus/csp
 # (the binary seeds are `maherp compile --format binary` of tasks/reaching.task,
-# tests/lowering/levels.task and a two-label task)
+# tests/lowering/levels.task and a two-label task; the CSP seeds are tests/allen/*.csp and
+# `maherp allen --generate` networks of 6 to 40 nodes)
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "the fuzz targets need clang (use the 'fuzz' preset)")
 endif()
