@@ -4,11 +4,14 @@
 // --generate --nodes N --degree D --seed 1 --count K` writes) and times each network on its own,
 // in thread CPU time (robust on a loaded machine); a network's time is the smallest over the
 // benchmark's iterations. Counters: median_ms and max_ms over the networks, consistent = fraction
-// of networks found consistent (closure alone: fraction without an empty relation).
+// of networks found consistent (closure alone: fraction without an empty relation). The main
+// series use the fastest closure kernel of the processor; the *_by_kernel series repeat two
+// points with each kernel (0 portable, 1 avx2, 2 avx512; skipped where the processor lacks it).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <ctime>
+#include <optional>
 #include <vector>
 
 #include "maherp/compiler/allen/closure.hpp"
@@ -42,12 +45,26 @@ void report(benchmark::State& state, std::vector<double> best, int consistent) {
   state.counters["networks"] = static_cast<double>(m);
 }
 
+// The kernel of a point: its third argument when there is one, else the fastest.
+std::optional<allen::closure_kernel> kernel_of(benchmark::State& state) {
+  if (state.range(2) < 0) return std::nullopt;
+  const auto k = static_cast<allen::closure_kernel>(state.range(2));
+  if (!allen::path_consistency::kernel_available(k)) {
+    state.SkipWithError("this processor does not run the kernel");
+    return std::nullopt;
+  }
+  return k;
+}
+
 void closure(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const double d = static_cast<double>(state.range(1));
+  const auto kernel = kernel_of(state);
+  if (state.error_occurred()) return;
   const auto nets = networks(n, d, 10);
   (void)allen::algebra();
   allen::path_consistency pc;
+  if (kernel) pc.use_kernel(*kernel);
   std::vector<double> best(nets.size(), 1e300);
   int consistent = 0;
   for (auto _ : state) {
@@ -67,10 +84,13 @@ void closure(benchmark::State& state) {
 void full_consistency(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const double d = static_cast<double>(state.range(1));
+  const auto kernel = kernel_of(state);
+  if (state.error_occurred()) return;
   const auto nets = networks(n, d, n >= 100 ? 10 : 20);
   (void)allen::split(allen::split_class::ord_horn, allen::relation::universal());
   allen::search_options options;
   options.want_scenario = false;
+  options.kernel = kernel;
   std::vector<double> best(nets.size(), 1e300);
   int consistent = 0;
   for (auto _ : state) {
@@ -88,23 +108,45 @@ void full_consistency(benchmark::State& state) {
 
 void closure_points(benchmark::internal::Benchmark* b) {
   for (int n : {50, 100, 200, 500})
-    for (int d : {4, 8, 10, 14}) b->Args({n, d});
+    for (int d : {4, 8, 10, 14}) b->Args({n, d, -1});
 }
 
 void solve_points(benchmark::internal::Benchmark* b) {
   for (int n : {20, 50, 100})
-    for (int d : {4, 8, 10, 14}) b->Args({n, d});
+    for (int d : {4, 8, 10, 14}) b->Args({n, d, -1});
+}
+
+void closure_kernel_points(benchmark::internal::Benchmark* b) {
+  for (int k = 0; k < 3; ++k)
+    for (int n : {100, 500}) b->Args({n, 10, k});
+}
+
+void solve_kernel_points(benchmark::internal::Benchmark* b) {
+  for (int k = 0; k < 3; ++k)
+    for (int d : {8, 10}) b->Args({100, d, k});
 }
 
 }  // namespace
 
 BENCHMARK(closure)
     ->Apply(closure_points)
-    ->ArgNames({"n", "d"})
+    ->ArgNames({"n", "d", "kernel"})
     ->Iterations(3)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(full_consistency)
     ->Apply(solve_points)
-    ->ArgNames({"n", "d"})
+    ->ArgNames({"n", "d", "kernel"})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(closure)
+    ->Name("closure_by_kernel")
+    ->Apply(closure_kernel_points)
+    ->ArgNames({"n", "d", "kernel"})
+    ->Iterations(3)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(full_consistency)
+    ->Name("full_consistency_by_kernel")
+    ->Apply(solve_kernel_points)
+    ->ArgNames({"n", "d", "kernel"})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);

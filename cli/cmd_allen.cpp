@@ -24,7 +24,7 @@ namespace allen = maherp::compiler::allen;
 
 constexpr std::string_view usage =
     R"(usage: maherp allen FILE.csp [--pc-only] [--json] [--scenario] [--max-nodes N]
-                    [--time-limit S] [--restarts B] [--lookahead K]
+                    [--time-limit S] [--restarts B] [--lookahead K] [--kernel NAME]
        maherp allen --generate --nodes N --degree D [--size S] [--seed K] [--count C] [-o PATH]
 
 Decides each Allen network of FILE.csp (the plain CSP format; several networks per file are
@@ -44,6 +44,8 @@ file cannot be read.
   --lookahead K  at every search node, try both branches of the K best candidate pairs first
                  and branch on the one that refines most; a failing branch fixes the other
                  (default 16; 0 turns it off)
+  --kernel NAME  the closure's inner loop: portable, avx2 or avx512 (default: the fastest this
+                 processor runs); all give the same search, at different speeds
 
   --generate     write random networks of Nebel's model A(n, d, s) in CSP format instead:
     --nodes N    n nodes (at most 2000)
@@ -129,6 +131,7 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
       .option("time-limit")
       .option("restarts")
       .option("lookahead")
+      .option("kernel")
       .option("nodes")
       .option("degree")
       .option("size")
@@ -160,6 +163,16 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
       restarts != static_cast<double>(static_cast<std::uint64_t>(restarts)))
     throw usage_error{"--restarts must be a whole number of failed branches in 0..10^15"};
 
+  allen::closure_kernel kernel = allen::path_consistency::best_kernel();
+  if (const auto name = a.value("kernel")) {
+    const auto k = allen::kernel_from_name(*name);
+    if (!k) throw usage_error{"--kernel must be portable, avx2 or avx512"};
+    if (!allen::path_consistency::kernel_available(*k))
+      throw usage_error{
+          fmt::format("this processor does not run the {} kernel", allen::kernel_name(*k))};
+    kernel = *k;
+  }
+
   std::ifstream in(file, std::ios::binary);
   if (!in) {
     io.err << "maherp allen: cannot read " << file << ": " << std::strerror(errno) << "\n";
@@ -184,7 +197,7 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
     const auto t0 = std::chrono::steady_clock::now();
     allen::solve_result r;
     if (a.has("pc-only")) {
-      r = allen::close_only(csp.net);
+      r = allen::close_only(csp.net, kernel);
     } else {
       allen::search_options o;
       o.want_scenario = a.has("scenario");
@@ -192,6 +205,7 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
       o.restart_base = static_cast<std::uint64_t>(restarts);
       o.time_limit_seconds = time_limit;
       o.lookahead = static_cast<int>(lookahead);
+      o.kernel = kernel;
       r = allen::solve(csp.net, o);
     }
     const double seconds =
@@ -204,6 +218,7 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
                           {"pc_only", a.has("pc-only")},
                           {"nodes", csp.net.size()},
                           {"constrained_pairs", edges},
+                          {"closure_kernel", allen::kernel_name(kernel)},
                           {"closure_ms", r.stats.closure_seconds * 1e3},
                           {"closure_revisions", r.root.revisions},
                           {"search_nodes", r.stats.nodes},
@@ -235,7 +250,8 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
       io.out << "network: " << csp.name << "\n";
     io.out << "nodes: " << csp.net.size() << "\n";
     io.out << "constrained pairs: " << edges << "\n";
-    io.out << "closure: " << format_ms(r.stats.closure_seconds) << ", " << r.root.revisions
+    io.out << "closure (" << allen::kernel_name(kernel)
+           << "): " << format_ms(r.stats.closure_seconds) << ", " << r.root.revisions
            << " revisions";
     if (!r.root.consistent) {
       if (r.root.via >= 0)

@@ -1,7 +1,7 @@
 // libFuzzer target: arbitrary bytes as a plain CSP file. Nothing may crash; for every network read,
-// the vectorised and the portable closure must agree revision for revision, the search's witness
-// must be an atomic refinement of the input that closure leaves unchanged, and writing the network
-// and reading it back must give the same network.
+// every vector closure kernel and the portable one must agree revision for revision, the search's
+// witness must be an atomic refinement of the input that closure leaves unchanged, and writing the
+// network and reading it back must give the same network.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -13,21 +13,27 @@
 namespace allen = maherp::compiler::allen;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto file =
-      allen::parse_csp(std::string_view(reinterpret_cast<const char*>(data), size));
+  const auto file = allen::parse_csp(std::string_view(reinterpret_cast<const char*>(data), size));
   for (const auto& c : file.networks) {
     const allen::network& input = c.net;
     if (input.size() > 80) continue;  // keep each input fast
 
-    allen::network vec = input, port = input;
-    allen::path_consistency pv, pp;
-    pp.use_simd(false);
-    const auto rv = pv.run(vec), rp = pp.run(port);
-    if (rv.consistent != rp.consistent || rv.revisions != rp.revisions ||
-        rv.changes != rp.changes)
-      __builtin_trap();
-    if (rv.consistent ? !(vec == port) : (rv.empty != rp.empty || rv.via != rp.via))
-      __builtin_trap();
+    allen::network port = input;
+    allen::path_consistency pp;
+    pp.use_kernel(allen::closure_kernel::portable);
+    const auto rp = pp.run(port);
+    for (const auto kernel : {allen::closure_kernel::avx2, allen::closure_kernel::avx512}) {
+      allen::path_consistency pv;
+      if (!pv.use_kernel(kernel)) continue;
+      allen::network vec = input;
+      const auto rv = pv.run(vec);
+      if (rv.consistent != rp.consistent || rv.revisions != rp.revisions ||
+          rv.changes != rp.changes)
+        __builtin_trap();
+      if (rv.consistent ? !(vec == port) : (rv.empty != rp.empty || rv.via != rp.via))
+        __builtin_trap();
+    }
+    const auto& rv = rp;
 
     allen::search_options o;
     o.node_limit = 200;

@@ -6,7 +6,7 @@
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
-#define MAHERP_ALLEN_AVX512 1
+#define MAHERP_ALLEN_X86 1
 #endif
 
 namespace maherp::compiler::allen {
@@ -20,7 +20,7 @@ const std::array<std::uint8_t, 8192> weight_of = [] {
   return t;
 }();
 
-#ifdef MAHERP_ALLEN_AVX512
+#ifdef MAHERP_ALLEN_X86
 // The revision sweep with AVX-512 (BW): 32 pairs at a time, compositions by in-register table
 // lookup (vpermw). For a fixed left operand a, compose(a, x) = T0[x bits 0..4] | T1[x bits 5..9] |
 // T2[x bits 10..12], three tables of at most 32 entries, one register each. Each table is itself
@@ -99,34 +99,174 @@ __attribute__((target("avx512f,avx512bw"))) std::uint32_t sweep_avx512(
   return any;
 }
 
-bool detect_avx512() {
+// The same sweep with AVX2, 16 pairs per register, for processors without AVX-512. Without a
+// 16-bit permute, compositions go through vpshufb, which looks up 16 bytes: compose(a, x) =
+// N0[x bits 0..3] | N1[x bits 4..7] | N2[x bits 8..11] | (bit 12 of x ? a∘{bit 12} : 0), where
+// each 16-entry table of 16-bit results is held as two byte tables (low and high bytes). As
+// above, each table is the union of the rows for the low 7 and the high 6 bits of a.
+struct nibble_tables {
+  // [nibble][half row]: 16 low bytes, then 16 high bytes of compose(a_half, e << 4·nibble)
+  alignas(32) std::array<std::array<std::array<std::uint8_t, 32>, 192>, 3> t;
+  std::array<std::uint16_t, 192> bit12;  // compose(a_half, {bit 12})
+};
+
+const nibble_tables& nibbles() {
+  static const nibble_tables c = [] {
+    nibble_tables t{};
+    for (unsigned row = 0; row < 192; ++row) {
+      const relation a{static_cast<std::uint16_t>(row < 128 ? row : (row - 128) << 7)};
+      for (unsigned k = 0; k < 3; ++k)
+        for (unsigned e = 0; e < 16; ++e) {
+          const std::uint16_t r =
+              compose(a, relation{static_cast<std::uint16_t>(e << (4 * k))}).bits();
+          t.t[k][row][e] = static_cast<std::uint8_t>(r & 0xFFu);
+          t.t[k][row][16 + e] = static_cast<std::uint8_t>(r >> 8);
+        }
+      t.bit12[row] = compose(a, relation{std::uint16_t{1} << 12}).bits();
+    }
+    return t;
+  }();
+  return c;
+}
+
+struct nibble_composer {
+  __m256i lo[3], hi[3], bit12;
+};
+
+__attribute__((target("avx2"))) inline nibble_composer make_nibble_composer(const nibble_tables& c,
+                                                                            std::uint16_t a) {
+  const unsigned lo = a & 0x7Fu, hi = 128u + (a >> 7);
+  nibble_composer out;
+  for (int k = 0; k < 3; ++k) {
+    const auto* p = reinterpret_cast<const __m256i*>(c.t[static_cast<std::size_t>(k)][lo].data());
+    const auto* q = reinterpret_cast<const __m256i*>(c.t[static_cast<std::size_t>(k)][hi].data());
+    const __m256i v = _mm256_or_si256(_mm256_load_si256(p), _mm256_load_si256(q));
+    out.lo[k] = _mm256_permute2x128_si256(v, v, 0x00);  // vpshufb looks up within 128-bit lanes
+    out.hi[k] = _mm256_permute2x128_si256(v, v, 0x11);
+  }
+  out.bit12 = _mm256_set1_epi16(static_cast<short>(c.bit12[lo] | c.bit12[hi]));
+  return out;
+}
+
+__attribute__((target("avx2"))) inline __m256i apply(const nibble_composer& c, __m256i x) {
+  // index bytes: the nibble in the low byte, 0x80 (vpshufb writes 0) in the high byte
+  const __m256i nibble = _mm256_set1_epi16(0x000F);
+  const __m256i high_zero = _mm256_set1_epi16(static_cast<short>(0x8000));
+  __m256i out = _mm256_and_si256(_mm256_srai_epi16(_mm256_slli_epi16(x, 3), 15), c.bit12);
+  for (int k = 0; k < 3; ++k) {
+    const __m256i shifted = k == 0 ? x : _mm256_srli_epi16(x, 4 * k);
+    const __m256i idx = _mm256_or_si256(_mm256_and_si256(shifted, nibble), high_zero);
+    const __m256i low = _mm256_shuffle_epi8(c.lo[k], idx);
+    const __m256i high = _mm256_slli_epi16(_mm256_shuffle_epi8(c.hi[k], idx), 8);
+    out = _mm256_or_si256(out, _mm256_or_si256(low, high));
+  }
+  return out;
+}
+
+// 32-bit mask of the 16-bit lanes of a (lanes 0..15) and b (lanes 16..31) that are all ones.
+__attribute__((target("avx2"))) inline std::uint32_t lane_mask(__m256i a, __m256i b) {
+  const __m256i packed = _mm256_permute4x64_epi64(_mm256_packs_epi16(a, b), 0xD8);
+  return static_cast<std::uint32_t>(_mm256_movemask_epi8(packed));
+}
+
+// Same contract as sweep_avx512; new_i and new_j have room for n rounded up to 32.
+__attribute__((target("avx2"))) std::uint32_t sweep_avx2(const std::uint16_t* row_i,
+                                                         const std::uint16_t* row_j, int n,
+                                                         std::uint16_t a, std::uint16_t ca,
+                                                         std::uint16_t* new_i, std::uint16_t* new_j,
+                                                         std::uint32_t* changed_i,
+                                                         std::uint32_t* changed_j, bool& empty) {
+  const nibble_tables& t = nibbles();
+  const nibble_composer ca_ = make_nibble_composer(t, a), cc_ = make_nibble_composer(t, ca);
+  std::uint32_t any = 0, any_empty = 0;
+  const __m256i zero = _mm256_setzero_si256();
+  alignas(32) std::uint16_t tail_i[32], tail_j[32];
+  for (int k = 0, w = 0; k < n; k += 32, ++w) {
+    const std::uint16_t* pi = row_i + k;
+    const std::uint16_t* pj = row_j + k;
+    std::uint32_t live = ~std::uint32_t{0};
+    if (n - k < 32) {  // the last, partial block: from a copy padded with universal relations
+      live = (std::uint32_t{1} << (n - k)) - 1;
+      for (int x = 0; x < 32; ++x) {
+        tail_i[x] = x < n - k ? pi[x] : relation::all_bits;
+        tail_j[x] = x < n - k ? pj[x] : relation::all_bits;
+      }
+      pi = tail_i;
+      pj = tail_j;
+    }
+    __m256i ni[2], nj[2], ri[2], rj[2];
+    for (int h = 0; h < 2; ++h) {
+      ri[h] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pi + 16 * h));
+      rj[h] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pj + 16 * h));
+      ni[h] = _mm256_and_si256(ri[h], apply(ca_, rj[h]));
+      nj[h] = _mm256_and_si256(rj[h], apply(cc_, ni[h]));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(new_i + k + 16 * h), ni[h]);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(new_j + k + 16 * h), nj[h]);
+    }
+    const std::uint32_t ci =
+        ~lane_mask(_mm256_cmpeq_epi16(ni[0], ri[0]), _mm256_cmpeq_epi16(ni[1], ri[1])) & live;
+    const std::uint32_t cj =
+        ~lane_mask(_mm256_cmpeq_epi16(nj[0], rj[0]), _mm256_cmpeq_epi16(nj[1], rj[1])) & live;
+    changed_i[w] = ci;
+    changed_j[w] = cj;
+    any |= ci | cj;
+    any_empty |= (lane_mask(_mm256_cmpeq_epi16(ni[0], zero), _mm256_cmpeq_epi16(ni[1], zero)) |
+                  lane_mask(_mm256_cmpeq_epi16(nj[0], zero), _mm256_cmpeq_epi16(nj[1], zero))) &
+                 live;
+  }
+  empty = any_empty != 0;
+  return any;
+}
+
+bool supports(closure_kernel k) {
   __builtin_cpu_init();
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+  switch (k) {
+    case closure_kernel::portable:
+      return true;
+    case closure_kernel::avx2:
+      return __builtin_cpu_supports("avx2");
+    case closure_kernel::avx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+  }
+  return false;
 }
 #else
-bool detect_avx512() {
-  return false;
+bool supports(closure_kernel k) {
+  return k == closure_kernel::portable;
 }
 #endif
 
 }  // namespace
 
-bool path_consistency::simd_available() {
-  static const bool available = detect_avx512();
-  return available;
+bool path_consistency::kernel_available(closure_kernel k) {
+  static const std::array<bool, 3> available = {supports(closure_kernel::portable),
+                                                supports(closure_kernel::avx2),
+                                                supports(closure_kernel::avx512)};
+  const auto i = static_cast<std::size_t>(k);
+  return i < available.size() && available[i];
 }
 
-void path_consistency::use_simd(bool on) {
-  simd_ = on && simd_available();
+closure_kernel path_consistency::best_kernel() {
+  if (kernel_available(closure_kernel::avx512)) return closure_kernel::avx512;
+  if (kernel_available(closure_kernel::avx2)) return closure_kernel::avx2;
+  return closure_kernel::portable;
 }
 
-path_consistency::path_consistency() : simd_(simd_available()) {}
+bool path_consistency::use_kernel(closure_kernel k) {
+  if (!kernel_available(k)) return false;
+  kernel_ = k;
+  return true;
+}
+
+path_consistency::path_consistency() : kernel_(best_kernel()) {}
 
 void path_consistency::prepare(int n) {
   n_ = n;
-  if (new_i_.size() < static_cast<std::size_t>(n)) {
-    new_i_.assign(static_cast<std::size_t>(n), 0);
-    new_j_.assign(static_cast<std::size_t>(n), 0);
+  // the vector sweeps write whole blocks of 32
+  const auto padded = static_cast<std::size_t>(n + 31) / 32 * 32;
+  if (new_i_.size() < padded) {
+    new_i_.assign(padded, 0);
+    new_j_.assign(padded, 0);
     changed_i_.assign(static_cast<std::size_t>(n + 31) / 32, 0);
     changed_j_.assign(static_cast<std::size_t>(n + 31) / 32, 0);
   }
@@ -299,12 +439,13 @@ closure_result path_consistency::propagate(network& net, std::vector<trail_entry
         }
       }
     };
-#ifdef MAHERP_ALLEN_AVX512
-    if (simd_) {
+#ifdef MAHERP_ALLEN_X86
+    if (kernel_ != closure_kernel::portable) {
       // Same revisions, same order of changes as sweep_dense below.
       bool empty = false;
-      if (sweep_avx512(row_i, row_j, n, a, ca, new_i_.data(), new_j_.data(), changed_i_.data(),
-                       changed_j_.data(), empty) != 0) {
+      const auto sweep = kernel_ == closure_kernel::avx512 ? sweep_avx512 : sweep_avx2;
+      if (sweep(row_i, row_j, n, a, ca, new_i_.data(), new_j_.data(), changed_i_.data(),
+                changed_j_.data(), empty) != 0) {
         const std::uint16_t* new_i = new_i_.data();
         const std::uint16_t* new_j = new_j_.data();
         for (int w = 0; w * 32 < n && !emptied; ++w) {

@@ -5,6 +5,7 @@
 #include <array>
 #include <chrono>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -25,6 +26,12 @@ std::uint64_t luby(std::uint64_t i) {
 
 double seconds_since(clock_type::time_point t0) {
   return std::chrono::duration<double>(clock_type::now() - t0).count();
+}
+
+void select_kernel(path_consistency& pc, std::optional<closure_kernel> kernel) {
+  if (kernel && !pc.use_kernel(*kernel))
+    throw error("allen::solve: this processor does not run the " +
+                std::string(kernel_name(*kernel)) + " closure kernel");
 }
 
 // Membership of the split class as a flat table, for the selection scan.
@@ -78,6 +85,7 @@ class search {
         weight_(relation_weights()) {
     const auto n = static_cast<std::size_t>(net.size());
     conflicts_.assign(n * n, 1);
+    select_kernel(pc_, options.kernel);
   }
 
   verdict run() {
@@ -391,6 +399,7 @@ solve_result solve(const network& input, const search_options& options) {
   solve_result out;
   network net = input;
   path_consistency pc;
+  select_kernel(pc, options.kernel);
   const auto t0 = clock_type::now();
   out.root = pc.run(net);
   out.stats.closure_seconds = seconds_since(t0);
@@ -413,17 +422,37 @@ solve_result solve(const network& input, const search_options& options) {
   return out;
 }
 
-solve_result close_only(const network& input) {
+solve_result close_only(const network& input, std::optional<closure_kernel> kernel) {
   solve_result out;
   network net = input;
+  path_consistency pc;
+  select_kernel(pc, kernel);
   const auto t0 = clock_type::now();
-  out.root = close(net);
+  out.root = pc.run(net);
   out.stats.closure_seconds = seconds_since(t0);
   out.stats.revisions = out.root.revisions;
   out.stats.nodes = 0;
   out.result = out.root.consistent ? verdict::consistent : verdict::inconsistent;
   out.closed = out.root.consistent ? net : input;
   return out;
+}
+
+std::string_view kernel_name(closure_kernel k) {
+  switch (k) {
+    case closure_kernel::portable:
+      return "portable";
+    case closure_kernel::avx2:
+      return "avx2";
+    case closure_kernel::avx512:
+      return "avx512";
+  }
+  return "portable";
+}
+
+std::optional<closure_kernel> kernel_from_name(std::string_view name) {
+  for (const auto k : {closure_kernel::portable, closure_kernel::avx2, closure_kernel::avx512})
+    if (kernel_name(k) == name) return k;
+  return std::nullopt;
 }
 
 }  // namespace maherp::compiler::allen

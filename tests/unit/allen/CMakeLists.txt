@@ -49,6 +49,13 @@ if(TARGET maherp)
   add_test(NAME allen_cli_time_limit_bad
     COMMAND sh -c "\"$0\" allen --time-limit -3 \"$1\"; test $? -eq 2" $<TARGET_FILE:maherp> ${allen_fixtures}/allen1983.csp)
   set_tests_properties(allen_cli_time_limit_bad PROPERTIES LABELS unit)
+  # --kernel: the portable loop gives the same verdict and says so; an unknown name exits 2.
+  add_test(NAME allen_cli_kernel COMMAND maherp allen --kernel portable --json ${allen_fixtures}/allen1983.csp)
+  set_tests_properties(allen_cli_kernel PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"closure_kernel\": \"portable\",.*\"verdict\": \"inconsistent\"" LABELS unit)
+  add_test(NAME allen_cli_kernel_bad
+    COMMAND sh -c "\"$0\" allen --kernel sse9 \"$1\"; test $? -eq 2" $<TARGET_FILE:maherp> ${allen_fixtures}/allen1983.csp)
+  set_tests_properties(allen_cli_kernel_bad PROPERTIES LABELS unit)
   add_test(NAME allen_cli_lookahead_bad
     COMMAND sh -c "\"$0\" allen --lookahead -1 \"$1\"; test $? -eq 2" $<TARGET_FILE:maherp> ${allen_fixtures}/allen1983.csp)
   set_tests_properties(allen_cli_lookahead_bad PROPERTIES LABELS unit)

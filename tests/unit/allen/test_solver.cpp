@@ -119,6 +119,14 @@ TEST(Closure, ResultIsClosedAndSound) {
   }
 }
 
+// The closure kernels this processor runs (portable always).
+std::vector<closure_kernel> available_kernels() {
+  std::vector<closure_kernel> out;
+  for (const auto k : {closure_kernel::portable, closure_kernel::avx2, closure_kernel::avx512})
+    if (path_consistency::kernel_available(k)) out.push_back(k);
+  return out;
+}
+
 // Algebraic closure the slow way (PC-1): sweep every triangle until nothing changes. The closure
 // is the greatest fixpoint, so any correct propagation order reaches exactly this network.
 bool naive_closure(network& net) {
@@ -145,15 +153,18 @@ TEST(Closure, EqualsTheNaiveFixpoint) {
   for (int k = 0; k < 400; ++k) {
     const int n = 4 + static_cast<int>(rng() % 9);  // 4..12 intervals
     const network input = random_network(rng, n, k % 2 ? 0.5 : 0.9, k % 3 ? 6.5 : 3.0);
-    network ours = input, slow = input, portable = input;
+    network ours = input, slow = input;
     const bool pc = close(ours).consistent;
     ASSERT_EQ(pc, naive_closure(slow)) << "case " << k;
-    path_consistency scalar;
-    scalar.use_simd(false);
-    ASSERT_EQ(scalar.run(portable).consistent, pc) << "case " << k;
+    for (const closure_kernel kernel : available_kernels()) {
+      network other = input;
+      path_consistency p;
+      ASSERT_TRUE(p.use_kernel(kernel));
+      ASSERT_EQ(p.run(other).consistent, pc) << "case " << k;
+      if (pc) ASSERT_EQ(other, slow) << "case " << k << " kernel " << static_cast<int>(kernel);
+    }
     if (pc) {
       ASSERT_EQ(ours, slow) << "case " << k;
-      ASSERT_EQ(portable, slow) << "case " << k;
       ++consistent;
     } else {
       ++inconsistent;
@@ -164,14 +175,17 @@ TEST(Closure, EqualsTheNaiveFixpoint) {
   // Sparse networks: closure revises mostly universal rows there (its other loop).
   for (int k = 0; k < 40; ++k) {
     const network input = random_network(rng, 40, 0.02 + 0.002 * k, k % 2 ? 6.5 : 2.0);
-    network ours = input, slow = input, portable = input;
+    network ours = input, slow = input;
     const bool pc = close(ours).consistent;
     ASSERT_EQ(pc, naive_closure(slow)) << "sparse case " << k;
-    path_consistency scalar;
-    scalar.use_simd(false);
-    ASSERT_EQ(scalar.run(portable).consistent, pc) << "sparse case " << k;
     if (pc) ASSERT_EQ(ours, slow) << "sparse case " << k;
-    if (pc) ASSERT_EQ(portable, slow) << "sparse case " << k;
+    for (const closure_kernel kernel : available_kernels()) {
+      network other = input;
+      path_consistency p;
+      ASSERT_TRUE(p.use_kernel(kernel));
+      ASSERT_EQ(p.run(other).consistent, pc) << "sparse case " << k;
+      if (pc) ASSERT_EQ(other, slow) << "sparse case " << k;
+    }
   }
 }
 
@@ -199,21 +213,22 @@ TEST(Closure, IncrementalEqualsFull) {
   }
 }
 
-// The vectorised revision (AVX-512) against the portable loop: the same closure, revision for
-// revision, on full and incremental closures of sizes around the 32-pair blocks, and the same
-// trail. Both are also compared with the naive fixpoint above through close().
-TEST(Closure, VectorisedRevisionMatchesPortable) {
-  if (!path_consistency::simd_available()) GTEST_SKIP() << "no AVX-512 BW on this processor";
-  std::mt19937 rng(11);
+// Each vector kernel (AVX2, AVX-512) against the portable loop: the same closure, revision for
+// revision, on full and incremental closures of sizes around the 16- and 32-pair blocks, and the
+// same trail. All are also compared with the naive fixpoint above.
+void vector_kernel_matches_portable(closure_kernel kernel) {
+  if (!path_consistency::kernel_available(kernel)) GTEST_SKIP() << "not on this processor";
+  std::mt19937 rng(11 + static_cast<unsigned>(kernel));
   int inconsistent = 0, consistent = 0;
   for (int k = 0; k < 300; ++k) {
-    static constexpr int sizes[] = {2, 3, 5, 17, 31, 32, 33, 47, 63, 64, 65, 97};
-    const int n = sizes[k % 12];
+    static constexpr int sizes[] = {2, 3, 5, 15, 16, 17, 31, 32, 33, 47, 63, 64, 65, 97};
+    const int n = sizes[k % 14];
     const double density = k % 4 == 0 ? 0.05 : (k % 4 == 1 ? 0.2 : (k % 4 == 2 ? 0.5 : 0.9));
     const network input = random_network(rng, n, density, k % 3 ? 6.5 : 3.0);
     network vec = input, port = input;
     path_consistency pv, pp;
-    pp.use_simd(false);
+    ASSERT_TRUE(pv.use_kernel(kernel));
+    ASSERT_TRUE(pp.use_kernel(closure_kernel::portable));
     const auto rv = pv.run(vec), rp = pp.run(port);
     ASSERT_EQ(rv.consistent, rp.consistent) << "case " << k;
     ASSERT_EQ(rv.revisions, rp.revisions) << "case " << k;
@@ -253,6 +268,14 @@ TEST(Closure, VectorisedRevisionMatchesPortable) {
   }
   EXPECT_GT(consistent, 60);
   EXPECT_GT(inconsistent, 30);
+}
+
+TEST(Closure, Avx2KernelMatchesPortable) {
+  vector_kernel_matches_portable(closure_kernel::avx2);
+}
+
+TEST(Closure, Avx512KernelMatchesPortable) {
+  vector_kernel_matches_portable(closure_kernel::avx512);
 }
 
 TEST(Solver, Allen1983IsPathConsistentButInconsistent) {
@@ -404,6 +427,38 @@ TEST(Solver, NodeLimitGivesUnknown) {
     if (solve(net, o).result == verdict::unknown) ++unknown;
   }
   EXPECT_GT(unknown, 0);
+}
+
+
+// The kernel changes only the speed: every available one gives the same search, node for node
+// and revision for revision, and the same witness (model A networks around the hard region).
+TEST(Solver, EveryKernelGivesTheSameSearch) {
+  const auto kernels = available_kernels();
+  int consistent = 0, inconsistent = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const network net = generate({40, 8.0 + 0.25 * static_cast<double>(seed % 8), 6.5, seed});
+    search_options base;
+    base.kernel = closure_kernel::portable;
+    const auto ref = solve(net, base);
+    ASSERT_NE(ref.result, verdict::unknown);
+    (ref.result == verdict::consistent ? consistent : inconsistent)++;
+    for (const closure_kernel k : kernels) {
+      search_options o;
+      o.kernel = k;
+      const auto r = solve(net, o);
+      ASSERT_EQ(r.result, ref.result) << "seed " << seed;
+      ASSERT_EQ(r.stats.nodes, ref.stats.nodes) << "seed " << seed;
+      ASSERT_EQ(r.stats.revisions, ref.stats.revisions) << "seed " << seed;
+      ASSERT_EQ(r.stats.changes, ref.stats.changes) << "seed " << seed;
+      ASSERT_EQ(r.stats.probes, ref.stats.probes) << "seed " << seed;
+      ASSERT_EQ(r.scenario, ref.scenario) << "seed " << seed;
+    }
+  }
+  EXPECT_GT(consistent, 0);
+  EXPECT_GT(inconsistent, 0);
+  EXPECT_EQ(kernel_from_name("avx2"), closure_kernel::avx2);
+  EXPECT_EQ(kernel_from_name("AVX2"), std::nullopt);
+  EXPECT_EQ(kernel_name(closure_kernel::avx512), "avx512");
 }
 
 }  // namespace

@@ -31,6 +31,10 @@ struct trail_entry {
   std::uint16_t old_bits;
 };
 
+// How a pair is revised: all three give the same closure, revision for revision and change for
+// change; the vector ones compose 16 (AVX2) or 32 (AVX-512 BW) pairs per instruction sequence.
+enum class closure_kernel : std::uint8_t { portable, avx2, avx512 };
+
 // The reusable workspace of the closure: the priority queue of changed edges. Allocation happens
 // only when a network larger than any before is seen, never inside the propagation loop.
 //
@@ -38,12 +42,15 @@ struct trail_entry {
 // buckets, FIFO within a bucket), so the most constrained relations propagate first, as in GQR.
 class path_consistency {
  public:
+  // Uses the fastest kernel this processor runs.
   path_consistency();
-  // Whether this processor runs the vectorised revision (AVX-512 BW); it gives the same closure,
-  // revision for revision, as the portable loop.
-  static bool simd_available();
-  // Uses the vectorised revision when available (the default) or the portable loop (tests).
-  void use_simd(bool on);
+  // Whether this processor runs a kernel (checked once, at run time).
+  static bool kernel_available(closure_kernel k);
+  // The fastest available: avx512, then avx2, then portable.
+  static closure_kernel best_kernel();
+  // Selects a kernel; false (and no change) when this processor does not run it.
+  bool use_kernel(closure_kernel k);
+  closure_kernel kernel() const { return kernel_; }
   // Full closure: every non-universal pair is queued.
   closure_result run(network& net);
   // Incremental closure after the caller refined the given pairs of an already closed network.
@@ -67,7 +74,7 @@ class path_consistency {
   // the revised rows i and j of the edge under revision, before they are applied
   std::vector<std::uint16_t> new_i_, new_j_;
   std::vector<std::uint32_t> changed_i_, changed_j_;  // per 32 entries: which changed
-  bool simd_ = false;
+  closure_kernel kernel_ = closure_kernel::portable;
 };
 
 // Convenience: a full closure with a temporary workspace.

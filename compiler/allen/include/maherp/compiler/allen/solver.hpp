@@ -22,6 +22,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
+#include <string_view>
 
 #include "maherp/compiler/allen/closure.hpp"
 #include "maherp/compiler/allen/network.hpp"
@@ -63,6 +65,9 @@ struct search_options {
   std::uint64_t lookahead_after = 0;
   // Look-ahead only at nodes fewer than this many choices below the root (0: at every depth).
   std::size_t lookahead_depth = 0;
+  // The closure kernel (closure.hpp); unset: the fastest this processor runs. All give the same
+  // search; solve throws allen::error for a kernel the processor does not run.
+  std::optional<closure_kernel> kernel;
 };
 
 struct search_statistics {
@@ -92,6 +97,10 @@ struct solve_result {
 solve_result solve(const network& input, const search_options& options = {});
 
 // Closure only (`maherp allen --pc-only`): verdict consistent means no empty relation appeared.
-solve_result close_only(const network& input);
+solve_result close_only(const network& input, std::optional<closure_kernel> kernel = {});
+
+// The name of a kernel (`portable`, `avx2`, `avx512`) and back (nullopt for an unknown name).
+std::string_view kernel_name(closure_kernel k);
+std::optional<closure_kernel> kernel_from_name(std::string_view name);
 
 }  // namespace maherp::compiler::allen
