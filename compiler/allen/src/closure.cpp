@@ -75,7 +75,7 @@ __attribute__((target("avx512f,avx512bw"))) std::uint32_t sweep_avx512(
     std::uint16_t ca, std::uint16_t* new_i, std::uint16_t* new_j, std::uint32_t* changed_i,
     std::uint32_t* changed_j, bool& empty) {
   const chunk_tables& t = chunks();
-  const composer ca_ = make_composer(t, a), cc_ = make_composer(t, ca);
+  const composer comp_a = make_composer(t, a), comp_ca = make_composer(t, ca);
   std::uint32_t any = 0, any_empty = 0;
   const __m512i zero = _mm512_setzero_si512();
   for (int k = 0, w = 0; k < n; k += 32, ++w) {
@@ -83,8 +83,8 @@ __attribute__((target("avx512f,avx512bw"))) std::uint32_t sweep_avx512(
         n - k >= 32 ? ~__mmask32{0} : static_cast<__mmask32>((std::uint32_t{1} << (n - k)) - 1);
     const __m512i rik = _mm512_maskz_loadu_epi16(live, row_i + k);
     const __m512i rjk = _mm512_maskz_loadu_epi16(live, row_j + k);
-    const __m512i nik = _mm512_and_si512(rik, apply(ca_, rjk));
-    const __m512i njk = _mm512_and_si512(rjk, apply(cc_, nik));
+    const __m512i nik = _mm512_and_si512(rik, apply(comp_a, rjk));
+    const __m512i njk = _mm512_and_si512(rjk, apply(comp_ca, nik));
     _mm512_mask_storeu_epi16(new_i + k, live, nik);
     _mm512_mask_storeu_epi16(new_j + k, live, njk);
     const std::uint32_t ci = _mm512_mask_cmpneq_epi16_mask(live, nik, rik);
@@ -177,7 +177,7 @@ __attribute__((target("avx2"))) std::uint32_t sweep_avx2(const std::uint16_t* ro
                                                          std::uint32_t* changed_i,
                                                          std::uint32_t* changed_j, bool& empty) {
   const nibble_tables& t = nibbles();
-  const nibble_composer ca_ = make_nibble_composer(t, a), cc_ = make_nibble_composer(t, ca);
+  const nibble_composer comp_a = make_nibble_composer(t, a), comp_ca = make_nibble_composer(t, ca);
   std::uint32_t any = 0, any_empty = 0;
   const __m256i zero = _mm256_setzero_si256();
   alignas(32) std::uint16_t tail_i[32], tail_j[32];
@@ -198,8 +198,8 @@ __attribute__((target("avx2"))) std::uint32_t sweep_avx2(const std::uint16_t* ro
     for (int h = 0; h < 2; ++h) {
       ri[h] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pi + 16 * h));
       rj[h] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pj + 16 * h));
-      ni[h] = _mm256_and_si256(ri[h], apply(ca_, rj[h]));
-      nj[h] = _mm256_and_si256(rj[h], apply(cc_, ni[h]));
+      ni[h] = _mm256_and_si256(ri[h], apply(comp_a, rj[h]));
+      nj[h] = _mm256_and_si256(rj[h], apply(comp_ca, ni[h]));
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(new_i + k + 16 * h), ni[h]);
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(new_j + k + 16 * h), nj[h]);
     }
