@@ -26,6 +26,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(pegtl 3 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(PNG REQUIRED)
+# The libraries draw with OpenCV but encode PNG with libpng: linking OpenCV's image codecs (and
+# through them GDAL, GDCM and more) would add tens of milliseconds to every start of the tool.
+# Only the tests, which decode the charts they check, link the codecs.
+set(MAHERP_OPENCV_DRAW_LIBS opencv_core opencv_imgproc)
 
 add_subdirectory(grammar)
 add_subdirectory(compiler)

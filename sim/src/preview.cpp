@@ -2,18 +2,18 @@
 // outline, the target cubes, the wrist path and the arm at one pose.
 #include "maherp/sim/preview.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include <fmt/format.h>
 
 #include "maherp/runtime/atomic_file.hpp"
+#include "maherp/runtime/png.hpp"
 
 namespace maherp::sim {
 namespace {
@@ -37,9 +37,12 @@ struct projection {
   }
 };
 
-cv::Point pt(const cv::Point2d& p) { return {static_cast<int>(std::lround(p.x * 16)), static_cast<int>(std::lround(p.y * 16))}; }
+cv::Point pt(const cv::Point2d& p) {
+  return {static_cast<int>(std::lround(p.x * 16)), static_cast<int>(std::lround(p.y * 16))};
+}
 
-void line(cv::Mat& img, const projection& pr, const vec3& a, const vec3& b, const cv::Scalar& c, int w) {
+void line(cv::Mat& img, const projection& pr, const vec3& a, const vec3& b, const cv::Scalar& c,
+          int w) {
   cv::line(img, pt(pr(a)), pt(pr(b)), c, w, cv::LINE_AA, 4);
 }
 
@@ -47,21 +50,25 @@ void dot(cv::Mat& img, const projection& pr, const vec3& a, int r, const cv::Sca
   cv::circle(img, pt(pr(a)), r * 16, c, cv::FILLED, cv::LINE_AA, 4);
 }
 
-void text(cv::Mat& img, const std::string& s, cv::Point at, double size, const cv::Scalar& c, int thick = 1) {
+void text(cv::Mat& img, const std::string& s, cv::Point at, double size, const cv::Scalar& c,
+          int thick = 1) {
   cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, size, c, thick, cv::LINE_AA);
 }
 
 }  // namespace
 
-std::optional<std::string> render_preview(const arm_model& arm, const reach_solution& s, const vec3& target,
+std::optional<std::string> render_preview(const arm_model& arm, const reach_solution& s,
+                                          const vec3& target,
                                           const std::array<target_volume, 3>& volumes,
-                                          const std::string& title, const std::filesystem::path& out) {
+                                          const std::string& title,
+                                          const std::filesystem::path& out) {
   if (s.x.size() < 3) return "the reach to draw is empty";
   const int panel_w = 520, panel_h = 560, top = 56;
   cv::Mat img(panel_h + top, 3 * panel_w, CV_8UC3, cv::Scalar(255, 255, 255));
   std::vector<vec3> path = wrist_path(arm, s);
   // Torso outline (right shoulder at the origin, body midline 18 cm to its left).
-  const vec3 mid(0, 0.18, 0), left_shoulder(0, 0.36, 0), pelvis(0, 0.18, -0.50), head(0, 0.18, 0.22);
+  const vec3 mid(0, 0.18, 0), left_shoulder(0, 0.36, 0), pelvis(0, 0.18, -0.50),
+      head(0, 0.18, 0.22);
   // Fit every drawn point into a panel.
   projection pr;
   std::vector<vec3> pts = path;
@@ -89,8 +96,9 @@ std::optional<std::string> render_preview(const arm_model& arm, const reach_solu
     const double ox = f * panel_w;
     pr.cx = ox + margin - pr.scale * x0;
     pr.cy = top + margin + 30 + pr.scale * y1;
-    if (f > 0) cv::line(img, cv::Point(static_cast<int>(ox), top), cv::Point(static_cast<int>(ox), top + panel_h),
-                        cv::Scalar(210, 210, 210), 1);
+    if (f > 0)
+      cv::line(img, cv::Point(static_cast<int>(ox), top),
+               cv::Point(static_cast<int>(ox), top + panel_h), cv::Scalar(210, 210, 210), 1);
     // Shoulder frame axes, 10 cm.
     line(img, pr, vec3::Zero(), vec3(0.1, 0, 0), cv::Scalar(40, 40, 220), 2);
     line(img, pr, vec3::Zero(), vec3(0, 0.1, 0), cv::Scalar(40, 160, 40), 2);
@@ -110,11 +118,13 @@ std::optional<std::string> render_preview(const arm_model& arm, const reach_solu
         for (int b = 1; b < 8; b <<= 1)
           if (!(i & b)) line(img, pr, corner(i), corner(i | b), cube_colour[c], 2);
       auto at = pr(v.centre + vec3(0, -0.5 * v.side, 0.5 * v.side + 0.02));
-      text(img, v.name, cv::Point(static_cast<int>(at.x) + 6, static_cast<int>(at.y)), 0.7, cube_colour[c], 2);
+      text(img, v.name, cv::Point(static_cast<int>(at.x) + 6, static_cast<int>(at.y)), 0.7,
+           cube_colour[c], 2);
     }
     // Wrist path: all of it faint, the part travelled so far solid.
     for (std::size_t k = 0; k + 1 < path.size(); ++k)
-      line(img, pr, path[k], path[k + 1], k < frames[f] ? cv::Scalar(30, 30, 30) : cv::Scalar(200, 200, 200),
+      line(img, pr, path[k], path[k + 1],
+           k < frames[f] ? cv::Scalar(30, 30, 30) : cv::Scalar(200, 200, 200),
            k < frames[f] ? 2 : 1);
     dot(img, pr, target, 5, cv::Scalar(200, 60, 20));
     // The arm.
@@ -128,11 +138,13 @@ std::optional<std::string> render_preview(const arm_model& arm, const reach_solu
     text(img, fmt::format("t = {:.2f} s", static_cast<double>(frames[f]) * 0.004),
          cv::Point(static_cast<int>(ox) + panel_w - 150, top + 30), 0.7, cv::Scalar(30, 30, 30), 2);
   }
-  text(img, "x forward (red), y left (green), z up (blue); wrist marker (dark red), target (blue dot)",
+  text(img,
+       "x forward (red), y left (green), z up (blue); wrist marker (dark red), target (blue dot)",
        cv::Point(16, top + panel_h - 14), 0.5, cv::Scalar(90, 90, 90));
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", img, png)) return "cannot encode the preview as PNG";
-  return runtime::write_file_atomically(out, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  const auto png =
+      runtime::encode_png(img.data, img.cols, img.rows, img.step[0], runtime::pixel_format::bgr);
+  if (!png.ok()) return "cannot encode the preview as PNG: " + png.error;
+  return runtime::write_file_atomically(out, png.bytes);
 }
 
 }  // namespace maherp::sim

@@ -5,8 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <vector>
+
+#include "maherp/runtime/png.hpp"
 
 namespace maherp::timeline::detail {
 
@@ -98,18 +99,14 @@ void vline(cv::Mat& img, int x, int y0, int y1, rgb colour) {
 }
 
 result<std::string> encode_png(const cv::Mat& img) {
-  std::vector<unsigned char> bytes;
-  // Level 3 deflate: charts are large flat areas, which compress well even at low levels, and a
-  // 10-minute chart encodes in a few milliseconds.
-  const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 3};
-  bool ok = false;
-  try {
-    ok = cv::imencode(".png", img, bytes, params);
-  } catch (const cv::Exception& e) {
-    return result<std::string>::fail(fmt::format("PNG encoding failed: {}", e.what()));
-  }
-  if (!ok) return result<std::string>::fail("PNG encoding failed");
-  return result<std::string>::ok(std::string(bytes.begin(), bytes.end()));
+  if (img.depth() != CV_8U || (img.channels() != 1 && img.channels() != 3 && img.channels() != 4))
+    return result<std::string>::fail("PNG encoding failed: not an 8-bit gray, BGR or BGRA image");
+  const auto format = img.channels() == 1   ? runtime::pixel_format::gray
+                      : img.channels() == 3 ? runtime::pixel_format::bgr
+                                            : runtime::pixel_format::bgra;
+  auto png = runtime::encode_png(img.data, img.cols, img.rows, img.step[0], format);
+  if (!png.ok()) return result<std::string>::fail(png.error);
+  return result<std::string>::ok(std::move(png.bytes));
 }
 
 std::string check_size(double width, double height) {
