@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <bitset>
 #include <vector>
 
@@ -57,18 +58,26 @@ std::bitset<relation_count> members_of(std::vector<std::uint16_t> clauses) {
 
 struct class_tables {
   std::bitset<relation_count> ord_horn, pointisable, convex;
-  // splits: offsets into `pieces`, per class and relation.
-  std::array<std::vector<std::uint32_t>, 3> offset;
-  std::array<std::vector<relation>, 3> pieces;
+};
+
+// The splits of one class: offsets into `pieces`, per relation.
+struct split_table {
+  std::vector<std::uint32_t> offset;
+  std::vector<relation> pieces;
 };
 
 // A cover of r by the fewest maximal class members contained in r (exhaustive over combinations of
 // the maximal members), ordered by decreasing size.
 void build_splits(const std::bitset<relation_count>& members, std::vector<std::uint32_t>& offset,
                   std::vector<relation>& pieces) {
+  // The members, larger first (ties in numeric order), so that the members inside a relation
+  // come out in that order too.
   std::vector<std::uint16_t> list;
   for (unsigned r = 0; r < relation_count; ++r)
     if (members.test(r)) list.push_back(static_cast<std::uint16_t>(r));
+  std::stable_sort(list.begin(), list.end(), [](std::uint16_t x, std::uint16_t y) {
+    return std::popcount(x) > std::popcount(y);
+  });
   offset.assign(relation_count + 1, 0);
   pieces.clear();
   std::vector<std::uint16_t> inside, maximal, chosen;
@@ -81,11 +90,9 @@ void build_splits(const std::bitset<relation_count>& members, std::vector<std::u
     inside.clear();
     for (auto c : list)
       if (c != 0 && (c & r) == c) inside.push_back(c);
-    // Larger members first: a member is maximal iff no maximal member found before contains it
-    // (every proper superset inside r lies within some maximal member, and is larger).
-    std::stable_sort(inside.begin(), inside.end(), [](std::uint16_t x, std::uint16_t y) {
-      return std::popcount(x) > std::popcount(y);
-    });
+    // Larger members first (the order of `list`): a member is maximal iff no maximal member found
+    // before contains it (every proper superset inside r lies within some maximal member, and is
+    // larger).
     maximal.clear();
     for (auto c : inside) {
       bool is_max = true;
@@ -164,17 +171,48 @@ class_tables build() {
   t.ord_horn = members_of(ord_horn);
   t.pointisable = members_of(pointisable);
   t.convex = members_of(convex);
-  build_splits(t.ord_horn, t.offset[0], t.pieces[0]);
-  build_splits(t.convex, t.offset[1], t.pieces[1]);
-  std::bitset<relation_count> basics;
-  basics.set(0);
-  for (int b = 0; b < basic_count; ++b) basics.set(1u << b);
-  build_splits(basics, t.offset[2], t.pieces[2]);
   return t;
 }
 
 const class_tables& tables() {
   static const class_tables t = build();
+  return t;
+}
+
+split_table build_split_table(split_class c) {
+  std::bitset<relation_count> members;
+  switch (c) {
+    case split_class::ord_horn:
+      members = tables().ord_horn;
+      break;
+    case split_class::convex:
+      members = tables().convex;
+      break;
+    case split_class::basic:
+      members.set(0);
+      for (int b = 0; b < basic_count; ++b) members.set(1u << b);
+      break;
+  }
+  split_table t;
+  build_splits(members, t.offset, t.pieces);
+  return t;
+}
+
+// Each class's splits are built on first use (most runs only need ORD-Horn's).
+const split_table& split_tables(split_class c) {
+  switch (c) {
+    case split_class::convex: {
+      static const split_table t = build_split_table(split_class::convex);
+      return t;
+    }
+    case split_class::basic: {
+      static const split_table t = build_split_table(split_class::basic);
+      return t;
+    }
+    case split_class::ord_horn:
+      break;
+  }
+  static const split_table t = build_split_table(split_class::ord_horn);
   return t;
 }
 
@@ -203,10 +241,9 @@ bool is_in(split_class c, relation r) {
 }
 
 std::span<const relation> split(split_class c, relation r) {
-  const auto& t = tables();
-  const auto k = static_cast<std::size_t>(c);
-  const auto begin = t.offset[k][r.bits()], end = t.offset[k][r.bits() + 1u];
-  return {t.pieces[k].data() + begin, end - begin};
+  const auto& t = split_tables(c);
+  const auto begin = t.offset[r.bits()], end = t.offset[r.bits() + 1u];
+  return {t.pieces.data() + begin, end - begin};
 }
 
 }  // namespace maherp::compiler::allen
