@@ -24,7 +24,8 @@ namespace allen = maherp::compiler::allen;
 
 constexpr std::string_view usage =
     R"(usage: maherp allen FILE.csp [--pc-only] [--json] [--scenario] [--max-nodes N]
-                    [--time-limit S] [--restarts B] [--lookahead K] [--kernel NAME]
+                    [--time-limit S] [--restarts B] [--lookahead K] [--lookahead-after F]
+                    [--kernel NAME]
        maherp allen --generate --nodes N --degree D [--size S] [--seed K] [--count C] [-o PATH]
 
 Decides each Allen network of FILE.csp (the plain CSP format; several networks per file are
@@ -44,6 +45,10 @@ file cannot be read.
   --lookahead K  at every search node, try both branches of the K best candidate pairs first
                  and branch on the one that refines most; a failing branch fixes the other
                  (default 16; 0 turns it off)
+  --lookahead-after F
+                 start the look-ahead, restarting from the root, once F branches have failed
+                 (default 1: networks decided without a failed branch never pay for it; 0: from
+                 the root)
   --kernel NAME  the closure's inner loop: portable, avx2 or avx512 (default: the fastest this
                  processor runs); all give the same search, at different speeds
 
@@ -132,6 +137,7 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
       .option("restarts")
       .option("lookahead")
       .option("kernel")
+      .option("lookahead-after")
       .option("nodes")
       .option("degree")
       .option("size")
@@ -158,6 +164,11 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
   if (lookahead < 0 || lookahead > 100000 ||
       lookahead != static_cast<double>(static_cast<int>(lookahead)))
     throw usage_error{"--lookahead must be a whole number of candidate pairs in 0..100000"};
+  const double lookahead_after = number_option(
+      a, "lookahead-after", static_cast<double>(allen::search_options{}.lookahead_after));
+  if (lookahead_after < 0 || lookahead_after > 1e15 ||
+      lookahead_after != static_cast<double>(static_cast<std::uint64_t>(lookahead_after)))
+    throw usage_error{"--lookahead-after must be a whole number of failed branches in 0..10^15"};
   const double restarts = number_option(a, "restarts", 0);
   if (restarts < 0 || restarts > 1e15 ||
       restarts != static_cast<double>(static_cast<std::uint64_t>(restarts)))
@@ -205,6 +216,7 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
       o.restart_base = static_cast<std::uint64_t>(restarts);
       o.time_limit_seconds = time_limit;
       o.lookahead = static_cast<int>(lookahead);
+      o.lookahead_after = static_cast<std::uint64_t>(lookahead_after);
       o.kernel = kernel;
       r = allen::solve(csp.net, o);
     }

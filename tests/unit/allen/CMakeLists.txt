@@ -56,6 +56,14 @@ if(TARGET maherp)
   add_test(NAME allen_cli_kernel_bad
     COMMAND sh -c "\"$0\" allen --kernel sse9 \"$1\"; test $? -eq 2" $<TARGET_FILE:maherp> ${allen_fixtures}/allen1983.csp)
   set_tests_properties(allen_cli_kernel_bad PROPERTIES LABELS unit)
+  # --lookahead-after 0: probes from the root (Allen's network needs search); a fraction is a
+  # usage error.
+  add_test(NAME allen_cli_lookahead_after COMMAND maherp allen --lookahead-after 0 --json ${allen_fixtures}/allen1983.csp)
+  set_tests_properties(allen_cli_lookahead_after PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"lookahead_probes\": [1-9][0-9]*,.*\"verdict\": \"inconsistent\"" LABELS unit)
+  add_test(NAME allen_cli_lookahead_after_bad
+    COMMAND sh -c "\"$0\" allen --lookahead-after 0.5 \"$1\"; test $? -eq 2" $<TARGET_FILE:maherp> ${allen_fixtures}/allen1983.csp)
+  set_tests_properties(allen_cli_lookahead_after_bad PROPERTIES LABELS unit)
   add_test(NAME allen_cli_lookahead_bad
     COMMAND sh -c "\"$0\" allen --lookahead -1 \"$1\"; test $? -eq 2" $<TARGET_FILE:maherp> ${allen_fixtures}/allen1983.csp)
   set_tests_properties(allen_cli_lookahead_bad PROPERTIES LABELS unit)

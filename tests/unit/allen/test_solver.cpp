@@ -326,9 +326,10 @@ TEST(Solver, AgreesWithBruteForceOnRandomNetworks) {
     for (split_class c : {split_class::ord_horn, split_class::convex, split_class::basic}) {
       search_options o;
       o.split = c;
-      // look-ahead as by default, none, one candidate, switched on after 2 failures, or only
-      // at the root
+      // look-ahead as by default (from the first failure), none, one candidate from the root,
+      // switched on after 2 failures, or only at the root
       o.lookahead = k % 5 == 1 ? 0 : k % 5 == 2 ? 1 : 16;
+      if (k % 5 == 2) o.lookahead_after = 0;
       if (k % 5 == 3) o.lookahead_after = 2;
       if (k % 5 == 4) o.lookahead_depth = 1;
       const auto r = solve(net, o);
@@ -400,20 +401,36 @@ TEST(Solver, TimeLimitGivesUnknown) {
 
 TEST(Solver, LookaheadProbesAndForces) {
   // On model A networks near the hard region the look-ahead probes at every node and, on most
-  // networks, fixes some relations without branching; verdicts equal the plain search's.
-  search_options plain;
+  // networks, fixes some relations without branching; verdicts equal the plain search's. By
+  // default it starts at the first failed branch (with a restart): a search without one never
+  // probes, one with one always does; from the root (lookahead_after = 0) it probes at once.
+  search_options plain, from_root;
   plain.lookahead = 0;
+  from_root.lookahead_after = 0;
   std::uint64_t forced = 0;
-  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-    const network net = generate({30, 10.0, 6.5, seed});
+  int started = 0, not_needed = 0;
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    // near the hard region, and every fourth an easy network (d = 4)
+    const double d = seed % 4 == 0 ? 4.0 : 9.0 + static_cast<double>(seed % 3);
+    const network net = generate({30, d, 6.5, seed});
     const auto with = solve(net);
+    const auto root = solve(net, from_root);
     ASSERT_EQ(with.result, solve(net, plain).result) << "seed " << seed;
-    if (with.stats.nodes > 1) {
-      EXPECT_GT(with.stats.probes, 0u);
+    ASSERT_EQ(root.result, with.result) << "seed " << seed;
+    if (with.stats.nodes > 1 && with.stats.backtracks == 0) {
+      EXPECT_EQ(with.stats.probes, 0u) << "seed " << seed;
+      ++not_needed;
     }
-    forced += with.stats.forced;
+    if (with.stats.backtracks > 0) {
+      EXPECT_GT(with.stats.probes, 0u) << "seed " << seed;
+      ++started;
+    }
+    if (root.stats.nodes > 1) EXPECT_GT(root.stats.probes, 0u) << "seed " << seed;
+    forced += root.stats.forced;
   }
   EXPECT_GT(forced, 0u);
+  EXPECT_GT(started, 0);
+  EXPECT_GT(not_needed, 0);
 }
 
 TEST(Solver, NodeLimitGivesUnknown) {
@@ -428,7 +445,6 @@ TEST(Solver, NodeLimitGivesUnknown) {
   }
   EXPECT_GT(unknown, 0);
 }
-
 
 // The kernel changes only the speed: every available one gives the same search, node for node
 // and revision for revision, and the same witness (model A networks around the hard region).
