@@ -1,6 +1,7 @@
 // `maherp allen`: decides Allen networks in the plain CSP format, or generates model A networks.
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -80,6 +81,17 @@ double number_option(const args& a, std::string_view name, double fallback) {
   }
 }
 
+// A whole-number option in 0..max (checked before any conversion, so NaN and infinity are
+// usage errors too).
+std::uint64_t whole_option(const args& a, std::string_view name, std::uint64_t fallback, double max,
+                           std::string_view unit) {
+  if (!a.value(name)) return fallback;
+  const double x = number_option(a, name, 0);
+  if (!(x >= 0 && x <= max) || x != std::floor(x))
+    throw usage_error{fmt::format("--{} must be a whole number of {} in 0..{:g}", name, unit, max)};
+  return static_cast<std::uint64_t>(x);
+}
+
 int run_generate(const args& a, io& io) {
   if (!a.value("nodes") || !a.value("degree"))
     throw usage_error{"--generate needs --nodes and --degree"};
@@ -155,24 +167,16 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
   }
   if (a.positional().size() != 1) throw usage_error{"expected exactly one FILE.csp"};
   const std::string file = a.positional()[0];
-  const double max_nodes = number_option(a, "max-nodes", 0);
-  if (max_nodes < 0) throw usage_error{"--max-nodes must not be negative"};
+  const auto max_nodes = whole_option(a, "max-nodes", 0, 1e18, "search nodes");
   const double time_limit = number_option(a, "time-limit", 0);
   if (!(time_limit >= 0) || time_limit > 1e9)
     throw usage_error{"--time-limit must be a number of seconds in 0..1e9"};
-  const double lookahead = number_option(a, "lookahead", allen::search_options{}.lookahead);
-  if (lookahead < 0 || lookahead > 100000 ||
-      lookahead != static_cast<double>(static_cast<int>(lookahead)))
-    throw usage_error{"--lookahead must be a whole number of candidate pairs in 0..100000"};
-  const double lookahead_after = number_option(
-      a, "lookahead-after", static_cast<double>(allen::search_options{}.lookahead_after));
-  if (lookahead_after < 0 || lookahead_after > 1e15 ||
-      lookahead_after != static_cast<double>(static_cast<std::uint64_t>(lookahead_after)))
-    throw usage_error{"--lookahead-after must be a whole number of failed branches in 0..10^15"};
-  const double restarts = number_option(a, "restarts", 0);
-  if (restarts < 0 || restarts > 1e15 ||
-      restarts != static_cast<double>(static_cast<std::uint64_t>(restarts)))
-    throw usage_error{"--restarts must be a whole number of failed branches in 0..10^15"};
+  const auto lookahead =
+      whole_option(a, "lookahead", static_cast<std::uint64_t>(allen::search_options{}.lookahead),
+                   100000, "candidate pairs");
+  const auto lookahead_after = whole_option(
+      a, "lookahead-after", allen::search_options{}.lookahead_after, 1e15, "failed branches");
+  const auto restarts = whole_option(a, "restarts", 0, 1e15, "failed branches");
 
   allen::closure_kernel kernel = allen::path_consistency::best_kernel();
   if (const auto name = a.value("kernel")) {
@@ -212,11 +216,11 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
     } else {
       allen::search_options o;
       o.want_scenario = a.has("scenario");
-      o.node_limit = static_cast<std::uint64_t>(max_nodes);
-      o.restart_base = static_cast<std::uint64_t>(restarts);
+      o.node_limit = max_nodes;
+      o.restart_base = restarts;
       o.time_limit_seconds = time_limit;
       o.lookahead = static_cast<int>(lookahead);
-      o.lookahead_after = static_cast<std::uint64_t>(lookahead_after);
+      o.lookahead_after = lookahead_after;
       o.kernel = kernel;
       r = allen::solve(csp.net, o);
     }

@@ -64,6 +64,16 @@ if(TARGET maherp)
   add_test(NAME allen_cli_lookahead_after_bad
     COMMAND sh -c "\"$0\" allen --lookahead-after 0.5 \"$1\"; test $? -eq 2" $<TARGET_FILE:maherp> ${allen_fixtures}/allen1983.csp)
   set_tests_properties(allen_cli_lookahead_after_bad PROPERTIES LABELS unit)
+  # numbers that are not finite are usage errors too, before any conversion
+  foreach(bad max-nodes:nan max-nodes:inf restarts:nan lookahead:-inf)
+    string(REPLACE ":" ";" parts ${bad})
+    list(GET parts 0 option)
+    list(GET parts 1 value)
+    add_test(NAME allen_cli_${option}_${value}
+      COMMAND sh -c "\"$0\" allen --$1 $2 \"$3\" 2>&1; echo exit=$?" $<TARGET_FILE:maherp> ${option} ${value} ${allen_fixtures}/allen1983.csp)
+    set_tests_properties(allen_cli_${option}_${value} PROPERTIES
+      PASS_REGULAR_EXPRESSION "--${option} must be a whole number[^\n]*\n.*exit=2" LABELS unit)
+  endforeach()
   add_test(NAME allen_cli_lookahead_bad
     COMMAND sh -c "\"$0\" allen --lookahead -1 \"$1\"; test $? -eq 2" $<TARGET_FILE:maherp> ${allen_fixtures}/allen1983.csp)
   set_tests_properties(allen_cli_lookahead_bad PROPERTIES LABELS unit)
