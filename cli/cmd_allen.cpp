@@ -81,37 +81,35 @@ double number_option(const args& a, std::string_view name, double fallback) {
   }
 }
 
-// A whole-number option in 0..max (checked before any conversion, so NaN and infinity are
+// A whole-number option in lo..hi (checked before any conversion, so NaN and infinity are
 // usage errors too).
-std::uint64_t whole_option(const args& a, std::string_view name, std::uint64_t fallback, double max,
-                           std::string_view unit) {
+std::uint64_t whole_option(const args& a, std::string_view name, std::uint64_t fallback, double lo,
+                           double hi, std::string_view unit) {
   if (!a.value(name)) return fallback;
   const double x = number_option(a, name, 0);
-  if (!(x >= 0 && x <= max) || x != std::floor(x))
-    throw usage_error{fmt::format("--{} must be a whole number of {} in 0..{:g}", name, unit, max)};
+  if (!(x >= lo && x <= hi) || x != std::floor(x))
+    throw usage_error{
+        fmt::format("--{} must be a whole number of {} in {:g}..{:g}", name, unit, lo, hi)};
   return static_cast<std::uint64_t>(x);
 }
 
 int run_generate(const args& a, io& io) {
   if (!a.value("nodes") || !a.value("degree"))
     throw usage_error{"--generate needs --nodes and --degree"};
-  const double nodes = number_option(a, "nodes", 0);
+  const auto nodes = whole_option(a, "nodes", 0, 1, allen::max_nodes, "nodes");
   const double degree = number_option(a, "degree", 0);
+  // (a degree of n - 1 or more constrains every pair)
+  if (!(degree >= 0 && degree <= 1e6)) throw usage_error{"--degree must be a number in 0..1e6"};
   const double size = number_option(a, "size", 6.5);
-  const double seed = number_option(a, "seed", 1);
-  const double count = number_option(a, "count", 1);
-  if (nodes < 1 || nodes > allen::max_nodes || nodes != static_cast<int>(nodes))
-    throw usage_error{fmt::format("--nodes must be a whole number in 1..{}", allen::max_nodes)};
-  if (degree < 0) throw usage_error{"--degree must not be negative"};
-  if (size < 1 || size > 13) throw usage_error{"--size must lie in 1..13"};
-  if (seed < 0 || count < 1 || count > 100000)
-    throw usage_error{"--seed must be >= 0 and --count in 1..100000"};
+  if (!(size >= 1 && size <= 13)) throw usage_error{"--size must lie in 1..13"};
+  const auto seed = whole_option(a, "seed", 1, 0, 1e15, "seeds");
+  const auto count = whole_option(a, "count", 1, 1, 100000, "networks");
   const auto output = a.value("output");
   const int total = static_cast<int>(count);
   if (output && total > 1) std::filesystem::create_directories(*output);
   for (int k = 0; k < total; ++k) {
     const allen::model_a model{static_cast<int>(nodes), degree, size,
-                               static_cast<std::uint64_t>(seed) + static_cast<std::uint64_t>(k)};
+                               seed + static_cast<std::uint64_t>(k)};
     const std::string text = allen::write_csp(allen::generate(model), allen::describe(model));
     if (!output) {
       io.out << text;
@@ -167,16 +165,16 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
   }
   if (a.positional().size() != 1) throw usage_error{"expected exactly one FILE.csp"};
   const std::string file = a.positional()[0];
-  const auto max_nodes = whole_option(a, "max-nodes", 0, 1e18, "search nodes");
+  const auto max_nodes = whole_option(a, "max-nodes", 0, 0, 1e18, "search nodes");
   const double time_limit = number_option(a, "time-limit", 0);
   if (!(time_limit >= 0) || time_limit > 1e9)
     throw usage_error{"--time-limit must be a number of seconds in 0..1e9"};
   const auto lookahead =
-      whole_option(a, "lookahead", static_cast<std::uint64_t>(allen::search_options{}.lookahead),
+      whole_option(a, "lookahead", static_cast<std::uint64_t>(allen::search_options{}.lookahead), 0,
                    100000, "candidate pairs");
   const auto lookahead_after = whole_option(
-      a, "lookahead-after", allen::search_options{}.lookahead_after, 1e15, "failed branches");
-  const auto restarts = whole_option(a, "restarts", 0, 1e15, "failed branches");
+      a, "lookahead-after", allen::search_options{}.lookahead_after, 0, 1e15, "failed branches");
+  const auto restarts = whole_option(a, "restarts", 0, 0, 1e15, "failed branches");
 
   allen::closure_kernel kernel = allen::path_consistency::best_kernel();
   if (const auto name = a.value("kernel")) {
