@@ -274,7 +274,7 @@ void path_consistency::prepare(int n) {
   if (queued_.size() < cells) queued_.assign(cells, 0);
 }
 
-void path_consistency::push(std::uint32_t index, int weight) {
+[[gnu::always_inline]] inline void path_consistency::push(std::uint32_t index, int weight) {
   // A pair already queued in a heavier bucket moves to the lighter one (its old entry goes stale).
   if (queued_[index] != 0 && queued_[index] <= weight) return;
   queued_[index] = static_cast<std::uint8_t>(weight);
