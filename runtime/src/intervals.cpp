@@ -5,342 +5,91 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <map>
-#include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 #include <unordered_map>
 #include <unordered_set>
+
+#include "maherp/runtime/detail/json_reader.hpp"
+#include "maherp/runtime/read_file.hpp"
 
 namespace maherp::runtime {
 namespace {
 
 using json = nlohmann::json;
-
-// JSON pointer escaping (RFC 6901): '~' → "~0", '/' → "~1".
-std::string pointer_token(std::string_view key) {
-  std::string out;
-  out.reserve(key.size());
-  for (char c : key) {
-    if (c == '~') {
-      out += "~0";
-    } else if (c == '/') {
-      out += "~1";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
+using detail::json_object;
+using detail::problem_sink;
+using detail::type_phrase;
 
 std::string child(const std::string& at, std::string_view key) {
-  return at + "/" + pointer_token(key);
+  return detail::pointer_child(at, key);
 }
 std::string child(const std::string& at, std::size_t index) {
-  return at + "/" + std::to_string(index);
+  return detail::pointer_child(at, index);
 }
 
-// A value as it appears in a message: short, one line.
-std::string show(const json& v) {
-  std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
-  if (s.size() > 40) s = s.substr(0, 37) + "...";
-  return s;
-}
-
-std::string type_name(const json& v) {
-  if (v.is_number_integer()) return "integer";
-  if (v.is_number_float()) return "number";
-  return v.type_name();
-}
-
-// Collects problems up to the cap; past it, records one last "stopped" note and ignores the rest.
-class problem_sink {
- public:
-  void add(std::string location, std::string reason) {
-    if (problems_.size() < intervals_max_problems) {
-      problems_.push_back({std::move(location), std::move(reason)});
-    } else if (!truncated_) {
-      truncated_ = true;
-      problems_.push_back(
-          {"", fmt::format("too many problems; stopped after {}", intervals_max_problems)});
-    }
-  }
-  // A problem that leaves every value readable (an unknown field, a duplicate key): the semantic
-  // rules can still run after it.
-  void add_soft(std::string location, std::string reason) {
-    ++soft_;
-    add(std::move(location), std::move(reason));
-  }
-  bool full() const { return truncated_; }
-  bool empty() const { return problems_.empty(); }
-  // Only soft problems so far: every field was read with its type.
-  bool values_sound() const { return problems_.size() == soft_ && !truncated_; }
-  std::vector<intervals_problem> take() { return std::move(problems_); }
-
- private:
-  std::vector<intervals_problem> problems_;
-  std::size_t soft_ = 0;
-  bool truncated_ = false;
-};
-
-// Tracks the JSON pointer of the value being parsed, to locate duplicate keys (which nlohmann
-// would otherwise silently collapse to the last one).
-class duplicate_key_finder {
- public:
-  explicit duplicate_key_finder(problem_sink& sink) : sink_(sink) {}
-
-  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-        frames_.push_back({false, 0, {}, {}});
-        break;
-      case json::parse_event_t::array_start:
-        frames_.push_back({true, 0, {}, {}});
-        break;
-      case json::parse_event_t::key: {
-        auto& f = frames_.back();
-        f.key = parsed.get<std::string>();
-        if (!f.keys.insert(f.key).second) {
-          sink_.add_soft(path(), fmt::format("duplicate key '{}'", f.key));
-        }
-        break;
-      }
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        frames_.pop_back();
-        element_done();
-        break;
-      case json::parse_event_t::value:
-        element_done();
-        break;
-    }
-    return true;
-  }
-
- private:
-  struct frame {
-    bool array;
-    std::size_t index;
-    std::string key;
-    std::set<std::string> keys;
-  };
-
-  void element_done() {
-    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
-  }
-
-  std::string path() const {
-    std::string p;
-    for (const auto& f : frames_) {
-      p += '/';
-      p += f.array ? std::to_string(f.index) : pointer_token(f.key);
-    }
-    return p;
-  }
-
-  problem_sink& sink_;
-  std::vector<frame> frames_;
-};
-
-// Byte offset → "line L, column C" (1-based; columns count bytes).
-std::string line_column(std::string_view text, std::size_t byte) {
-  byte = std::min(byte, text.size());
-  std::size_t line = 1, column = 1;
-  for (std::size_t i = 0; i < byte; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return fmt::format("line {}, column {}", line, column);
-}
-
-// Structural reading of the parsed document into the structs; semantic rules come after.
+// Structural reading of the parsed document into the structs; semantic rules come after. Each
+// object kind has its own function, so that a new version adds fields in one place.
 class reader {
  public:
   explicit reader(problem_sink& sink) : sink_(sink) {}
 
   std::optional<intervals_file> read(const json& root) {
-    if (!root.is_object()) {
-      sink_.add("", fmt::format("the document must be a JSON object, not {}", type_name(root)));
-      return std::nullopt;
+    json_object doc(root, "", sink_,
+                    {"format", "version", "task", "dt", "labels", "tracks", "beliefs"},
+                    detail::extensions::ignored, "a JSON object");
+    if (!doc.ok()) return std::nullopt;
+    const json* format = doc.required("format");
+    if (!format) return std::nullopt;
+    if (!format->is_string() || format->get<std::string>() != intervals_format_name) {
+      sink_.add("/format", fmt::format("expected \"{}\", found {}", intervals_format_name,
+                                       detail::show_value(*format)));
+      return std::nullopt;  // another kind of file: the rest would only be noise
     }
-    known_fields(root, "", {"format", "version", "task", "dt", "labels", "tracks", "beliefs"});
-    const json* format = field(root, "", "format", true);
-    if (format) {
-      if (!format->is_string() || format->get<std::string>() != intervals_format_name) {
-        sink_.add("/format",
-                  fmt::format("expected \"{}\", found {}", intervals_format_name, show(*format)));
-        return std::nullopt;  // another kind of file: the rest would only be noise
-      }
-    } else {
-      return std::nullopt;
-    }
-    if (const json* version = field(root, "", "version", true)) {
-      if (!version->is_number_integer() ||
-          version->get<std::int64_t>() != intervals_format_version) {
-        sink_.add("/version", fmt::format("unsupported version {}: this maherp reads version {}",
-                                          show(*version), intervals_format_version));
-        return std::nullopt;
-      }
-    } else {
+    const json* version = doc.required("version");
+    if (!version) return std::nullopt;
+    if (!version->is_number_integer() || version->get<std::int64_t>() != intervals_format_version) {
+      sink_.add("/version", fmt::format("unsupported version {}: this maherp reads version {}",
+                                        detail::show_value(*version), intervals_format_version));
       return std::nullopt;
     }
 
     intervals_file file;
-    if (const json* task = field(root, "", "task", true)) string_value(*task, "/task", file.task);
-    if (const json* dt = field(root, "", "dt", true)) {
-      if (!dt->is_number()) {
-        sink_.add("/dt", fmt::format("must be a number of seconds, not {}", type_name(*dt)));
-      } else {
-        file.dt = dt->get<double>();
+    if (auto task = doc.string("task")) file.task = std::move(*task);
+    if (auto dt = doc.number("dt")) file.dt = *dt;
+    if (doc.has("labels")) {
+      if (auto names = doc.strings("labels")) file.labels = std::move(*names);
+    }
+    if (const json* tracks = doc.array("tracks", "an array of tracks")) {
+      for (std::size_t i = 0; i < tracks->size() && !sink_.full(); ++i) {
+        file.tracks.push_back(read_track((*tracks)[i], child("/tracks", i)));
       }
     }
-    if (const json* labels = field(root, "", "labels", false)) {
-      std::vector<std::string> names;
-      if (string_array(*labels, "/labels", names)) file.labels = std::move(names);
-    }
-    if (const json* tracks = field(root, "", "tracks", true)) {
-      if (!tracks->is_array()) {
-        sink_.add("/tracks", fmt::format("must be an array of tracks, not {}", type_name(*tracks)));
-      } else {
-        for (std::size_t i = 0; i < tracks->size() && !sink_.full(); ++i) {
-          file.tracks.push_back(read_track((*tracks)[i], child("/tracks", i)));
-        }
-      }
-    }
-    if (const json* b = field(root, "", "beliefs", false)) {
+    if (const json* b = doc.optional("beliefs")) {
       if (b->is_object()) {
         file.belief_sets.push_back(read_beliefs(*b, "/beliefs"));
       } else if (b->is_array()) {
         for (std::size_t i = 0; i < b->size() && !sink_.full(); ++i) {
-          const json& one = (*b)[i];
-          std::string at = child("/beliefs", i);
-          if (!one.is_object()) {
-            sink_.add(at, fmt::format("must be a beliefs object, not {}", type_name(one)));
-            continue;
-          }
-          file.belief_sets.push_back(read_beliefs(one, at));
+          file.belief_sets.push_back(read_beliefs((*b)[i], child("/beliefs", i)));
         }
       } else {
-        sink_.add("/beliefs",
-                  fmt::format("must be an object (or an array of them), not {}", type_name(*b)));
+        sink_.add("/beliefs", fmt::format("must be a beliefs object (or an array of them), not {}",
+                                          type_phrase(*b)));
       }
     }
     return file;
   }
 
  private:
-  // Fields whose name starts with "x-" are extensions that the reader ignores; any other name
-  // outside `known` is an error (a misspelt "confidnce" would otherwise silently default to 1).
-  void known_fields(const json& object, const std::string& at,
-                    std::initializer_list<std::string_view> known) {
-    for (auto it = object.begin(); it != object.end(); ++it) {
-      const std::string& key = it.key();
-      if (key.starts_with("x-")) continue;
-      if (std::find(known.begin(), known.end(), key) == known.end()) {
-        std::string list;
-        for (auto k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-        sink_.add_soft(child(at, key),
-                       fmt::format("unknown field '{}' (known here: {})", key, list));
-      }
-    }
-  }
-
-  const json* field(const json& object, const std::string& at, const char* name, bool required) {
-    auto it = object.find(name);
-    if (it == object.end()) {
-      if (required) sink_.add(at, fmt::format("missing required field '{}'", name));
-      return nullptr;
-    }
-    return &*it;
-  }
-
-  bool string_value(const json& v, const std::string& at, std::string& out) {
-    if (!v.is_string()) {
-      sink_.add(at, fmt::format("must be a string, not {}", type_name(v)));
-      return false;
-    }
-    out = v.get<std::string>();
-    return true;
-  }
-
-  bool string_array(const json& v, const std::string& at, std::vector<std::string>& out) {
-    if (!v.is_array()) {
-      sink_.add(at, fmt::format("must be an array of strings, not {}", type_name(v)));
-      return false;
-    }
-    bool ok = true;
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      std::string s;
-      if (string_value(v[i], child(at, i), s)) {
-        out.push_back(std::move(s));
-      } else {
-        ok = false;
-      }
-    }
-    return ok;
-  }
-
-  // A sample index or level: a JSON integer in [0, max].
-  bool integer_value(const json& v, const std::string& at, std::int64_t max, std::int64_t& out) {
-    if (!v.is_number_integer()) {
-      sink_.add(at,
-                fmt::format("must be a non-negative integer, not {} {}", type_name(v), show(v)));
-      return false;
-    }
-    if (v.is_number_unsigned()) {
-      auto u = v.get<std::uint64_t>();
-      if (u > static_cast<std::uint64_t>(max)) {
-        sink_.add(at, fmt::format("{} is too large (at most {})", u, max));
-        return false;
-      }
-      out = static_cast<std::int64_t>(u);
-      return true;
-    }
-    auto s = v.get<std::int64_t>();
-    if (s < 0) {
-      sink_.add(at, fmt::format("must be non-negative, not {}", s));
-      return false;
-    }
-    if (s > max) {
-      sink_.add(at, fmt::format("{} is too large (at most {})", s, max));
-      return false;
-    }
-    out = s;
-    return true;
-  }
-
-  bool optional_stream(const json& object, const std::string& at, std::optional<std::string>& out) {
-    auto it = object.find("stream");
-    if (it == object.end() || it->is_null()) return true;
-    std::string s;
-    if (!string_value(*it, child(at, "stream"), s)) return false;
-    out = std::move(s);
-    return true;
-  }
-
   track read_track(const json& v, const std::string& at) {
     track t;
-    if (!v.is_object()) {
-      sink_.add(at, fmt::format("must be a track object, not {}", type_name(v)));
-      return t;
-    }
-    known_fields(v, at, {"name", "intervals"});
-    if (const json* name = field(v, at, "name", true))
-      string_value(*name, child(at, "name"), t.name);
-    if (const json* list = field(v, at, "intervals", true)) {
-      std::string list_at = child(at, "intervals");
-      if (!list->is_array()) {
-        sink_.add(list_at, fmt::format("must be an array of intervals, not {}", type_name(*list)));
-      } else {
-        t.intervals.reserve(list->size());
-        for (std::size_t i = 0; i < list->size() && !sink_.full(); ++i) {
-          t.intervals.push_back(read_interval((*list)[i], child(list_at, i)));
-        }
+    json_object o(v, at, sink_, {"name", "intervals"}, detail::extensions::ignored,
+                  "a track object");
+    if (!o.ok()) return t;
+    if (auto name = o.string("name")) t.name = std::move(*name);
+    if (const json* list = o.array("intervals", "an array of intervals")) {
+      t.intervals.reserve(list->size());
+      for (std::size_t i = 0; i < list->size() && !sink_.full(); ++i) {
+        t.intervals.push_back(read_interval((*list)[i], child(o.at("intervals"), i)));
       }
     }
     return t;
@@ -348,63 +97,44 @@ class reader {
 
   interval read_interval(const json& v, const std::string& at) {
     interval iv;
-    if (!v.is_object()) {
-      sink_.add(at, fmt::format("must be an interval object, not {}", type_name(v)));
-      return iv;
-    }
-    known_fields(v, at, {"label", "level", "stream", "start", "end", "confidence"});
-    if (const json* label = field(v, at, "label", true)) {
-      string_value(*label, child(at, "label"), iv.label);
-    }
-    if (const json* level = field(v, at, "level", true)) {
-      std::int64_t l = 0;
-      if (integer_value(*level, child(at, "level"), 1000, l)) iv.level = static_cast<int>(l);
-    }
-    optional_stream(v, at, iv.stream);
-    if (const json* start = field(v, at, "start", true)) {
-      integer_value(*start, child(at, "start"), intervals_max_sample, iv.start);
-    }
-    if (const json* end = field(v, at, "end", true)) {
-      integer_value(*end, child(at, "end"), intervals_max_sample, iv.end);
-    }
-    if (const json* c = field(v, at, "confidence", false)) {
-      if (!c->is_number()) {
-        sink_.add(child(at, "confidence"),
-                  fmt::format("must be a number in [0, 1], not {}", type_name(*c)));
-      } else {
-        iv.confidence = c->get<double>();
-      }
-    }
+    json_object o(v, at, sink_, {"label", "level", "stream", "start", "end", "confidence"},
+                  detail::extensions::ignored, "an interval object");
+    if (!o.ok()) return iv;
+    if (auto label = o.string("label")) iv.label = std::move(*label);
+    if (auto level = o.integer("level", 0, intervals_max_level)) iv.level = static_cast<int>(*level);
+    if (auto stream = o.string_or_null("stream")) iv.stream = std::move(*stream);
+    if (auto start = o.integer("start", 0, intervals_max_sample)) iv.start = *start;
+    if (auto end = o.integer("end", 0, intervals_max_sample)) iv.end = *end;
+    if (auto c = o.number_or("confidence", 1.0)) iv.confidence = *c;
     return iv;
   }
 
   beliefs read_beliefs(const json& v, const std::string& at) {
     beliefs b;
-    known_fields(v, at, {"track", "stream", "labels", "start", "values"});
-    if (const json* t = field(v, at, "track", true)) string_value(*t, child(at, "track"), b.track);
-    optional_stream(v, at, b.stream);
-    bool labels_ok = false;
-    if (const json* labels = field(v, at, "labels", true)) {
-      labels_ok = string_array(*labels, child(at, "labels"), b.labels);
-    }
-    if (const json* start = field(v, at, "start", true)) {
-      integer_value(*start, child(at, "start"), intervals_max_sample, b.start);
-    }
-    const json* values = field(v, at, "values", true);
-    if (!values || !labels_ok) return b;
-    std::string values_at = child(at, "values");
-    if (!values->is_array()) {
-      sink_.add(values_at, fmt::format("must be an array of rows, not {}", type_name(*values)));
-      return b;
-    }
+    json_object o(v, at, sink_, {"track", "stream", "labels", "start", "values"},
+                  detail::extensions::ignored, "a beliefs object");
+    if (!o.ok()) return b;
+    if (auto t = o.string("track")) b.track = std::move(*t);
+    if (auto stream = o.string_or_null("stream")) b.stream = std::move(*stream);
+    auto labels = o.strings("labels");
+    if (labels) b.labels = std::move(*labels);
+    if (auto start = o.integer("start", 0, intervals_max_sample)) b.start = *start;
+    const json* values = o.array("values", "an array of rows");
+    if (!values || !labels) return b;
+    read_rows(*values, o.at("values"), b);
+    return b;
+  }
+
+  // The rows of a beliefs block: one probability per label each.
+  void read_rows(const json& values, const std::string& values_at, beliefs& b) {
     const std::size_t columns = b.labels.size();
-    b.values.reserve(values->size() * columns);
-    for (std::size_t r = 0; r < values->size() && !sink_.full(); ++r) {
-      const json& row = (*values)[r];
+    b.values.reserve(values.size() * columns);
+    for (std::size_t r = 0; r < values.size() && !sink_.full(); ++r) {
+      const json& row = values[r];
       std::string row_at = child(values_at, r);
       if (!row.is_array()) {
         sink_.add(row_at, fmt::format("must be an array of {} probabilities, not {}", columns,
-                                      type_name(row)));
+                                      type_phrase(row)));
         b.values.insert(b.values.end(), columns, 0.0);
         continue;
       }
@@ -415,20 +145,21 @@ class reader {
         continue;
       }
       for (std::size_t c = 0; c < columns; ++c) {
-        const json& x = row[c];
-        if (!x.is_number()) {
-          sink_.add(child(row_at, c), fmt::format("must be a probability, not {}", type_name(x)));
-          b.values.push_back(0.0);
-        } else {
-          b.values.push_back(x.get<double>());
-        }
+        auto x = detail::read_number(row[c], child(row_at, c), sink_);
+        b.values.push_back(x ? *x : 0.0);
       }
     }
-    return b;
   }
 
   problem_sink& sink_;
 };
+
+std::vector<intervals_problem> to_problems(std::vector<detail::json_problem> problems) {
+  std::vector<intervals_problem> out;
+  out.reserve(problems.size());
+  for (auto& p : problems) out.push_back({std::move(p.location), std::move(p.reason)});
+  return out;
+}
 
 void validate_into(const intervals_file& file, problem_sink& sink) {
   if (file.task.empty()) sink.add("/task", "must not be empty");
@@ -577,65 +308,37 @@ std::string dump_stream(const std::optional<std::string>& s) {
 
 intervals_read_result parse_intervals(std::string_view json_text) {
   intervals_read_result result;
-  problem_sink sink;
-  json root;
-  try {
-    duplicate_key_finder finder(sink);
-    root = json::parse(json_text.begin(), json_text.end(),
-                       [&finder](int depth, json::parse_event_t event, json& parsed) {
-                         return finder(depth, event, parsed);
-                       });
-  } catch (const json::parse_error& e) {
-    std::string what = e.what();
-    // nlohmann's text starts "[json.exception.parse_error.101] parse error at line 1, ...: ";
-    // keep only the explanation after the last ": " prefix it adds.
-    auto pos = what.find("parse error");
-    if (pos != std::string::npos) {
-      auto colon = what.find(": ", pos);
-      if (colon != std::string::npos) what = what.substr(colon + 2);
-    }
-    result.problems.push_back(
-        {"", fmt::format("not valid JSON at {}: {}",
-                         line_column(json_text, e.byte ? e.byte - 1 : 0), what)});
-    return result;
-  } catch (const std::exception& e) {
-    result.problems.push_back({"", fmt::format("not valid JSON: {}", e.what())});
+  problem_sink sink(intervals_max_problems);
+  std::optional<json> root = detail::parse_json(json_text, sink);
+  if (!root) {
+    result.problems = to_problems(sink.take());
     return result;
   }
   reader r(sink);
-  std::optional<intervals_file> file = r.read(root);
+  std::optional<intervals_file> file = r.read(*root);
   // The semantic rules run only when every value was read: a missing "end" read as 0 would
   // otherwise also be reported as "end must be greater than start".
   if (file && sink.values_sound()) validate_into(*file, sink);
-  result.problems = sink.take();
+  result.problems = to_problems(sink.take());
   if (result.problems.empty() && file) result.file = std::move(file);
   return result;
 }
 
 intervals_read_result read_intervals_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::error_code ec;
-  if (!in || std::filesystem::is_directory(path, ec)) {
+  read_file_result text = read_file(path);
+  if (!text) {
     intervals_read_result result;
     result.io_error = true;
-    result.problems.push_back({"", fmt::format("cannot read '{}'", path.string())});
+    result.problems.push_back({"", std::move(text.error)});
     return result;
   }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) {
-    intervals_read_result result;
-    result.io_error = true;
-    result.problems.push_back({"", fmt::format("cannot read '{}'", path.string())});
-    return result;
-  }
-  return parse_intervals(buffer.str());
+  return parse_intervals(*text.text);
 }
 
 std::vector<intervals_problem> validate_intervals(const intervals_file& file) {
-  problem_sink sink;
+  problem_sink sink(intervals_max_problems);
   validate_into(file, sink);
-  return sink.take();
+  return to_problems(sink.take());
 }
 
 std::string write_intervals(const intervals_file& file) {

@@ -143,14 +143,14 @@ TEST(intervals_reader, rejects_end_not_after_start) {
 
 TEST(intervals_reader, rejects_non_integer_negative_and_huge_sample_indices) {
   expect_problem(replaced(valid_text(), "\"start\": 41,", "\"start\": 41.5,"),
-                 "/tracks/0/intervals/1/start", "must be a non-negative integer");
+                 "/tracks/0/intervals/1/start", "must be an integer, not a number 41.5");
   expect_problem(replaced(valid_text(), "\"start\": 41,", "\"start\": -3,"),
-                 "/tracks/0/intervals/1/start", "must be non-negative");
+                 "/tracks/0/intervals/1/start", "-3 is below 0");
   expect_problem(replaced(valid_text(), "\"end\": 60 }", "\"end\": 18446744073709551615 }"),
-                 "/tracks/0/intervals/1/end", "too large");
+                 "/tracks/0/intervals/1/end", "18446744073709551615 is above 1099511627776");
   expect_problem(
       replaced(valid_text(), "\"level\": 1, \"stream\": null", "\"level\": -1, \"stream\": null"),
-      "/tracks/0/intervals/2/level", "must be non-negative");
+      "/tracks/0/intervals/2/level", "-1 is below 0");
 }
 
 TEST(intervals_reader, rejects_confidence_outside_unit_interval) {

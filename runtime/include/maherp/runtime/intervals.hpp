@@ -20,6 +20,9 @@ inline constexpr int intervals_format_version = 1;
 // that every sample index, difference and `index * dt` stays exact in int64 and double.
 inline constexpr std::int64_t intervals_max_sample = std::int64_t{1} << 40;
 
+// Largest `level` the reader accepts (far above any task's hierarchy).
+inline constexpr std::int64_t intervals_max_level = 1000;
+
 // Tolerance on |sum(row) - 1| for a beliefs row. Loose enough for hand-written three-decimal rows
 // such as [0.333, 0.333, 0.334], tight enough to catch an unnormalised row.
 inline constexpr double beliefs_row_sum_tolerance = 1e-3;
