@@ -1,14 +1,13 @@
 // The `maherp.tables` JSON form: deterministic writer, and a loader that turns JSON into tables.
 #include <fmt/format.h>
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <unordered_map>
 
+#include "maherp/runtime/detail/json_reader.hpp"
+#include "maherp/runtime/read_file.hpp"
 #include "maherp/runtime/tables_binary.hpp"
 #include "maherp/runtime/tables_json.hpp"
 #include "tables_detail.hpp"
@@ -223,489 +222,518 @@ std::string write_tables(const tables& t) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Loader: JSON to tables, checking types, sizes and names; then validate_tables for the rules.
+// Loader: JSON to tables, checking types, sizes and names (every problem, each at its JSON
+// pointer); then, when the structure is sound, validate_tables for the rules.
 
 namespace {
 
-using detail::at;
-using detail::bad_field;
+using detail::json_object;
+using detail::pointer_child;
+using detail::problem_sink;
 
-const char* type_name(const json& v) {
-  switch (v.type()) {
-    case json::value_t::null:
-      return "null";
-    case json::value_t::object:
-      return "an object";
-    case json::value_t::array:
-      return "an array";
-    case json::value_t::string:
-      return "a string";
-    case json::value_t::boolean:
-      return "a boolean";
-    case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-      return "an integer";
-    case json::value_t::number_float:
-      return "a number";
-    default:
-      return "an unexpected value";
-  }
-}
+std::string at(const std::string& base, std::string_view key) { return pointer_child(base, key); }
+std::string at(const std::string& base, std::size_t index) { return pointer_child(base, index); }
 
-void expect_object(const json& v, const std::string& where) {
-  if (!v.is_object())
-    throw bad_field{where, fmt::format("must be an object, not {}", type_name(v))};
-}
+constexpr std::int64_t int_max = std::numeric_limits<int>::max();
 
-const json& array_of(const json& v, const std::string& where) {
-  if (!v.is_array()) throw bad_field{where, fmt::format("must be an array, not {}", type_name(v))};
-  return v;
-}
+// Reads the structure of a tables document into `t`. Problems go to the sink; whatever could not
+// be read is left empty, and a part that depends on it (a list of label names, a matrix of a
+// given size) is skipped, so that one mistake is reported once.
+class loader {
+ public:
+  loader(problem_sink& sink, tables& t) : sink_(sink), t_(t) {}
 
-const json& field(const json& obj, const std::string& base, std::string_view key) {
-  auto it = obj.find(key);
-  if (it == obj.end()) throw bad_field{at(base, key), "is missing"};
-  return *it;
-}
-
-std::string string_of(const json& v, const std::string& where) {
-  if (!v.is_string()) throw bad_field{where, fmt::format("must be a string, not {}", type_name(v))};
-  return v.get<std::string>();
-}
-
-std::int64_t integer_of(const json& v, const std::string& where, std::int64_t lo, std::int64_t hi) {
-  std::int64_t x = 0;
-  if (v.is_number_unsigned()) {
-    auto u = v.get<std::uint64_t>();
-    if (u > static_cast<std::uint64_t>(hi))
-      throw bad_field{where, fmt::format("{} is above {}", u, hi)};
-    x = static_cast<std::int64_t>(u);
-  } else if (v.is_number_integer()) {
-    x = v.get<std::int64_t>();
-  } else {
-    throw bad_field{where, fmt::format("must be a whole number, not {}", type_name(v))};
-  }
-  if (x < lo) throw bad_field{where, fmt::format("{} is below {}", x, lo)};
-  if (x > hi) throw bad_field{where, fmt::format("{} is above {}", x, hi)};
-  return x;
-}
-
-int int_of(const json& v, const std::string& where, int lo, int hi) {
-  return static_cast<int>(integer_of(v, where, lo, hi));
-}
-
-double number_of(const json& v, const std::string& where) {
-  if (!v.is_number()) throw bad_field{where, fmt::format("must be a number, not {}", type_name(v))};
-  double x = v.get<double>();
-  if (!std::isfinite(x)) throw bad_field{where, "must be a finite number"};
-  return x;
-}
-
-// Reads an array of numbers of a known length.
-void numbers_of(const json& v, const std::string& where, std::size_t expected, const char* what,
-                std::vector<double>& out) {
-  array_of(v, where);
-  if (v.size() != expected) {
-    throw bad_field{where,
-                    fmt::format("has {} entries, but {} needs {}", v.size(), what, expected)};
-  }
-  out.resize(expected);
-  std::size_t k = 0;
-  for (const auto& e : v) {
-    if (e.is_number_float()) {
-      double x = e.get<double>();
-      if (!std::isfinite(x)) throw bad_field{at(where, k), "must be a finite number"};
-      out[k] = x;
-    } else {
-      out[k] = number_of(e, at(where, k));
+  void read(const json& root) {
+    json_object doc(root, "", sink_,
+                    {"format", "version", "task", "dt", "source", "observation", "streams",
+                     "levels", "labels", "admissible", "composites", "predictors"});
+    if (!doc.ok()) return;
+    const json* f = doc.required("format");
+    if (!f) return;
+    if (!f->is_string() || f->get<std::string>() != tables_format_name) {
+      sink_.add("/format", fmt::format("is {}, not \"{}\": this is not a tables file",
+                                       detail::show_value(*f), tables_format_name));
+      return;  // another kind of file: the rest would only be noise
     }
-    ++k;
-  }
-}
-
-// Reads an n × n matrix of relation masks into row-major storage.
-void masks_of(const json& v, const std::string& where, std::size_t n, const char* what,
-              std::vector<relation_mask>& out) {
-  array_of(v, where);
-  if (v.size() != n)
-    throw bad_field{where, fmt::format("has {} rows, but {} needs {}", v.size(), what, n)};
-  out.resize(n * n);
-  std::size_t i = 0;
-  for (const auto& row : v) {
-    if (!row.is_array() || row.size() != n) {
-      const std::string rw = at(where, i);
-      array_of(row, rw);
-      throw bad_field{rw, fmt::format("has {} entries, but {} needs {}", row.size(), what, n)};
+    const json* ver = doc.required("version");
+    if (!ver) return;
+    if (!ver->is_number_integer() || ver->get<std::int64_t>() != tables_format_version) {
+      sink_.add("/version", fmt::format("is {}; this loader reads version {} only",
+                                        detail::show_value(*ver), tables_format_version));
+      return;
     }
-    std::size_t j = 0;
-    for (const auto& e : row) {
-      if (e.is_number_unsigned()) {
-        auto u = e.get<std::uint64_t>();
-        if (u > all_relations) {
-          throw bad_field{at(at(where, i), j),
-                          fmt::format("{} is not a relation mask (13 bits, at most 8191)", u)};
+    if (auto task = doc.string("task")) t_.task = std::move(*task);
+    if (auto dt = doc.number("dt")) t_.dt = *dt;
+    if (auto src = doc.object("source", {"file", "fnv1a64"}); src.ok()) {
+      if (auto file = src.string("file")) t_.source_file = std::move(*file);
+      if (auto hash = src.string("fnv1a64")) t_.source_hash = std::move(*hash);
+    }
+    read_channels(doc.object("observation", {"channels"}));
+
+    // Labels first: every other section refers to them by name.
+    const json* labels = doc.array("labels");
+    if (labels && labels->size() > tables_max_labels) {
+      sink_.add("/labels", fmt::format("has {} labels; at most {} are supported", labels->size(),
+                                       tables_max_labels));
+      labels = nullptr;
+    }
+    const json* streams = doc.array("streams");
+    if (streams && streams->size() > tables_max_labels) {
+      sink_.add("/streams", "has more streams than labels can fill");
+      streams = nullptr;
+    }
+    if (streams) read_stream_names(*streams);
+    const json* levels = doc.array("levels");
+    level_count_ = levels ? static_cast<int>(std::min<std::size_t>(levels->size(), tables_max_labels))
+                          : 0;
+    // Without the label list no name can be resolved: the sections that name labels would only
+    // repeat that problem.
+    if (!labels) return;
+    read_labels(*labels);
+    if (!names_ok_) return;
+    if (streams && streams_ok_) read_streams(*streams);
+    if (levels) read_levels(*levels);
+    read_admissible(doc.object("admissible", {"labels", "masks", "soft"}));
+    if (const json* composites = doc.array("composites")) read_composites(*composites);
+    if (const json* predictors = doc.array("predictors")) read_predictors(*predictors);
+  }
+
+ private:
+  void read_channels(const json_object& obs) {
+    const json* ch = obs.array("channels");
+    if (!ch) return;
+    for (std::size_t k = 0; k < ch->size(); ++k) {
+      json_object c((*ch)[k], at(obs.at("channels"), k), sink_, {"name", "unit"});
+      channel_table ct;
+      if (auto name = c.string("name")) ct.name = std::move(*name);
+      if (auto unit = c.string_or_null("unit", true)) ct.unit = unit->value_or("");
+      t_.channels.push_back(std::move(ct));
+    }
+  }
+
+  void read_stream_names(const json& streams) {
+    for (std::size_t s = 0; s < streams.size(); ++s) {
+      const std::string w = at("/streams", s);
+      stream_table st;
+      if (!streams[s].is_object()) {
+        sink_.add(w, fmt::format("must be an object, not {}", detail::type_phrase(streams[s])));
+        streams_ok_ = false;
+      } else if (auto it = streams[s].find("name"); it == streams[s].end()) {
+        sink_.add(w, "missing required field 'name'");
+        streams_ok_ = false;
+      } else if (auto name = detail::read_string(*it, at(w, "name"), sink_)) {
+        if (!stream_index_.emplace(*name, static_cast<int>(s)).second) {
+          sink_.add(at(w, "name"), fmt::format("stream '{}' is listed twice", *name));
         }
-        out[i * n + j] = static_cast<relation_mask>(u);
+        st.name = std::move(*name);
       } else {
-        out[i * n + j] =
-            static_cast<relation_mask>(integer_of(e, at(at(where, i), j), 0, all_relations));
+        streams_ok_ = false;
       }
-      ++j;
+      t_.streams.push_back(std::move(st));
     }
-    ++i;
   }
-}
 
-struct name_index {
-  std::unordered_map<std::string, int> labels;
-
-  int label(const json& v, const std::string& where) const {
-    std::string name = string_of(v, where);
-    auto it = labels.find(name);
-    if (it == labels.end())
-      throw bad_field{where, fmt::format("'{}' is not a label of these tables", name)};
+  // A name of a label of these tables: its index, or nullopt (reported).
+  std::optional<int> label(const json& v, const std::string& where) {
+    auto name = detail::read_string(v, where, sink_);
+    if (!name) return std::nullopt;
+    auto it = labels_.find(*name);
+    if (it == labels_.end()) {
+      sink_.add(where, fmt::format("'{}' is not a label of these tables", *name));
+      return std::nullopt;
+    }
     return it->second;
   }
-  std::vector<int> label_list(const json& v, const std::string& where) const {
-    array_of(v, where);
+
+  std::optional<std::vector<int>> label_list(const json_object& o, std::string_view key) {
+    const json* v = o.array(key);
+    if (!v) return std::nullopt;
     std::vector<int> out;
-    out.reserve(v.size());
-    std::size_t k = 0;
-    for (const auto& e : v) out.push_back(label(e, at(where, k++)));
-    return out;
-  }
-};
-
-pair_rule rule_of(const json& v, const std::string& where, const name_index& names) {
-  expect_object(v, where);
-  pair_rule r;
-  r.a = names.label(field(v, where, "a"), at(where, "a"));
-  r.b = names.label(field(v, where, "b"), at(where, "b"));
-  r.relations = static_cast<relation_mask>(
-      integer_of(field(v, where, "relations"), at(where, "relations"), 0, all_relations));
-  r.confidence = number_of(field(v, where, "confidence"), at(where, "confidence"));
-  return r;
-}
-
-tables from_json(const json& doc) {
-  expect_object(doc, "");
-  {
-    const json& f = field(doc, "", "format");
-    if (!f.is_string() || f.get<std::string>() != tables_format_name) {
-      throw bad_field{"/format", fmt::format("is {}, not \"{}\": this is not a tables file",
-                                             f.dump(), tables_format_name)};
-    }
-    const json& ver = field(doc, "", "version");
-    if (!ver.is_number_integer() || ver.get<std::int64_t>() != tables_format_version) {
-      throw bad_field{"/version", fmt::format("is {}; this loader reads version {} only",
-                                              ver.dump(), tables_format_version)};
-    }
-  }
-  tables t;
-  t.task = string_of(field(doc, "", "task"), "/task");
-  t.dt = number_of(field(doc, "", "dt"), "/dt");
-  {
-    const json& s = field(doc, "", "source");
-    expect_object(s, "/source");
-    t.source_file = string_of(field(s, "/source", "file"), "/source/file");
-    t.source_hash = string_of(field(s, "/source", "fnv1a64"), "/source/fnv1a64");
-  }
-  {
-    const json& obs = field(doc, "", "observation");
-    expect_object(obs, "/observation");
-    const json& ch = array_of(field(obs, "/observation", "channels"), "/observation/channels");
-    std::size_t k = 0;
-    for (const auto& c : ch) {
-      const std::string w = at("/observation/channels", k++);
-      expect_object(c, w);
-      channel_table ct;
-      ct.name = string_of(field(c, w, "name"), at(w, "name"));
-      const json& u = field(c, w, "unit");
-      if (!u.is_null()) ct.unit = string_of(u, at(w, "unit"));
-      t.channels.push_back(std::move(ct));
-    }
-  }
-
-  // Labels first: every other section refers to them by name.
-  const json& labels = array_of(field(doc, "", "labels"), "/labels");
-  if (labels.size() > tables_max_labels) {
-    throw bad_field{"/labels", fmt::format("has {} labels; at most {} are supported", labels.size(),
-                                           tables_max_labels)};
-  }
-  const json& streams = array_of(field(doc, "", "streams"), "/streams");
-  if (streams.size() > tables_max_labels)
-    throw bad_field{"/streams", "has more streams than labels can fill"};
-  std::unordered_map<std::string, int> stream_index;
-  for (std::size_t s = 0; s < streams.size(); ++s) {
-    const std::string w = at("/streams", s);
-    expect_object(streams[s], w);
-    std::string name = string_of(field(streams[s], w, "name"), at(w, "name"));
-    if (!stream_index.emplace(name, static_cast<int>(s)).second) {
-      throw bad_field{at(w, "name"), fmt::format("stream '{}' is listed twice", name)};
-    }
-    t.streams.push_back({std::move(name), {}, {}, {}});
-  }
-  const json& levels = array_of(field(doc, "", "levels"), "/levels");
-  const int level_count = static_cast<int>(std::min<std::size_t>(levels.size(), tables_max_labels));
-
-  name_index names;
-  t.labels.resize(labels.size());
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    const std::string w = at("/labels", i);
-    const json& l = labels[i];
-    expect_object(l, w);
-    label_table& lt = t.labels[i];
-    if (integer_of(field(l, w, "index"), at(w, "index"), 0,
-                   static_cast<std::int64_t>(tables_max_labels)) != static_cast<std::int64_t>(i)) {
-      throw bad_field{at(w, "index"), fmt::format("is {}, but the label is at position {}",
-                                                  field(l, w, "index").dump(), i)};
-    }
-    lt.name = string_of(field(l, w, "name"), at(w, "name"));
-    if (!names.labels.emplace(lt.name, static_cast<int>(i)).second) {
-      throw bad_field{at(w, "name"), fmt::format("label '{}' is listed twice", lt.name)};
-    }
-    lt.level = int_of(field(l, w, "level"), at(w, "level"), 0, std::max(0, level_count - 1));
-    const json& st = field(l, w, "stream");
-    if (!st.is_null()) {
-      std::string sn = string_of(st, at(w, "stream"));
-      auto it = stream_index.find(sn);
-      if (it == stream_index.end())
-        throw bad_field{at(w, "stream"), fmt::format("'{}' is not a stream", sn)};
-      lt.stream = it->second;
-    }
-    const std::string dw = at(w, "duration");
-    const json& d = field(l, w, "duration");
-    expect_object(d, dw);
-    lt.duration.min =
-        int_of(field(d, dw, "min"), at(dw, "min"), 1, std::numeric_limits<int>::max());
-    lt.duration.max = int_of(field(d, dw, "max"), at(dw, "max"), lt.duration.min,
-                             std::numeric_limits<int>::max());
-    const std::int64_t width = std::int64_t{lt.duration.max} - lt.duration.min + 1;
-    if (width > tables_max_support) {
-      throw bad_field{at(dw, "max"),
-                      fmt::format("the support [{}, {}] has {} samples; at most {} are supported",
-                                  lt.duration.min, lt.duration.max, width, tables_max_support)};
-    }
-    const auto n = static_cast<std::size_t>(width);
-    numbers_of(field(d, dw, "pmf"), at(dw, "pmf"), n, "the support [min, max]", lt.duration.pmf);
-    numbers_of(field(d, dw, "survival"), at(dw, "survival"), n, "the support [min, max]",
-               lt.duration.survival);
-    numbers_of(field(d, dw, "hazard"), at(dw, "hazard"), n, "the support [min, max]",
-               lt.duration.hazard);
-    derive_duration_logs(lt.duration);
-  }
-
-  for (std::size_t s = 0; s < streams.size(); ++s) {
-    const std::string w = at("/streams", s);
-    stream_table& st = t.streams[s];
-    st.labels = names.label_list(field(streams[s], w, "labels"), at(w, "labels"));
-    const std::size_t n = st.labels.size();
-    numbers_of(field(streams[s], w, "initial"), at(w, "initial"), n, "the stream's labels",
-               st.initial);
-    const std::string tw = at(w, "transitions");
-    const json& rows = array_of(field(streams[s], w, "transitions"), tw);
-    if (rows.size() != n) {
-      throw bad_field{tw, fmt::format("has {} rows, but the stream has {} labels", rows.size(), n)};
-    }
-    st.transitions.resize(n * (n + 1));
-    std::vector<double> row;
-    for (std::size_t i = 0; i < n; ++i) {
-      numbers_of(rows[i], at(tw, i), n + 1, "one column per label and one for 'end'", row);
-      std::copy(row.begin(), row.end(),
-                st.transitions.begin() + static_cast<std::ptrdiff_t>(i * (n + 1)));
-    }
-  }
-
-  for (std::size_t h = 0; h < levels.size(); ++h) {
-    const std::string w = at("/levels", h);
-    expect_object(levels[h], w);
-    level_table lt;
-    lt.index = int_of(field(levels[h], w, "index"), at(w, "index"), 0,
-                      static_cast<int>(tables_max_labels));
-    lt.name = string_of(field(levels[h], w, "name"), at(w, "name"));
-    lt.labels = names.label_list(field(levels[h], w, "labels"), at(w, "labels"));
-    const std::string cw = at(w, "composition");
-    const json& comp = array_of(field(levels[h], w, "composition"), cw);
-    for (std::size_t k = 0; k < comp.size(); ++k)
-      lt.composition.push_back(rule_of(comp[k], at(cw, k), names));
-    t.levels.push_back(std::move(lt));
-  }
-
-  {
-    const json& adm = field(doc, "", "admissible");
-    expect_object(adm, "/admissible");
-    const json& all = array_of(field(adm, "/admissible", "labels"), "/admissible/labels");
-    if (all.size() != t.labels.size()) {
-      throw bad_field{"/admissible/labels", fmt::format("has {} names, but there are {} labels",
-                                                        all.size(), t.labels.size())};
-    }
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      if (string_of(all[i], at("/admissible/labels", i)) != t.labels[i].name) {
-        throw bad_field{
-            at("/admissible/labels", i),
-            fmt::format("is {}, but label {} is '{}'", all[i].dump(), i, t.labels[i].name)};
+    out.reserve(v->size());
+    bool ok = true;
+    for (std::size_t k = 0; k < v->size() && !sink_.full(); ++k) {
+      if (auto i = label((*v)[k], at(o.at(key), k))) {
+        out.push_back(*i);
+      } else {
+        ok = false;
       }
     }
-    masks_of(field(adm, "/admissible", "masks"), "/admissible/masks", t.labels.size(),
-             "L × L (one per label pair)", t.admissible.masks);
-    const json& soft = array_of(field(adm, "/admissible", "soft"), "/admissible/soft");
-    for (std::size_t k = 0; k < soft.size(); ++k) {
-      t.admissible.soft.push_back(rule_of(soft[k], at("/admissible/soft", k), names));
+    if (!ok) return std::nullopt;
+    return out;
+  }
+
+  // An array of exactly `expected` finite numbers.
+  bool numbers(const json_object& o, std::string_view key, std::size_t expected, const char* what,
+               std::vector<double>& out) {
+    const json* v = o.array(key);
+    if (!v) return false;
+    return numbers_at(*v, o.at(key), expected, what, out);
+  }
+
+  bool numbers_at(const json& v, const std::string& where, std::size_t expected, const char* what,
+                  std::vector<double>& out) {
+    if (!detail::read_array(v, where, sink_)) return false;
+    if (v.size() != expected) {
+      sink_.add(where, fmt::format("has {} entries, but {} needs {}", v.size(), what, expected));
+      return false;
+    }
+    auto xs = detail::read_numbers(v, where, sink_);
+    if (!xs) return false;
+    out = std::move(*xs);
+    return true;
+  }
+
+  std::optional<relation_mask> mask(const json& e, const std::string& where) {
+    if (e.is_number_integer() && !e.is_number_unsigned() && e.get<std::int64_t>() < 0) {
+      sink_.add(where, fmt::format("{} is below 0", e.get<std::int64_t>()));
+      return std::nullopt;
+    }
+    if (e.is_number_integer() && e.get<std::uint64_t>() > all_relations) {
+      sink_.add(where, fmt::format("{} is not a relation mask (13 bits, at most {})",
+                                   e.get<std::uint64_t>(), all_relations));
+      return std::nullopt;
+    }
+    auto x = detail::read_integer(e, where, sink_, 0, all_relations);
+    if (!x) return std::nullopt;
+    return static_cast<relation_mask>(*x);
+  }
+
+  // An n × n matrix of relation masks into row-major storage.
+  void masks(const json_object& o, std::string_view key, std::size_t n, const char* what,
+             std::vector<relation_mask>& out) {
+    const json* v = o.array(key);
+    if (!v) return;
+    const std::string where = o.at(key);
+    if (v->size() != n) {
+      sink_.add(where, fmt::format("has {} rows, but {} needs {}", v->size(), what, n));
+      return;
+    }
+    out.assign(n * n, 0);
+    for (std::size_t i = 0; i < n && !sink_.full(); ++i) {
+      const json& row = (*v)[i];
+      const std::string rw = at(where, i);
+      if (!detail::read_array(row, rw, sink_)) continue;
+      if (row.size() != n) {
+        sink_.add(rw, fmt::format("has {} entries, but {} needs {}", row.size(), what, n));
+        continue;
+      }
+      for (std::size_t j = 0; j < n; ++j) {
+        if (auto m = mask(row[j], at(rw, j))) out[i * n + j] = *m;
+      }
     }
   }
 
-  const json& composites = array_of(field(doc, "", "composites"), "/composites");
-  for (std::size_t c = 0; c < composites.size(); ++c) {
-    const std::string w = at("/composites", c);
-    const json& co = composites[c];
-    expect_object(co, w);
-    composite_table ct;
-    ct.name = string_of(field(co, w, "name"), at(w, "name"));
-    ct.label = names.label(field(co, w, "name"), at(w, "name"));
-    ct.level = int_of(field(co, w, "level"), at(w, "level"), 1, std::max(1, level_count - 1));
-    if (t.labels[static_cast<std::size_t>(ct.label)].composite >= 0) {
-      throw bad_field{at(w, "name"), fmt::format("composite '{}' is listed twice", ct.name)};
-    }
-    t.labels[static_cast<std::size_t>(ct.label)].composite = static_cast<int>(c);
-    const std::string sw = at(w, "slots");
-    const json& slots = array_of(field(co, w, "slots"), sw);
-    if (slots.size() > tables_max_slots) {
-      throw bad_field{sw, fmt::format("has {} slots; at most {} are supported", slots.size(),
-                                      tables_max_slots)};
-    }
-    for (std::size_t k = 0; k < slots.size(); ++k) {
-      const std::string kw = at(sw, k);
-      expect_object(slots[k], kw);
-      slot_table s;
-      s.name = string_of(field(slots[k], kw, "name"), at(kw, "name"));
-      s.labels = names.label_list(field(slots[k], kw, "labels"), at(kw, "labels"));
-      ct.slots.push_back(std::move(s));
-    }
-    masks_of(field(co, w, "relations"), at(w, "relations"), ct.slots.size(),
-             "S × S (one per slot pair)", ct.relations);
-    const json& closed = field(co, w, "closed");
-    if (!closed.is_boolean())
-      throw bad_field{at(w, "closed"),
-                      fmt::format("must be true or false, not {}", type_name(closed))};
-    ct.closed = closed.get<bool>();
-    const std::string dw = at(w, "duration");
-    const json& d = field(co, w, "duration");
-    expect_object(d, dw);
-    ct.duration_min =
-        int_of(field(d, dw, "min"), at(dw, "min"), 1, std::numeric_limits<int>::max());
-    ct.duration_max =
-        int_of(field(d, dw, "max"), at(dw, "max"), 1, std::numeric_limits<int>::max());
-    std::string from = string_of(field(d, dw, "from"), at(dw, "from"));
-    if (from == "network")
-      ct.duration_source = hull_source::network;
-    else if (from == "within")
-      ct.duration_source = hull_source::within;
-    else if (from == "slots")
-      ct.duration_source = hull_source::slots;
-    else
-      throw bad_field{
-          at(dw, "from"),
-          fmt::format("is \"{}\"; it must be \"network\", \"within\" or \"slots\"", from)};
-    t.composites.push_back(std::move(ct));
+  std::optional<pair_rule> rule(const json& v, const std::string& where) {
+    json_object o(v, where, sink_, {"a", "b", "relations", "confidence"});
+    if (!o.ok()) return std::nullopt;
+    pair_rule r;
+    const json* a = o.required("a");
+    const json* b = o.required("b");
+    auto ia = a ? label(*a, o.at("a")) : std::nullopt;
+    auto ib = b ? label(*b, o.at("b")) : std::nullopt;
+    auto rel = o.integer("relations", 0, all_relations);
+    auto c = o.number("confidence");
+    if (!ia || !ib || !rel || !c) return std::nullopt;
+    r.a = *ia;
+    r.b = *ib;
+    r.relations = static_cast<relation_mask>(*rel);
+    r.confidence = *c;
+    return r;
   }
 
-  const json& predictors = array_of(field(doc, "", "predictors"), "/predictors");
-  for (std::size_t k = 0; k < predictors.size(); ++k) {
-    const std::string w = at("/predictors", k);
-    const json& p = predictors[k];
-    expect_object(p, w);
-    predictor_table pt;
-    std::string kind = string_of(field(p, w, "kind"), at(w, "kind"));
-    if (kind == "motion")
-      pt.kind = predictor_kind::motion;
-    else if (kind == "classifier")
-      pt.kind = predictor_kind::classifier;
-    else
-      throw bad_field{at(w, "kind"),
-                      fmt::format("is \"{}\"; it must be \"motion\" or \"classifier\"", kind)};
-    pt.path = string_of(field(p, w, "path"), at(w, "path"));
-    pt.written_path = string_of(field(p, w, "written_path"), at(w, "written_path"));
-    pt.labels = names.label_list(field(p, w, "labels"), at(w, "labels"));
-    for (auto [key, out] : {std::pair{"window", &pt.window}, std::pair{"horizon", &pt.horizon}}) {
-      const json& v = field(p, w, key);
-      if (!v.is_null()) *out = int_of(v, at(w, key), 1, std::numeric_limits<int>::max());
+  void read_labels(const json& labels) {
+    t_.labels.resize(labels.size());
+    // Names first, so that a composite's name can be checked wherever it is listed.
+    for (std::size_t i = 0; i < labels.size() && !sink_.full(); ++i) {
+      const std::string w = at("/labels", i);
+      json_object l(labels[i], w, sink_, {"index", "name", "level", "stream", "duration"});
+      if (!l.ok()) {
+        names_ok_ = false;
+        continue;
+      }
+      label_table& lt = t_.labels[i];
+      if (const json* index = l.required("index")) {
+        if (auto x = detail::read_integer(*index, l.at("index"), sink_, 0,
+                                          static_cast<std::int64_t>(tables_max_labels));
+            x && *x != static_cast<std::int64_t>(i)) {
+          sink_.add(l.at("index"),
+                    fmt::format("is {}, but the label is at position {}", *x, i));
+        }
+      }
+      if (auto name = l.string("name")) {
+        lt.name = std::move(*name);
+        if (!labels_.emplace(lt.name, static_cast<int>(i)).second) {
+          sink_.add(l.at("name"), fmt::format("label '{}' is listed twice", lt.name));
+        }
+      } else {
+        names_ok_ = false;
+      }
+      if (auto level = l.integer("level", 0, std::max(0, level_count_ - 1))) {
+        lt.level = static_cast<int>(*level);
+      }
+      if (auto st = l.string_or_null("stream", true); st && *st) {
+        auto it = stream_index_.find(**st);
+        if (it == stream_index_.end()) {
+          sink_.add(l.at("stream"), fmt::format("'{}' is not a stream", **st));
+        } else {
+          lt.stream = it->second;
+        }
+      }
+      read_duration(l.object("duration", {"min", "max", "pmf", "survival", "hazard"}),
+                    lt.duration);
     }
-    t.predictors.push_back(std::move(pt));
   }
-  return t;
+
+  void read_duration(const json_object& d, duration_table& out) {
+    if (!d.ok()) return;
+    auto min = d.integer("min", 1, int_max);
+    auto max = min ? d.integer("max", *min, int_max) : d.integer("max", 1, int_max);
+    if (!min || !max) return;
+    out.min = static_cast<int>(*min);
+    out.max = static_cast<int>(*max);
+    const std::int64_t width = *max - *min + 1;
+    if (width > tables_max_support) {
+      sink_.add(d.at("max"),
+                fmt::format("the support [{}, {}] has {} samples; at most {} are supported", *min,
+                            *max, width, tables_max_support));
+      return;
+    }
+    const auto n = static_cast<std::size_t>(width);
+    bool ok = numbers(d, "pmf", n, "the support [min, max]", out.pmf);
+    ok = numbers(d, "survival", n, "the support [min, max]", out.survival) && ok;
+    ok = numbers(d, "hazard", n, "the support [min, max]", out.hazard) && ok;
+    if (ok) derive_duration_logs(out);
+  }
+
+  void read_streams(const json& streams) {
+    for (std::size_t s = 0; s < streams.size() && !sink_.full(); ++s) {
+      json_object o(streams[s], at("/streams", s), sink_,
+                    {"name", "labels", "initial", "transitions"});
+      stream_table& st = t_.streams[s];
+      auto labels = label_list(o, "labels");
+      if (!labels) continue;
+      st.labels = std::move(*labels);
+      const std::size_t n = st.labels.size();
+      numbers(o, "initial", n, "the stream's labels", st.initial);
+      const json* rows = o.array("transitions");
+      if (!rows) continue;
+      const std::string tw = o.at("transitions");
+      if (rows->size() != n) {
+        sink_.add(tw, fmt::format("has {} rows, but the stream has {} labels", rows->size(), n));
+        continue;
+      }
+      st.transitions.assign(n * (n + 1), 0.0);
+      std::vector<double> row;
+      for (std::size_t i = 0; i < n && !sink_.full(); ++i) {
+        if (numbers_at((*rows)[i], at(tw, i), n + 1, "one column per label and one for 'end'",
+                       row)) {
+          std::copy(row.begin(), row.end(),
+                    st.transitions.begin() + static_cast<std::ptrdiff_t>(i * (n + 1)));
+        }
+      }
+    }
+  }
+
+  void read_levels(const json& levels) {
+    for (std::size_t h = 0; h < levels.size() && !sink_.full(); ++h) {
+      json_object o(levels[h], at("/levels", h), sink_,
+                    {"index", "name", "labels", "composition"});
+      if (!o.ok()) continue;
+      level_table lt;
+      if (auto index = o.integer("index", 0, static_cast<std::int64_t>(tables_max_labels))) {
+        lt.index = static_cast<int>(*index);
+      }
+      if (auto name = o.string("name")) lt.name = std::move(*name);
+      if (auto labels = label_list(o, "labels")) lt.labels = std::move(*labels);
+      if (const json* comp = o.array("composition")) {
+        for (std::size_t k = 0; k < comp->size() && !sink_.full(); ++k) {
+          if (auto r = rule((*comp)[k], at(o.at("composition"), k))) {
+            lt.composition.push_back(*r);
+          }
+        }
+      }
+      t_.levels.push_back(std::move(lt));
+    }
+  }
+
+  void read_admissible(const json_object& adm) {
+    if (!adm.ok()) return;
+    if (auto all = adm.strings("labels")) {
+      if (all->size() != t_.labels.size()) {
+        sink_.add(adm.at("labels"), fmt::format("has {} names, but there are {} labels",
+                                                all->size(), t_.labels.size()));
+      } else {
+        for (std::size_t i = 0; i < all->size(); ++i) {
+          if ((*all)[i] != t_.labels[i].name) {
+            sink_.add(at(adm.at("labels"), i),
+                      fmt::format("is {}, but label {} is '{}'",
+                                  detail::show_value(json((*all)[i])), i, t_.labels[i].name));
+          }
+        }
+      }
+    }
+    masks(adm, "masks", t_.labels.size(), "L × L (one per label pair)", t_.admissible.masks);
+    if (const json* soft = adm.array("soft")) {
+      for (std::size_t k = 0; k < soft->size() && !sink_.full(); ++k) {
+        if (auto r = rule((*soft)[k], at(adm.at("soft"), k))) t_.admissible.soft.push_back(*r);
+      }
+    }
+  }
+
+  void read_composites(const json& composites) {
+    for (std::size_t c = 0; c < composites.size() && !sink_.full(); ++c) {
+      json_object co(composites[c], at("/composites", c), sink_,
+                     {"name", "level", "slots", "relations", "closed", "duration"});
+      if (!co.ok()) continue;
+      composite_table ct;
+      if (const json* name = co.required("name")) {
+        if (auto l = label(*name, co.at("name"))) {
+          ct.label = *l;
+          ct.name = t_.labels[static_cast<std::size_t>(*l)].name;
+          int& composite = t_.labels[static_cast<std::size_t>(*l)].composite;
+          if (composite >= 0) {
+            sink_.add(co.at("name"), fmt::format("composite '{}' is listed twice", ct.name));
+          } else {
+            composite = static_cast<int>(t_.composites.size());
+          }
+        }
+      }
+      if (auto level = co.integer("level", 1, std::max(1, level_count_ - 1))) {
+        ct.level = static_cast<int>(*level);
+      }
+      bool slots_ok = false;
+      if (const json* slots = co.array("slots")) {
+        const std::string sw = co.at("slots");
+        if (slots->size() > tables_max_slots) {
+          sink_.add(sw, fmt::format("has {} slots; at most {} are supported", slots->size(),
+                                    tables_max_slots));
+        } else {
+          slots_ok = true;
+          for (std::size_t k = 0; k < slots->size(); ++k) {
+            json_object so((*slots)[k], at(sw, k), sink_, {"name", "labels"});
+            slot_table s;
+            if (auto name = so.string("name")) s.name = std::move(*name);
+            if (auto labels = label_list(so, "labels")) s.labels = std::move(*labels);
+            ct.slots.push_back(std::move(s));
+          }
+        }
+      }
+      if (slots_ok) {
+        masks(co, "relations", ct.slots.size(), "S × S (one per slot pair)", ct.relations);
+      }
+      if (auto closed = co.boolean("closed")) ct.closed = *closed;
+      if (auto d = co.object("duration", {"min", "max", "from"}); d.ok()) {
+        if (auto min = d.integer("min", 1, int_max)) ct.duration_min = static_cast<int>(*min);
+        if (auto max = d.integer("max", 1, int_max)) ct.duration_max = static_cast<int>(*max);
+        if (auto from = d.string("from")) {
+          if (*from == "network") {
+            ct.duration_source = hull_source::network;
+          } else if (*from == "within") {
+            ct.duration_source = hull_source::within;
+          } else if (*from == "slots") {
+            ct.duration_source = hull_source::slots;
+          } else {
+            sink_.add(d.at("from"),
+                      fmt::format("is \"{}\"; it must be \"network\", \"within\" or \"slots\"",
+                                  *from));
+          }
+        }
+      }
+      t_.composites.push_back(std::move(ct));
+    }
+  }
+
+  void read_predictors(const json& predictors) {
+    for (std::size_t k = 0; k < predictors.size() && !sink_.full(); ++k) {
+      json_object p(predictors[k], at("/predictors", k), sink_,
+                    {"kind", "path", "written_path", "labels", "window", "horizon"});
+      if (!p.ok()) continue;
+      predictor_table pt;
+      if (auto kind = p.string("kind")) {
+        if (*kind == "motion") {
+          pt.kind = predictor_kind::motion;
+        } else if (*kind == "classifier") {
+          pt.kind = predictor_kind::classifier;
+        } else {
+          sink_.add(p.at("kind"),
+                    fmt::format("is \"{}\"; it must be \"motion\" or \"classifier\"", *kind));
+        }
+      }
+      if (auto path = p.string("path")) pt.path = std::move(*path);
+      if (auto written = p.string("written_path")) pt.written_path = std::move(*written);
+      if (auto labels = label_list(p, "labels")) pt.labels = std::move(*labels);
+      if (auto w = p.integer_or_null("window", 1, int_max, true)) {
+        pt.window = static_cast<int>(w->value_or(0));
+      }
+      if (auto h = p.integer_or_null("horizon", 1, int_max, true)) {
+        pt.horizon = static_cast<int>(h->value_or(0));
+      }
+      t_.predictors.push_back(std::move(pt));
+    }
+  }
+
+  problem_sink& sink_;
+  tables& t_;
+  std::unordered_map<std::string, int> labels_;
+  std::unordered_map<std::string, int> stream_index_;
+  bool streams_ok_ = true;
+  // Every label has a name: references by name can be resolved without reporting a name that
+  // is only unknown because its label was unreadable.
+  bool names_ok_ = true;
+  int level_count_ = 0;
+};
+
+std::vector<tables_problem> to_problems(std::vector<detail::json_problem> problems) {
+  std::vector<tables_problem> out;
+  out.reserve(problems.size());
+  for (auto& p : problems) out.push_back({std::move(p.location), std::move(p.reason)});
+  return out;
+}
+
+tables_load_result failed(std::vector<tables_problem> problems) {
+  tables_load_result r;
+  r.problem = problems.front();
+  r.problems = std::move(problems);
+  return r;
 }
 
 }  // namespace
 
 tables_load_result load_tables(std::string_view json_text) {
-  tables_load_result r;
-  json doc;
+  problem_sink sink(tables_max_problems);
+  std::optional<json> doc = detail::parse_json(json_text, sink);
+  if (!doc) return failed(to_problems(sink.take()));
   try {
-    doc = json::parse(json_text.begin(), json_text.end());
-  } catch (const json::parse_error& e) {
-    // The library's message already says where ("at line 3, column 7"); drop its id prefix.
-    std::string what = e.what();
-    auto colon = what.find("parse error");
-    r.problem = tables_problem{
-        "",
-        fmt::format("not valid JSON: {}", colon == std::string::npos ? what : what.substr(colon))};
-    return r;
-  } catch (const std::exception& e) {
-    r.problem = tables_problem{"", fmt::format("not valid JSON: {}", e.what())};
-    return r;
-  }
-  try {
-    tables t = from_json(doc);
-    if (auto p = validate_tables(t)) {
-      r.problem = std::move(*p);
-      return r;
-    }
+    tables t;
+    loader(sink, t).read(*doc);
+    if (!sink.empty()) return failed(to_problems(sink.take()));
+    // The rules run on tables whose every field was read: they report the first broken one.
+    if (auto p = validate_tables(t)) return failed({std::move(*p)});
+    tables_load_result r;
     r.value = std::move(t);
-  } catch (const bad_field& b) {
-    r.problem = tables_problem{b.where, b.why};
+    return r;
+  } catch (const std::bad_alloc&) {
+    return failed({{"", "the tables do not fit in memory"}});
   } catch (const std::exception& e) {
-    // nlohmann throws type_error only when a check above is missing; report it, never crash.
-    r.problem = tables_problem{"", fmt::format("unreadable tables: {}", e.what())};
+    // nlohmann throws only when a check above is missing; report it, never crash.
+    return failed({{"", fmt::format("unreadable tables: {}", e.what())}});
   }
-  return r;
 }
 
 tables_load_result load_tables_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::error_code ec;
-  if (!in || std::filesystem::is_directory(path, ec)) {
+  read_file_result bytes = read_file(path);
+  if (!bytes) {
     tables_load_result r;
     r.io_error = true;
-    r.problem = tables_problem{
-        "", fmt::format("cannot read '{}': {}", path.string(),
-                        std::filesystem::is_directory(path, ec) ? "it is a directory"
-                                                                : std::strerror(errno))};
-    return r;
-  }
-  // One read of the whole file: its size, then its bytes.
-  std::string bytes;
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  in.seekg(0, std::ios::beg);
-  if (size > 0) {
-    bytes.resize(static_cast<std::size_t>(size));
-    in.read(bytes.data(), size);
-    bytes.resize(static_cast<std::size_t>(in.gcount()));
-  } else {
-    // Not seekable (a pipe): read to the end.
-    in.clear();
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    bytes = ss.str();
-  }
-  if (in.bad()) {
-    tables_load_result r;
-    r.io_error = true;
-    r.problem = tables_problem{"", fmt::format("cannot read '{}'", path.string())};
+    r.problem = tables_problem{"", std::move(bytes.error)};
+    r.problems = {*r.problem};
     return r;
   }
   // The binary encoding begins with its magic; anything else is read as JSON.
-  return is_tables_binary(bytes) ? load_tables_binary(bytes) : load_tables(bytes);
+  if (!is_tables_binary(*bytes.text)) return load_tables(*bytes.text);
+  tables_load_result r = load_tables_binary(*bytes.text);
+  if (r.problem && r.problems.empty()) r.problems = {*r.problem};
+  return r;
 }
 
 }  // namespace maherp::runtime

@@ -72,7 +72,17 @@ const rejection rejections[] = {
     {"other_format", [](json& d) { d["format"] = "maherp.intervals"; }, "/format",
      "not a tables file"},
     {"other_version", [](json& d) { d["version"] = 2; }, "/version", "version 1 only"},
-    {"missing_field", [](json& d) { d.erase("dt"); }, "/dt", "is missing"},
+    {"missing_field", [](json& d) { d.erase("dt"); }, "", "missing required field 'dt'"},
+    {"missing_nested_field", [](json& d) { d["labels"][2]["duration"].erase("pmf"); },
+     "/labels/2/duration", "missing required field 'pmf'"},
+    {"unknown_field", [](json& d) { d["labels"][2]["colour"] = "red"; }, "/labels/2/colour",
+     "unknown field 'colour'"},
+    {"unknown_field_escaped", [](json& d) { d["source"]["a/~b"] = 1; }, "/source/a~1~0b",
+     "unknown field 'a/~b'"},
+    {"not_a_boolean", [](json& d) { d["composites"][0]["closed"] = 1; }, "/composites/0/closed",
+     "must be true or false, not an integer"},
+    {"fraction_for_integer", [](json& d) { d["labels"][0]["duration"]["min"] = 1.5; },
+     "/labels/0/duration/min", "must be an integer, not a number"},
     {"wrong_type", [](json& d) { d["dt"] = "0.02"; }, "/dt", "must be a number"},
     {"dt_not_positive", [](json& d) { d["dt"] = -0.02; }, "/dt", "not a positive duration"},
     {"bad_hash", [](json& d) { d["source"]["fnv1a64"] = "xyz"; }, "/source/fnv1a64", "hex"},
@@ -191,9 +201,54 @@ TEST(tables_json, rejects_text_that_is_not_json) {
   EXPECT_NE(nan.problem->reason.find("not valid JSON"), std::string::npos);
 }
 
+TEST(tables_json, reports_every_structural_problem_at_once) {
+  json doc = json::parse(runtime::write_tables(tables_of(handover_task)));
+  doc["dt"] = "fast";
+  doc["labels"][1]["level"] = "one";
+  doc["streams"][0]["transitions"][1].erase(0);
+  doc["composites"][0]["x-note"] = "extensions are ignored";
+  auto r = runtime::load_tables(doc.dump());
+  ASSERT_FALSE(r.value);
+  ASSERT_EQ(r.problems.size(), 3u);
+  EXPECT_EQ(*r.problem, r.problems[0]);
+  EXPECT_EQ(r.problems[0].location, "/dt");
+  EXPECT_EQ(r.problems[1].location, "/labels/1/level");
+  EXPECT_EQ(r.problems[2].location, "/streams/0/transitions/1");
+  EXPECT_NE(r.problems[2].reason.find("entries"), std::string::npos) << r.problems[2].reason;
+}
+
+TEST(tables_json, an_unreadable_label_name_is_reported_once) {
+  json doc = json::parse(runtime::write_tables(tables_of(handover_task)));
+  doc["labels"][1]["name"] = 7;  // "transport", named again by its stream and composites
+  auto r = runtime::load_tables(doc.dump());
+  ASSERT_EQ(r.problems.size(), 1u) << r.problems.back().message();
+  EXPECT_EQ(r.problem->location, "/labels/1/name");
+  EXPECT_NE(r.problem->reason.find("must be a string, not an integer"), std::string::npos);
+}
+
+TEST(tables_json, rejects_duplicate_keys_and_locates_syntax_errors) {
+  std::string text = runtime::write_tables(tables_of(handover_task));
+  // The first "min" of label 0's duration given twice.
+  const auto pos = text.find("\"min\": ");
+  ASSERT_NE(pos, std::string::npos);
+  std::string twice = text;
+  twice.insert(pos, "\"min\": 2, ");
+  auto dup = runtime::load_tables(twice);
+  ASSERT_FALSE(dup.value);
+  EXPECT_EQ(dup.problem->location, "/labels/0/duration/min") << dup.problem->message();
+  EXPECT_NE(dup.problem->reason.find("duplicate key 'min'"), std::string::npos);
+
+  auto broken = runtime::load_tables("{\n  \"format\": \"maherp.tables\",\n  \"version\" 1\n}");
+  ASSERT_FALSE(broken.value);
+  EXPECT_NE(broken.problem->reason.find("line 3, column 13"), std::string::npos)
+      << broken.problem->reason;
+}
+
 TEST(tables_json, missing_file_is_an_io_error) {
   auto r = runtime::load_tables_file("/nonexistent/tables.json");
   EXPECT_TRUE(r.io_error);
+  ASSERT_TRUE(r.problem);
+  EXPECT_NE(r.problem->reason.find("cannot read '/nonexistent/tables.json'"), std::string::npos);
   EXPECT_FALSE(r.value);
 }
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "maherp/runtime/tables.hpp"
 
@@ -39,11 +40,18 @@ struct tables_problem {
 
 struct tables_load_result {
   std::optional<tables> value;  // set exactly when problem is not
-  std::optional<tables_problem> problem;
+  std::optional<tables_problem> problem;  // the first of `problems`
+  // Every problem found: the JSON loader reports each structural problem (a missing field, a
+  // wrong type, a size, an unknown name or key, a duplicate key), up to tables_max_problems; the
+  // rules of validate_tables run only on sound structure and give the first rule broken.
+  std::vector<tables_problem> problems;
   bool io_error = false;  // the file could not be read at all
 };
 
-// Parses and validates; stops at the first problem. Never throws on bad input.
+// The JSON loader stops collecting after this many problems (and says so in one last problem).
+inline constexpr std::size_t tables_max_problems = 50;
+
+// Parses and validates. Never throws on bad input.
 tables_load_result load_tables(std::string_view json_text);
 tables_load_result load_tables_file(const std::filesystem::path& path);
 
