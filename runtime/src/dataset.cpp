@@ -9,10 +9,12 @@
 #include <fstream>
 #include <limits>
 #include <set>
-#include <sstream>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
+#include <fmt/ranges.h>
+
+#include "maherp/runtime/detail/json_reader.hpp"
+#include "maherp/runtime/read_file.hpp"
 
 namespace maherp::runtime {
 
@@ -47,42 +49,6 @@ struct bad : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-const json& field(const json& obj, const char* name, const std::string& where) {
-  if (!obj.is_object()) throw bad(fmt::format("{} is not an object", where));
-  auto it = obj.find(name);
-  if (it == obj.end()) throw bad(fmt::format("{} has no field '{}'", where, name));
-  return *it;
-}
-
-std::string get_string(const json& obj, const char* name, const std::string& where) {
-  const json& v = field(obj, name, where);
-  if (!v.is_string()) throw bad(fmt::format("{}.{} must be a string", where, name));
-  return v.get<std::string>();
-}
-
-long long get_int(const json& obj, const char* name, const std::string& where, long long lo,
-                  long long hi) {
-  const json& v = field(obj, name, where);
-  if (!v.is_number_integer()) throw bad(fmt::format("{}.{} must be an integer", where, name));
-  long long x = v.is_number_unsigned() ? static_cast<long long>(std::min<std::uint64_t>(
-                                             v.get<std::uint64_t>(), std::numeric_limits<long long>::max()))
-                                       : v.get<long long>();
-  if (x < lo || x > hi) throw bad(fmt::format("{}.{} = {} is out of range [{}, {}]", where, name, x, lo, hi));
-  return x;
-}
-
-std::vector<int> int_list(const json& v, const std::string& where, int lo, int hi) {
-  if (!v.is_array()) throw bad(fmt::format("{} must be an array", where));
-  std::vector<int> out;
-  for (const auto& e : v) {
-    if (!e.is_number_integer()) throw bad(fmt::format("{} must hold integers", where));
-    long long x = e.get<long long>();
-    if (x < lo || x > hi) throw bad(fmt::format("{} holds {}, outside [{}, {}]", where, x, lo, hi));
-    out.push_back(static_cast<int>(x));
-  }
-  return out;
-}
-
 bool safe_relative(const std::string& file) {
   if (file.empty() || file.front() == '/' || file.find('\\') != std::string::npos) return false;
   std::filesystem::path p(file);
@@ -91,112 +57,201 @@ bool safe_relative(const std::string& file) {
   return true;
 }
 
-dataset_manifest parse_manifest(const json& m) {
-  const std::string top = "manifest";
+using detail::json_object;
+using detail::pointer_child;
+using detail::problem_sink;
+
+// A pointer to `key` in the object at `at`, or to element `i` of the array at `at`.
+std::string at(const std::string& base, std::string_view key) { return pointer_child(base, key); }
+std::string at(const std::string& base, std::size_t i) { return pointer_child(base, i); }
+
+constexpr std::int64_t max_noise = 100;
+
+std::optional<std::vector<int>> noise_list(const json_object& o, std::string_view key) {
+  auto xs = o.integers(key, 0, max_noise);
+  if (!xs) return std::nullopt;
+  return std::vector<int>(xs->begin(), xs->end());
+}
+
+// Reads the manifest's fields (problems into the sink, each at its JSON pointer), then, when every
+// field was read, the rules between them (noise levels, splits, the arrays every set needs).
+std::optional<dataset_manifest> parse_manifest(const json& m, problem_sink& sink) {
   dataset_manifest out;
-  if (!m.is_object()) throw bad("the manifest is not a JSON object");
-  std::string format = get_string(m, "format", top);
-  if (format != dataset_format)
-    throw bad(fmt::format("format is '{}', expected '{}'", format, dataset_format));
-  out.version = static_cast<int>(get_int(m, "version", top, 0, 1000000));
-  if (out.version != dataset_version)
-    throw bad(fmt::format("version {} is not supported (this reader reads version {})", out.version,
-                          dataset_version));
-  const json& dt = field(m, "dt", top);
-  if (!dt.is_number() || !(dt.get<double>() > 0) || !std::isfinite(dt.get<double>()))
-    throw bad("dt must be a positive number");
-  out.dt = dt.get<double>();
-  out.samples = static_cast<std::size_t>(get_int(m, "samples", top, 1, 1000000));
-  out.per_label = static_cast<std::size_t>(get_int(m, "per_label", top, 1, 100000000));
-  const json& seed = field(m, "seed", top);
-  if (!seed.is_number_unsigned() && !(seed.is_number_integer() && seed.get<long long>() >= 0))
-    throw bad("seed must be a non-negative integer");
-  out.seed = seed.get<std::uint64_t>();
-  const json& joints = field(m, "joints", top);
-  if (!joints.is_array() || joints.size() != 3) throw bad("joints must list three names");
-  for (const auto& j : joints) {
-    if (!j.is_string()) throw bad("joints must be strings");
-    out.joints.push_back(j.get<std::string>());
+  json_object doc(m, "", sink,
+                  {"format", "version", "generator", "dt", "samples", "joints", "frame",
+                   "per_label", "seed", "labels", "initial_posture", "volumes", "noise",
+                   "datasets", "split", "arrays", "model", "summary"},
+                  detail::extensions::ignored, "a JSON object");
+  if (!doc.ok()) return std::nullopt;
+  auto format = doc.string("format");
+  if (!format) return std::nullopt;
+  if (*format != dataset_format) {
+    sink.add("/format", fmt::format("is '{}', expected '{}'", *format, dataset_format));
+    return std::nullopt;  // another kind of file: the rest would only be noise
   }
-  const json& labels = field(m, "labels", top);
-  if (!labels.is_array() || labels.empty()) throw bad("labels must be a non-empty array");
-  std::set<std::string> seen;
-  for (const auto& l : labels) {
-    if (!l.is_string()) throw bad("labels must be strings");
-    if (!seen.insert(l.get<std::string>()).second)
-      throw bad(fmt::format("label '{}' is listed twice", l.get<std::string>()));
-    out.labels.push_back(l.get<std::string>());
+  auto version = doc.integer("version", 0, 1000000);
+  if (!version) return std::nullopt;
+  if (*version != dataset_version) {
+    sink.add("/version", fmt::format("version {} is not supported (this reader reads version {})",
+                                     *version, dataset_version));
+    return std::nullopt;
   }
-  const json& noise = field(m, "noise", top);
-  out.noise_levels = int_list(field(noise, "levels", "noise"), "noise.levels", 0, 100);
-  if (out.noise_levels.empty()) throw bad("noise.levels is empty");
-  if (std::set<int>(out.noise_levels.begin(), out.noise_levels.end()).size() != out.noise_levels.size())
-    throw bad("noise.levels repeats a level");
-  const json& sets = field(m, "datasets", top);
-  if (!sets.is_array() || sets.empty()) throw bad("datasets must be a non-empty array");
-  for (const auto& d : sets) {
-    dataset_definition def;
-    def.name = get_string(d, "name", "datasets[]");
-    def.noise = int_list(field(d, "noise", "datasets[]"), "datasets[].noise", 0, 100);
-    if (def.noise.empty()) throw bad(fmt::format("data set '{}' pools no noise level", def.name));
-    for (int p : def.noise)
-      if (std::find(out.noise_levels.begin(), out.noise_levels.end(), p) == out.noise_levels.end())
-        throw bad(fmt::format("data set '{}' uses noise level {} that noise.levels lacks", def.name, p));
-    out.datasets.push_back(def);
-  }
-  const json& split = field(m, "split", top);
-  const json& test = field(split, "test", "split");
-  if (!test.is_object()) throw bad("split.test must be an object keyed by label");
-  for (const auto& l : out.labels) {
-    auto it = test.find(l);
-    if (it == test.end()) throw bad(fmt::format("split.test has no entry for label '{}'", l));
-    std::vector<int> idx = int_list(*it, "split.test." + l, 0,
-                                    static_cast<int>(std::min<std::size_t>(out.per_label - 1, 1u << 30)));
-    std::vector<std::size_t> v(idx.begin(), idx.end());
-    if (!std::is_sorted(v.begin(), v.end()) || std::adjacent_find(v.begin(), v.end()) != v.end())
-      throw bad(fmt::format("split.test.{} must be strictly increasing", l));
-    out.test.push_back(std::move(v));
-  }
-  const json& arrays = field(m, "arrays", top);
-  if (!arrays.is_array()) throw bad("arrays must be an array");
-  for (const auto& a : arrays) {
-    dataset_array d;
-    d.label = get_string(a, "label", "arrays[]");
-    d.name = get_string(a, "name", "arrays[]");
-    d.noise = static_cast<int>(get_int(a, "noise", "arrays[]", 0, 100));
-    d.file = get_string(a, "file", "arrays[]");
-    if (!safe_relative(d.file))
-      throw bad(fmt::format("array file '{}' must be a relative path inside the data set", d.file));
-    d.dtype = get_string(a, "dtype", "arrays[]");
-    if (d.dtype != "float64" && d.dtype != "float32")
-      throw bad(fmt::format("array '{}' has dtype '{}' (float64 or float32 expected)", d.file, d.dtype));
-    const json& shape = field(a, "shape", "arrays[]");
-    if (!shape.is_array() || shape.empty() || shape.size() > 4)
-      throw bad(fmt::format("array '{}' needs a shape of one to four dimensions", d.file));
-    for (const auto& s : shape) {
-      if (!s.is_number_integer() || s.get<long long>() <= 0 || s.get<long long>() > (1LL << 32))
-        throw bad(fmt::format("array '{}' has a bad dimension in its shape", d.file));
-      d.shape.push_back(s.get<std::size_t>());
+  out.version = static_cast<int>(*version);
+  if (auto dt = doc.number("dt")) {
+    if (*dt > 0) {
+      out.dt = *dt;
+    } else {
+      sink.add("/dt", fmt::format("must be a positive number of seconds, not {}", *dt));
     }
-    d.checksum = get_string(a, "checksum", "arrays[]");
-    if (d.checksum.size() != 24 || d.checksum.rfind("fnv1a64:", 0) != 0)
-      throw bad(fmt::format("array '{}' has a malformed checksum '{}'", d.file, d.checksum));
-    if (std::find(out.labels.begin(), out.labels.end(), d.label) == out.labels.end())
-      throw bad(fmt::format("array '{}' belongs to unknown label '{}'", d.file, d.label));
-    out.arrays.push_back(std::move(d));
   }
+  if (auto n = doc.integer("samples", 1, 1000000)) out.samples = static_cast<std::size_t>(*n);
+  if (auto n = doc.integer("per_label", 1, 100000000)) out.per_label = static_cast<std::size_t>(*n);
+  if (const json* seed = doc.required("seed")) {
+    if (seed->is_number_unsigned()) {
+      out.seed = seed->get<std::uint64_t>();
+    } else if (auto x = detail::read_integer(*seed, "/seed", sink, 0,
+                                             std::numeric_limits<std::int64_t>::max())) {
+      out.seed = static_cast<std::uint64_t>(*x);
+    }
+  }
+  if (auto joints = doc.strings("joints")) {
+    if (joints->size() != 3) {
+      sink.add("/joints", fmt::format("must list three names, not {}", joints->size()));
+    } else {
+      out.joints = std::move(*joints);
+    }
+  }
+  if (auto labels = doc.strings("labels")) {
+    if (labels->empty()) sink.add("/labels", "must name at least one label");
+    std::set<std::string> seen;
+    for (std::size_t i = 0; i < labels->size(); ++i) {
+      if (!seen.insert((*labels)[i]).second) {
+        sink.add(at("/labels", i), fmt::format("label '{}' is listed twice", (*labels)[i]));
+      }
+    }
+    out.labels = std::move(*labels);
+  }
+  auto noise = doc.object("noise", {"levels", "distribution", "amplitude", "description"});
+  if (auto levels = noise_list(noise, "levels")) {
+    if (levels->empty()) sink.add("/noise/levels", "must name at least one noise level");
+    if (std::set<int>(levels->begin(), levels->end()).size() != levels->size()) {
+      sink.add("/noise/levels", "repeats a level");
+    }
+    out.noise_levels = std::move(*levels);
+  }
+  if (const json* sets = doc.array("datasets")) {
+    if (sets->empty()) sink.add("/datasets", "must name at least one data set");
+    for (std::size_t i = 0; i < sets->size() && !sink.full(); ++i) {
+      json_object d((*sets)[i], at("/datasets", i), sink, {"name", "noise"});
+      dataset_definition def;
+      auto name = d.string("name");
+      auto pool = noise_list(d, "noise");
+      if (!name || !pool) continue;
+      def.name = std::move(*name);
+      def.noise = std::move(*pool);
+      if (def.noise.empty()) {
+        sink.add(d.at("noise"), fmt::format("data set '{}' pools no noise level", def.name));
+      }
+      for (std::size_t k = 0; k < def.noise.size(); ++k) {
+        if (std::find(out.noise_levels.begin(), out.noise_levels.end(), def.noise[k]) ==
+            out.noise_levels.end()) {
+          sink.add(at(d.at("noise"), k),
+                   fmt::format("data set '{}' uses noise level {} that noise.levels lacks",
+                               def.name, def.noise[k]));
+        }
+      }
+      out.datasets.push_back(std::move(def));
+    }
+  }
+  auto split = doc.object("split", {"test_fraction", "seed", "test"});
+  // The test split: one entry per label, keyed by label name (any name may be a key).
+  if (const json* test = split.required("test")) {
+    const std::string tw = split.at("test");
+    if (detail::read_object(*test, tw, sink, "an object keyed by label")) {
+      for (auto it = test->begin(); it != test->end(); ++it) {
+        if (std::find(out.labels.begin(), out.labels.end(), it.key()) == out.labels.end()) {
+          sink.add_soft(at(tw, it.key()),
+                        fmt::format("split.test names '{}', which is not a label", it.key()));
+        }
+      }
+      const std::int64_t last =
+          out.per_label > 0 ? static_cast<std::int64_t>(std::min<std::size_t>(out.per_label - 1, 1u << 30))
+                            : 0;
+      for (const auto& l : out.labels) {
+        auto it = test->find(l);
+        if (it == test->end()) {
+          sink.add(tw, fmt::format("split.test has no entry for label '{}'", l));
+          out.test.emplace_back();
+          continue;
+        }
+        const std::string lw = at(tw, l);
+        auto idx = detail::read_integers(*it, lw, sink, 0, last);
+        std::vector<std::size_t> v;
+        if (idx) v.assign(idx->begin(), idx->end());
+        if (!std::is_sorted(v.begin(), v.end()) || std::adjacent_find(v.begin(), v.end()) != v.end()) {
+          sink.add(lw, fmt::format("split.test.{} must be strictly increasing", l));
+        }
+        out.test.push_back(std::move(v));
+      }
+    }
+  }
+  if (const json* arrays = doc.array("arrays")) {
+    for (std::size_t i = 0; i < arrays->size() && !sink.full(); ++i) {
+      json_object a((*arrays)[i], at("/arrays", i), sink,
+                    {"label", "name", "noise", "file", "dtype", "shape", "checksum"});
+      if (!a.ok()) continue;
+      dataset_array d;
+      auto label = a.string("label");
+      auto name = a.string("name");
+      auto level = a.integer("noise", 0, max_noise);
+      auto file = a.string("file");
+      auto dtype = a.string("dtype");
+      auto shape = a.integers("shape", 1, std::int64_t{1} << 32);
+      auto checksum = a.string("checksum");
+      if (file && !safe_relative(*file)) {
+        sink.add(a.at("file"), fmt::format("array file '{}' must be a relative path inside the data set", *file));
+      }
+      if (dtype && *dtype != "float64" && *dtype != "float32") {
+        sink.add(a.at("dtype"), fmt::format("dtype is '{}' (float64 or float32 expected)", *dtype));
+      }
+      if (shape && (shape->empty() || shape->size() > 4)) {
+        sink.add(a.at("shape"), "needs one to four dimensions");
+      }
+      if (checksum && (checksum->size() != 24 || checksum->rfind("fnv1a64:", 0) != 0)) {
+        sink.add(a.at("checksum"), fmt::format("malformed checksum '{}' (fnv1a64: and 16 hex digits)", *checksum));
+      }
+      if (label && std::find(out.labels.begin(), out.labels.end(), *label) == out.labels.end()) {
+        sink.add(a.at("label"), fmt::format("'{}' is not one of the labels", *label));
+      }
+      if (!label || !name || !level || !file || !dtype || !shape || !checksum) continue;
+      d.label = std::move(*label);
+      d.name = std::move(*name);
+      d.noise = static_cast<int>(*level);
+      d.file = std::move(*file);
+      d.dtype = std::move(*dtype);
+      d.shape.assign(shape->begin(), shape->end());
+      d.checksum = std::move(*checksum);
+      out.arrays.push_back(std::move(d));
+    }
+  }
+  if (!sink.values_sound()) return std::nullopt;
   // The arrays every data set needs, with consistent shapes.
   for (const auto& l : out.labels) {
     auto need = [&](const char* name, int level, std::vector<std::size_t> shape) {
       const dataset_array* a = out.find(l, name, level);
-      if (!a) throw bad(fmt::format("no array '{}' (noise {}) for label '{}'", name, level, l));
-      if (a->shape != shape || a->dtype != "float64")
-        throw bad(fmt::format("array '{}' must be float64 of shape [{}]", a->file, fmt::join(shape, ", ")));
+      if (!a) {
+        sink.add("/arrays", fmt::format("no array '{}' (noise {}) for label '{}'", name, level, l));
+      } else if (a->shape != shape || a->dtype != "float64") {
+        const auto i = static_cast<std::size_t>(a - out.arrays.data());
+        sink.add(at("/arrays", i), fmt::format("array '{}' must be float64 of shape [{}]", a->file,
+                                               fmt::join(shape, ", ")));
+      }
     };
     need("wrist", 0, {out.per_label, out.samples, 3});
     need("target", 0, {out.per_label, 3});
     for (int p : out.noise_levels) need("q", p, {out.per_label, out.samples, 3});
   }
+  if (!sink.empty()) return std::nullopt;
   return out;
 }
 
@@ -248,24 +303,25 @@ std::vector<double> read_array(const std::filesystem::path& dir, const dataset_a
 dataset_result<dataset_manifest> read_dataset_manifest(const std::filesystem::path& dir) {
   dataset_result<dataset_manifest> r;
   auto path = dir / "manifest.json";
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    r.error = fmt::format("cannot open '{}'", path.string());
+  read_file_result text = read_file(path);
+  if (!text) {
+    r.error = std::move(text.error);
     return r;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  json m = json::parse(ss.str(), nullptr, false);
-  if (m.is_discarded()) {
-    r.error = fmt::format("'{}' is not valid JSON", path.string());
+  problem_sink sink;
+  std::optional<dataset_manifest> manifest;
+  if (std::optional<json> m = detail::parse_json(*text.text, sink)) {
+    manifest = parse_manifest(*m, sink);
+  }
+  if (manifest && sink.empty()) {
+    r.value = std::move(manifest);
     return r;
   }
-  try {
-    r.value = parse_manifest(m);
-  } catch (const bad& e) {
-    r.error = fmt::format("'{}': {}", path.string(), e.what());
-  } catch (const json::exception& e) {
-    r.error = fmt::format("'{}': {}", path.string(), e.what());
+  // One line per problem, each naming the file and the field.
+  for (const auto& p : sink.problems()) {
+    if (!r.error.empty()) r.error += '\n';
+    r.error += p.location.empty() ? fmt::format("'{}': {}", path.string(), p.reason)
+                                  : fmt::format("'{}': {}: {}", path.string(), p.location, p.reason);
   }
   return r;
 }

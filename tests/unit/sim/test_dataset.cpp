@@ -2,6 +2,8 @@
 // the same seed gives the same bytes, and the reader rejects corrupt manifests and arrays.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -215,12 +217,13 @@ class CorruptDataset : public ::testing::Test {
 
 TEST_F(CorruptDataset, RejectsBrokenManifests) {
   EXPECT_NE(error_with_manifest("{ not json").find("not valid JSON"), std::string::npos);
-  EXPECT_NE(error_with_manifest("[1, 2]").find("not a JSON object"), std::string::npos);
+  EXPECT_NE(error_with_manifest("[1, 2]").find("must be a JSON object, not an array"), std::string::npos);
   EXPECT_NE(error_with_manifest(replace("\"maherp.dataset\"", "\"maherp.tables\"")).find("format"), std::string::npos);
   EXPECT_NE(error_with_manifest(replace("\"version\": 1", "\"version\": 2")).find("not supported"), std::string::npos);
   EXPECT_NE(error_with_manifest(replace("\"dt\": 0.004", "\"dt\": -1")).find("dt"), std::string::npos);
   EXPECT_NE(error_with_manifest(replace("\"samples\": 251", "\"samples\": 250")).find("shape"), std::string::npos);
-  EXPECT_NE(error_with_manifest(replace("\"per_label\": 10", "\"per_label\": \"ten\"")).find("per_label"),
+  EXPECT_NE(error_with_manifest(replace("\"per_label\": 10", "\"per_label\": \"ten\""))
+                .find("/per_label: must be an integer, not a string"),
             std::string::npos);
   EXPECT_NE(error_with_manifest(replace("\"file\": \"I_to_C/q.f64\"", "\"file\": \"../../etc/passwd\""))
                 .find("relative path"), std::string::npos);
@@ -228,12 +231,30 @@ TEST_F(CorruptDataset, RejectsBrokenManifests) {
             std::string::npos);
   EXPECT_NE(error_with_manifest(replace("\"name\": \"wrist\"", "\"name\": \"elbow\"")).find("no array 'wrist'"),
             std::string::npos);
-  EXPECT_NE(error_with_manifest("{}").find("no field 'format'"), std::string::npos);
+  EXPECT_NE(error_with_manifest("{}").find("missing required field 'format'"), std::string::npos);
   // Missing manifest.
   fs::remove(dir / "manifest.json");
   auto r = runtime::load_dataset(dir, "D-0");
   EXPECT_FALSE(r);
-  EXPECT_NE(r.error.find("cannot open"), std::string::npos);
+  EXPECT_NE(r.error.find("cannot read '" + (dir / "manifest.json").string() + "'"), std::string::npos)
+      << r.error;
+}
+
+TEST_F(CorruptDataset, ReportsEveryManifestProblemAtItsPointer) {
+  std::string m = replace("\"dtype\": \"float64\"", "\"dtype\": \"int8\"");
+  auto at = m.find("\"samples\": 251");
+  ASSERT_NE(at, std::string::npos);
+  m.replace(at, 14, "\"samples\": 251, \"samples\": 251, \"colour\": 1");
+  const std::string e = error_with_manifest(m);
+  const std::string file = "'" + (dir / "manifest.json").string() + "': ";
+  // One line per problem, each naming the file and the field's JSON pointer.
+  EXPECT_NE(e.find(file + "/samples: duplicate key 'samples'"), std::string::npos) << e;
+  EXPECT_NE(e.find(file + "/colour: unknown field 'colour'"), std::string::npos) << e;
+  EXPECT_NE(e.find(file + "/arrays/0/dtype: dtype is 'int8'"), std::string::npos) << e;
+  EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 2) << e;
+  // A syntax error is located by line and column.
+  EXPECT_NE(error_with_manifest("{\n  \"version\" 1\n}").find("line 2, column 13"),
+            std::string::npos);
 }
 
 TEST_F(CorruptDataset, RejectsTruncatedAndAlteredArrays) {
