@@ -1,11 +1,7 @@
 // `maherp allen`: decides Allen networks in the plain CSP format, or generates model A networks.
-#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include <fmt/format.h>
@@ -17,6 +13,7 @@
 #include "maherp/compiler/allen/generator.hpp"
 #include "maherp/compiler/allen/solver.hpp"
 #include "maherp/runtime/atomic_file.hpp"
+#include "maherp/runtime/read_file.hpp"
 
 namespace maherp::cli {
 namespace {
@@ -186,18 +183,12 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
     kernel = *k;
   }
 
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    io.err << "maherp allen: cannot read " << file << ": " << std::strerror(errno) << "\n";
+  const auto text = runtime::read_file(file);
+  if (!text) {
+    io.err << "maherp allen: " << text.error << "\n";
     return exit_usage;
   }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) {
-    io.err << "maherp allen: cannot read " << file << "\n";
-    return exit_usage;
-  }
-  const auto parsed = allen::parse_csp(buffer.str());
+  const auto parsed = allen::parse_csp(*text.text);
   if (!parsed.ok()) {
     for (const auto& e : parsed.errors)
       io.err << file << ":" << e.line << ": error: " << e.message << "\n";

@@ -5,6 +5,7 @@
 #include "maherp/grammar/format.hpp"
 #include "maherp/grammar/parser.hpp"
 #include "maherp/runtime/atomic_file.hpp"
+#include "maherp/runtime/read_file.hpp"
 
 namespace maherp::cli {
 namespace {
@@ -30,16 +31,15 @@ int run_fmt(std::span<const std::string_view> argv, io& io) {
   if (a.has("check") && a.has("in-place")) throw usage_error{"--check and -i cannot be combined"};
   int rc = exit_ok;
   for (const auto& path : a.positional()) {
-    std::string error;
-    auto text = read_file(path, error);
-    if (!text) {
-      io.err << "maherp: " << error << "\n";
+    auto file = runtime::read_file(path);
+    if (!file) {
+      io.err << "maherp: " << file.error << "\n";
       rc = exit_usage;
       continue;
     }
     grammar::source_manager sources;
     grammar::diagnostic_sink sink;
-    const auto& src = sources.add(path, std::move(*text));
+    const auto& src = sources.add(path, std::move(*file.text));
     auto tree = grammar::parse(src, sink);
     if (sink.has_errors() || !tree.root) {
       print_diagnostics(io, sources, sink, {});

@@ -1,43 +1,11 @@
 // Reading task files, running parse and check, and printing diagnostics for the CLI.
 #include "front_end.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+
+#include "maherp/runtime/read_file.hpp"
 
 namespace maherp::cli {
-
-std::optional<std::string> read_file(const std::string& path, std::string& error) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    error = "'" + path + "' is a directory, not a file";
-    return std::nullopt;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = "cannot read '" + path + "': " + std::strerror(errno);
-    return std::nullopt;
-  }
-  auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > max_input_bytes) {
-    error = "'" + path + "' is too large (" + std::to_string(size >> 20) + " MiB; the limit is 256 MiB)";
-    return std::nullopt;
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) {
-    error = "cannot read '" + path + "'";
-    return std::nullopt;
-  }
-  std::string text = std::move(ss).str();
-  if (text.size() > max_input_bytes) {
-    error = "'" + path + "' is too large (the limit is 256 MiB)";
-    return std::nullopt;
-  }
-  return text;
-}
 
 void print_diagnostics(io& io, const grammar::source_manager& sources, grammar::diagnostic_sink& sink,
                        const diagnostics_options& opts) {
@@ -57,13 +25,13 @@ void print_diagnostics(io& io, const grammar::source_manager& sources, grammar::
 
 std::optional<compiler::front_end_result> load_task(io& io, const std::string& path, grammar::source_manager& sources,
                                                     grammar::diagnostic_sink& sink, bool consistency) {
-  std::string error;
-  auto text = read_file(path, error);
-  if (!text) {
-    io.err << "maherp: " << error << "\n";
+  // Spans are 32-bit byte offsets: read_file's 256 MiB limit keeps every offset in range.
+  auto file = runtime::read_file(path);
+  if (!file) {
+    io.err << "maherp: " << file.error << "\n";
     return std::nullopt;
   }
-  const auto& src = sources.add(path, std::move(*text));
+  const auto& src = sources.add(path, std::move(*file.text));
   compiler::check_options opts;
   opts.task_dir = std::filesystem::path(path).parent_path();
   if (opts.task_dir.empty()) opts.task_dir = ".";

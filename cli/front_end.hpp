@@ -12,12 +12,6 @@
 
 namespace maherp::cli {
 
-// The largest input accepted (spans are 32-bit byte offsets).
-inline constexpr std::size_t max_input_bytes = std::size_t{256} << 20;
-
-// Reads a whole file; on failure returns nullopt and sets `error` (the caller exits with 2).
-std::optional<std::string> read_file(const std::string& path, std::string& error);
-
 struct diagnostics_options {
   bool json = false;
   bool werror = false;
