@@ -65,43 +65,16 @@ std::string format_ms(double seconds) {
   return fmt::format("{:.3f} ms", seconds * 1e3);
 }
 
-double number_option(const args& a, std::string_view name, double fallback) {
-  const auto v = a.value(name);
-  if (!v) return fallback;
-  try {
-    std::size_t used = 0;
-    const double x = std::stod(*v, &used);
-    if (used != v->size()) throw std::invalid_argument("trailing text");
-    return x;
-  } catch (const std::exception&) {
-    throw usage_error{"option '--" + std::string(name) + "' needs a number, got '" + *v + "'"};
-  }
-}
-
-// A whole-number option in lo..hi (checked before any conversion, so NaN and infinity are
-// usage errors too).
-std::uint64_t whole_option(const args& a, std::string_view name, std::uint64_t fallback, double lo,
-                           double hi, std::string_view unit) {
-  if (!a.value(name)) return fallback;
-  const double x = number_option(a, name, 0);
-  if (!(x >= lo && x <= hi) || x != std::floor(x))
-    throw usage_error{
-        fmt::format("--{} must be a whole number of {} in {:g}..{:g}", name, unit, lo, hi)};
-  return static_cast<std::uint64_t>(x);
-}
-
 int run_generate(const args& a, io& io) {
   if (!a.value("nodes") || !a.value("degree"))
     throw usage_error{"--generate needs --nodes and --degree"};
-  const auto nodes = whole_option(a, "nodes", 0, 1, allen::max_nodes, "nodes");
-  const double degree = number_option(a, "degree", 0);
+  const auto nodes = *a.integer("nodes", 1, allen::max_nodes);
   // (a degree of n - 1 or more constrains every pair)
-  if (!(degree >= 0 && degree <= 1e6)) throw usage_error{"--degree must be a number in 0..1e6"};
-  const double size = number_option(a, "size", 6.5);
-  if (!(size >= 1 && size <= 13)) throw usage_error{"--size must lie in 1..13"};
-  const auto seed = whole_option(a, "seed", 1, 0, 1e15, "seeds");
-  const auto count = whole_option(a, "count", 1, 1, 100000, "networks");
-  const auto output = a.value("output");
+  const double degree = *a.number("degree", 0, 1e6);
+  const double size = a.number("size", 1, 13).value_or(6.5);
+  const auto seed = static_cast<std::uint64_t>(a.integer("seed", 0, 1'000'000'000'000'000).value_or(1));
+  const auto count = a.integer("count", 1, 100000).value_or(1);
+  const auto output = a.output();
   const int total = static_cast<int>(count);
   if (output && total > 1) std::filesystem::create_directories(*output);
   for (int k = 0; k < total; ++k) {
@@ -150,7 +123,7 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
       .option("size")
       .option("seed")
       .option("count")
-      .option("output", "o");
+      .output_option();
   a.parse(argv);
   if (a.has("help")) {
     io.out << usage;
@@ -162,16 +135,16 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
   }
   if (a.positional().size() != 1) throw usage_error{"expected exactly one FILE.csp"};
   const std::string file = a.positional()[0];
-  const auto max_nodes = whole_option(a, "max-nodes", 0, 0, 1e18, "search nodes");
-  const double time_limit = number_option(a, "time-limit", 0);
-  if (!(time_limit >= 0) || time_limit > 1e9)
-    throw usage_error{"--time-limit must be a number of seconds in 0..1e9"};
-  const auto lookahead =
-      whole_option(a, "lookahead", static_cast<std::uint64_t>(allen::search_options{}.lookahead), 0,
-                   100000, "candidate pairs");
-  const auto lookahead_after = whole_option(
-      a, "lookahead-after", allen::search_options{}.lookahead_after, 0, 1e15, "failed branches");
-  const auto restarts = whole_option(a, "restarts", 0, 0, 1e15, "failed branches");
+  constexpr std::int64_t quadrillion = 1'000'000'000'000'000;
+  const auto max_nodes =
+      static_cast<std::uint64_t>(a.integer("max-nodes", 0, 1'000'000'000'000'000'000).value_or(0));
+  const double time_limit = a.number("time-limit", 0, 1e9).value_or(0);
+  const auto lookahead = static_cast<std::uint64_t>(
+      a.integer("lookahead", 0, 100000).value_or(allen::search_options{}.lookahead));
+  const auto lookahead_after = static_cast<std::uint64_t>(
+      a.integer("lookahead-after", 0, quadrillion)
+          .value_or(static_cast<std::int64_t>(allen::search_options{}.lookahead_after)));
+  const auto restarts = static_cast<std::uint64_t>(a.integer("restarts", 0, quadrillion).value_or(0));
 
   allen::closure_kernel kernel = allen::path_consistency::best_kernel();
   if (const auto name = a.value("kernel")) {

@@ -36,7 +36,7 @@ int run_compile(std::span<const std::string_view> argv, io& io) {
       .flag("json")
       .flag("werror")
       .flag("quiet", "q")
-      .option("output", "o")
+      .output_option()
       .option("format");
   a.parse(argv);
   if (a.has("help")) {
@@ -44,7 +44,7 @@ int run_compile(std::span<const std::string_view> argv, io& io) {
     return exit_ok;
   }
   if (a.positional().size() != 1) throw usage_error{"compile takes exactly one task file"};
-  auto output = a.value("output");
+  auto output = a.output();
   if (!output || output->empty()) throw usage_error{"compile needs an output file: -o TABLES.json"};
   const std::string format = a.value("format").value_or("json");
   if (format != "json" && format != "binary")

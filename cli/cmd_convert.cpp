@@ -25,14 +25,14 @@ Exit status: 0 written, 1 the tables are invalid, 2 bad usage or a file cannot b
 
 int run_convert(std::span<const std::string_view> argv, io& io) {
   args a;
-  a.flag("help", "h").flag("quiet", "q").option("output", "o").option("format");
+  a.flag("help", "h").flag("quiet", "q").output_option().option("format");
   a.parse(argv);
   if (a.has("help")) {
     io.out << help;
     return exit_ok;
   }
   if (a.positional().size() != 1) throw usage_error{"convert takes exactly one tables file"};
-  auto output = a.value("output");
+  auto output = a.output();
   if (!output || output->empty()) throw usage_error{"convert needs an output file: -o OUT"};
   const std::string format = a.value("format").value_or("json");
   if (format != "json" && format != "binary")

@@ -36,56 +36,10 @@ exit status: 0 written, 1 the intervals file has errors (each printed with its l
 the chart cannot be drawn (e.g. taller than 20000 px), 2 bad usage or unreadable file.
 )";
 
-// "12", "12.5s", "250ms", "2min" → seconds.
-double parse_seconds(std::string_view flag, const std::string& text) {
-  double value = 0;
-  const char* first = text.data();
-  const char* last = text.data() + text.size();
-  auto [end, ec] = std::from_chars(first, last, value);
-  std::string_view unit(end, static_cast<std::size_t>(last - end));
-  double scale = 0;
-  if (unit.empty() || unit == "s") {
-    scale = 1;
-  } else if (unit == "ms") {
-    scale = 1e-3;
-  } else if (unit == "min") {
-    scale = 60;
-  }
-  if (ec != std::errc{} || end == first || scale == 0 || !std::isfinite(value)) {
-    throw usage_error{"option '--" + std::string(flag) + "' needs a time in seconds (e.g. 12.5, " +
-                      "12.5s, 250ms, 2min), not '" + text + "'"};
-  }
-  return value * scale;
-}
-
-int parse_width(const std::string& text) {
-  int value = 0;
-  auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc{} || end != text.data() + text.size() || value < timeline::min_image_width ||
-      value > timeline::max_image_side) {
-    throw usage_error{"option '--width' needs a whole number of pixels in [" +
-                      std::to_string(timeline::min_image_width) + ", " +
-                      std::to_string(timeline::max_image_side) + "], not '" + text + "'"};
-  }
-  return value;
-}
-
-std::vector<std::string> split_commas(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
-    std::size_t comma = text.find(',', begin);
-    if (comma == std::string::npos) comma = text.size();
-    if (comma > begin) out.push_back(text.substr(begin, comma - begin));
-    begin = comma + 1;
-  }
-  return out;
-}
-
 int run_render(std::span<const std::string_view> argv, io& io) {
   args a;
   a.flag("help", "h")
-      .option("output", "o")
+      .output_option()
       .option("width", "w")
       .option("from")
       .option("to")
@@ -105,29 +59,28 @@ int run_render(std::span<const std::string_view> argv, io& io) {
                                              : "expected one intervals file, got " +
                                                    std::to_string(a.positional().size())};
   }
-  auto output = a.value("output");
+  auto output = a.output();
   if (!output || output->empty()) throw usage_error{"missing '-o OUT.png'"};
 
   timeline::render_options options;
-  if (auto w = a.value("width")) options.width = parse_width(*w);
-  if (auto v = a.value("from")) options.from = parse_seconds("from", *v);
-  if (auto v = a.value("to")) options.to = parse_seconds("to", *v);
+  if (auto w = a.integer("width", timeline::min_image_width, timeline::max_image_side)) {
+    options.width = static_cast<int>(*w);
+  }
+  options.from = a.seconds("from");
+  options.to = a.seconds("to");
   if (options.from && options.to && !(*options.to > *options.from)) {
     throw usage_error{"'--to' must be after '--from'"};
   }
-  if (auto v = a.value("row-seconds")) {
-    options.row_seconds = parse_seconds("row-seconds", *v);
-    if (!(*options.row_seconds > 0)) throw usage_error{"'--row-seconds' must be positive"};
+  if (auto v = a.seconds("row-seconds")) {
+    if (!(*v > 0)) throw usage_error{"--row-seconds: must be a positive time, not '" + *a.value("row-seconds") + "'"};
+    options.row_seconds = v;
   }
   if (a.has("no-wrap")) {
     if (options.row_seconds)
       throw usage_error{"'--no-wrap' and '--row-seconds' exclude each other"};
     options.wrap = false;
   }
-  if (auto v = a.value("tracks")) {
-    options.tracks = split_commas(*v);
-    if (options.tracks.empty()) throw usage_error{"'--tracks' needs at least one track name"};
-  }
+  if (auto v = a.list("tracks")) options.tracks = std::move(*v);
   if (auto v = a.value("title")) options.title = *v;
   options.beliefs = !a.has("no-beliefs");
   options.legend = !a.has("no-legend");

@@ -31,28 +31,20 @@ Exit status: 0 written, 1 the tables are invalid, 2 bad usage or a file cannot b
 
 int run_sample(std::span<const std::string_view> argv, io& io) {
   args a;
-  a.flag("help", "h").flag("quiet", "q").option("seed").option("duration").option("output", "o");
+  a.flag("help", "h").flag("quiet", "q").option("seed").option("duration").output_option();
   a.parse(argv);
   if (a.has("help")) {
     io.out << help;
     return exit_ok;
   }
   if (a.positional().size() != 1) throw usage_error{"sample takes exactly one tables file"};
-  auto seed_text = a.value("seed");
   auto duration_text = a.value("duration");
-  auto output = a.value("output");
-  if (!seed_text) throw usage_error{"sample needs --seed N"};
+  auto output = a.output();
+  if (!a.value("seed")) throw usage_error{"sample needs --seed N"};
   if (!duration_text) throw usage_error{"sample needs --duration T, e.g. --duration 30s"};
   if (!output || output->empty())
     throw usage_error{"sample needs an output file: -o INTERVALS.json"};
-  std::uint64_t seed = 0;
-  {
-    const std::string& s = *seed_text;
-    auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), seed);
-    if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) {
-      throw usage_error{fmt::format("--seed '{}' is not a whole number from 0 to 2^64 - 1", s)};
-    }
-  }
+  const std::uint64_t seed = *a.unsigned_integer("seed");
   const std::string& path = a.positional().front();
   auto loaded = runtime::load_tables_file(path);
   if (!loaded.value) {

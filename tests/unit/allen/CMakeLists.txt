@@ -72,12 +72,12 @@ if(TARGET maherp)
     add_test(NAME allen_cli_${option}_${value}
       COMMAND sh -c "\"$0\" allen --$1 $2 \"$3\" 2>&1; echo exit=$?" $<TARGET_FILE:maherp> ${option} ${value} ${allen_fixtures}/allen1983.csp)
     set_tests_properties(allen_cli_${option}_${value} PROPERTIES
-      PASS_REGULAR_EXPRESSION "--${option} must be a whole number[^\n]*\n.*exit=2" LABELS unit)
+      PASS_REGULAR_EXPRESSION "--${option}: must be a whole number[^\n]*\n.*exit=2" LABELS unit)
   endforeach()
   add_test(NAME allen_cli_generate_nan
     COMMAND sh -c "\"$0\" allen --generate --nodes 10 --degree nan 2>&1; echo exit=$?" $<TARGET_FILE:maherp>)
   set_tests_properties(allen_cli_generate_nan PROPERTIES
-    PASS_REGULAR_EXPRESSION "--degree must be a number[^\n]*\n.*exit=2" LABELS unit)
+    PASS_REGULAR_EXPRESSION "--degree: must be a number[^\n]*\n.*exit=2" LABELS unit)
   add_test(NAME allen_cli_lookahead_bad
     COMMAND sh -c "\"$0\" allen --lookahead -1 \"$1\"; test $? -eq 2" $<TARGET_FILE:maherp> ${allen_fixtures}/allen1983.csp)
   set_tests_properties(allen_cli_lookahead_bad PROPERTIES LABELS unit)
