@@ -9,7 +9,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "front_end.hpp"
-#include "maherp/compiler/consistency.hpp"
+#include "maherp/compiler/explain.hpp"
 #include "maherp/runtime/atomic_file.hpp"
 #ifdef MAHERP_HAVE_timeline
 #include "maherp/timeline/witness.hpp"
@@ -43,16 +43,92 @@ std::string cell(relation r) {
   return allen::to_string(r, allen::name_style::short_names);
 }
 
-// The label a witness slot takes: the first alternative whose duration fits the witness.
-std::string witness_label(const compiler::model& m, const compiler::slot_model& s, long duration) {
-  for (int l : s.labels) {
-    const auto& d = m.labels[l].duration;
-    if (duration >= d.min && (d.max == 0 || duration <= d.max)) return m.labels[l].name;
+std::string seconds_text(double s) { return fmt::format("{:.3f} s", s); }
+
+nlohmann::ordered_json to_json(const compiler::explanation& x) {
+  using ojson = nlohmann::ordered_json;
+  ojson out = {{"task", x.task}, {"dt", x.dt}, {"composites", ojson::array()}};
+  for (const auto& c : x.composites) {
+    const std::size_t n = c.slots.size();
+    ojson jc = {{"name", c.name}, {"level", c.level}, {"consistent", c.consistent}};
+    jc["slots"] = ojson::array();
+    for (const auto& s : c.slots) jc["slots"].push_back({{"name", s.name}, {"labels", s.labels}});
+    jc["relations"] = ojson::array();
+    jc["relation_names"] = ojson::array();
+    for (std::size_t i = 0; i < n; ++i) {
+      ojson row = ojson::array(), names = ojson::array();
+      for (std::size_t j = 0; j < n; ++j) {
+        row.push_back(c.relations.empty() ? 0 : c.at(i, j).bits());
+        names.push_back(c.relations.empty() ? "" : allen::to_string(c.at(i, j)));
+      }
+      jc["relations"].push_back(row);
+      jc["relation_names"].push_back(names);
+    }
+    jc["implied"] = ojson::array();
+    for (const auto& im : c.implied) {
+      jc["implied"].push_back({{"from", c.slots[im.from].name},
+                               {"to", c.slots[im.to].name},
+                               {"written", allen::to_string(im.written)},
+                               {"closed", allen::to_string(im.closed)}});
+    }
+    jc["witness"] = ojson::array();
+    for (const auto& w : c.witness) {
+      jc["witness"].push_back({{"slot", w.slot}, {"label", w.label}, {"start", w.start}, {"end", w.end}});
+    }
+    jc["hull"] = {{"min", c.hull_min}, {"max", c.hull_max ? ojson(*c.hull_max) : ojson(nullptr)}};
+    out["composites"].push_back(jc);
   }
-  return s.labels.empty() ? std::string("?") : m.labels[s.labels.front()].name;
+  return out;
 }
 
-std::string seconds_text(double s) { return fmt::format("{:.3f} s", s); }
+void print_text(io& io, const compiler::explanation& x) {
+  for (const auto& c : x.composites) {
+    const std::size_t n = c.slots.size();
+    io.out << fmt::format("composite {} (level {}, {} slot{}): {}\n", c.name, c.level, n, n == 1 ? "" : "s",
+                          c.consistent ? "consistent" : "not decided");
+    if (c.relations.empty()) continue;
+    // The relation matrix, short names, one column per slot.
+    std::size_t w = 3;
+    for (std::size_t i = 0; i < n; ++i) {
+      w = std::max(w, c.slots[i].name.size());
+      for (std::size_t j = 0; j < n; ++j) w = std::max(w, cell(c.at(i, j)).size());
+    }
+    io.out << "  relations after propagation (row to column; < before, m meets, o overlaps, s starts, d during,\n"
+              "  f finishes, = equals, > mi oi si di fi their converses):\n";
+    io.out << "    " << std::string(w, ' ');
+    for (std::size_t j = 0; j < n; ++j) io.out << "  " << fmt::format("{:<{}}", c.slots[j].name, w);
+    io.out << "\n";
+    for (std::size_t i = 0; i < n; ++i) {
+      io.out << "    " << fmt::format("{:<{}}", c.slots[i].name, w);
+      for (std::size_t j = 0; j < n; ++j) io.out << "  " << fmt::format("{:<{}}", i == j ? "=" : cell(c.at(i, j)), w);
+      io.out << "\n";
+    }
+    if (c.implied.empty()) {
+      io.out << "  implied by propagation: nothing beyond what is written\n";
+    } else {
+      io.out << "  implied by propagation:\n";
+      for (const auto& im : c.implied)
+        io.out << fmt::format("    {} {} {}   (written: {})\n", c.slots[im.from].name, allen::to_string(im.closed),
+                              c.slots[im.to].name, allen::to_string(im.written));
+    }
+    io.out << fmt::format("  witness scenario (samples, dt = {} s):\n", x.dt);
+    std::vector<std::string> ranges;
+    std::size_t lw = 0, rw = 0;
+    for (const auto& wi : c.witness) {
+      ranges.push_back(fmt::format("[{}, {})", wi.start, wi.end));
+      lw = std::max(lw, wi.label.size());
+      rw = std::max(rw, ranges.back().size());
+    }
+    for (std::size_t i = 0; i < c.witness.size(); ++i) {
+      const auto& wi = c.witness[i];
+      io.out << fmt::format("    {:<{}}  {:<{}}  {:<{}}  {} .. {}\n", wi.slot, w, wi.label, lw, ranges[i], rw,
+                            seconds_text(static_cast<double>(wi.start) * x.dt),
+                            seconds_text(static_cast<double>(wi.end) * x.dt));
+    }
+    io.out << fmt::format("  hull duration: {} .. {}\n", c.hull_min,
+                          c.hull_max ? fmt::format("{} samples", *c.hull_max) : std::string("unbounded"));
+  }
+}
 
 int run_explain(std::span<const std::string_view> argv, io& io) {
   args a;
@@ -64,14 +140,7 @@ int run_explain(std::span<const std::string_view> argv, io& io) {
   }
   if (a.positional().size() != 1) throw usage_error{"give exactly one task file"};
   if (a.value("png") && !a.value("composite")) throw usage_error{"--png needs --composite NAME"};
-  int width = 1000;
-  if (auto w = a.value("width")) {
-    try {
-      width = std::stoi(*w);
-    } catch (...) {
-      throw usage_error{"--width needs a number of pixels"};
-    }
-  }
+  const int width = static_cast<int>(a.integer("width", 1, 100000).value_or(1000));
   grammar::source_manager sources;
   grammar::diagnostic_sink sink;
   const std::string& path = a.positional().front();
@@ -87,113 +156,20 @@ int run_explain(std::span<const std::string_view> argv, io& io) {
     if (a.has("json")) print_diagnostics(io, sources, sink, {true, false, dopts.quiet});
     return exit_input_errors;
   }
-  const compiler::model& m = *r->checked;
-  const auto& src = sources.get(0);
-  std::vector<int> chosen;
-  for (std::size_t i = 0; i < m.composites.size(); ++i)
-    if (!a.value("composite") || m.composites[i].name == *a.value("composite")) chosen.push_back(static_cast<int>(i));
-  if (a.value("composite") && chosen.empty()) {
-    std::string names;
-    for (const auto& c : m.composites) names += (names.empty() ? "" : ", ") + c.name;
-    io.err << "maherp explain: task '" << m.task << "' has no composite '" << *a.value("composite") << "'"
-           << (names.empty() ? std::string() : " (composites: " + names + ")") << "\n";
+  const auto explained = compiler::explain(*r->checked, sources.get(0), a.value("composite").value_or(""));
+  if (!explained.value) {
+    io.err << "maherp explain: " << explained.error << "\n";
     return exit_usage;
   }
-
-  nlohmann::ordered_json out = {{"task", m.task}, {"dt", m.dt}, {"composites", nlohmann::ordered_json::array()}};
-  for (int ci : chosen) {
-    const auto& c = m.composites[ci];
-    const std::size_t n = c.slots.size();
-    std::vector<compiler::declaration_source> decls;
-    auto problem = compiler::composite_problem_of(m, ci, src, decls);
-    auto implied = allen::implied_relations(problem);
-    auto at = [&](std::size_t i, std::size_t j) { return relation{c.closed[i * n + j]}; };
-    if (a.has("json")) {
-      nlohmann::ordered_json jc = {{"name", c.name}, {"level", c.level}, {"consistent", c.consistent}};
-      jc["slots"] = nlohmann::ordered_json::array();
-      for (const auto& s : c.slots) {
-        nlohmann::ordered_json labels = nlohmann::ordered_json::array();
-        for (int l : s.labels) labels.push_back(m.labels[l].name);
-        jc["slots"].push_back({{"name", s.name}, {"labels", labels}});
-      }
-      jc["relations"] = nlohmann::ordered_json::array();
-      jc["relation_names"] = nlohmann::ordered_json::array();
-      for (std::size_t i = 0; i < n; ++i) {
-        nlohmann::ordered_json row = nlohmann::ordered_json::array(), names = nlohmann::ordered_json::array();
-        for (std::size_t j = 0; j < n; ++j) {
-          row.push_back(c.closed.empty() ? 0 : c.closed[i * n + j]);
-          names.push_back(c.closed.empty() ? "" : allen::to_string(at(i, j)));
-        }
-        jc["relations"].push_back(row);
-        jc["relation_names"].push_back(names);
-      }
-      jc["implied"] = nlohmann::ordered_json::array();
-      for (const auto& im : implied)
-        jc["implied"].push_back({{"from", c.slots[im.from].name},
-                                 {"to", c.slots[im.to].name},
-                                 {"written", allen::to_string(im.written)},
-                                 {"closed", allen::to_string(im.closed)}});
-      jc["witness"] = nlohmann::ordered_json::array();
-      for (std::size_t i = 0; i < c.witness.size(); ++i) {
-        auto [s, e] = c.witness[i];
-        jc["witness"].push_back({{"slot", c.slots[i].name},
-                                 {"label", witness_label(m, c.slots[i], e - s)},
-                                 {"start", s},
-                                 {"end", e}});
-      }
-      jc["hull"] = {{"min", c.hull_min}, {"max", c.hull_max > 0 ? nlohmann::ordered_json(c.hull_max) : nullptr}};
-      out["composites"].push_back(jc);
-      continue;
-    }
-    io.out << fmt::format("composite {} (level {}, {} slot{}): {}\n", c.name, c.level, n, n == 1 ? "" : "s",
-                          c.consistent ? "consistent" : "not decided");
-    if (c.closed.empty()) continue;
-    // The relation matrix, short names, one column per slot.
-    std::size_t w = 3;
-    for (std::size_t i = 0; i < n; ++i) {
-      w = std::max(w, c.slots[i].name.size());
-      for (std::size_t j = 0; j < n; ++j) w = std::max(w, cell(at(i, j)).size());
-    }
-    io.out << "  relations after propagation (row to column; < before, m meets, o overlaps, s starts, d during,\n"
-              "  f finishes, = equals, > mi oi si di fi their converses):\n";
-    io.out << "    " << std::string(w, ' ');
-    for (std::size_t j = 0; j < n; ++j) io.out << "  " << fmt::format("{:<{}}", c.slots[j].name, w);
-    io.out << "\n";
-    for (std::size_t i = 0; i < n; ++i) {
-      io.out << "    " << fmt::format("{:<{}}", c.slots[i].name, w);
-      for (std::size_t j = 0; j < n; ++j) io.out << "  " << fmt::format("{:<{}}", i == j ? "=" : cell(at(i, j)), w);
-      io.out << "\n";
-    }
-    if (implied.empty()) {
-      io.out << "  implied by propagation: nothing beyond what is written\n";
-    } else {
-      io.out << "  implied by propagation:\n";
-      for (const auto& im : implied)
-        io.out << fmt::format("    {} {} {}   (written: {})\n", c.slots[im.from].name, allen::to_string(im.closed),
-                              c.slots[im.to].name, allen::to_string(im.written));
-    }
-    io.out << fmt::format("  witness scenario (samples, dt = {} s):\n", m.dt);
-    std::vector<std::string> labels, ranges;
-    std::size_t lw = 0, rw = 0;
-    for (std::size_t i = 0; i < c.witness.size(); ++i) {
-      auto [s, e] = c.witness[i];
-      labels.push_back(witness_label(m, c.slots[i], e - s));
-      ranges.push_back(fmt::format("[{}, {})", s, e));
-      lw = std::max(lw, labels.back().size());
-      rw = std::max(rw, ranges.back().size());
-    }
-    for (std::size_t i = 0; i < c.witness.size(); ++i) {
-      auto [s, e] = c.witness[i];
-      io.out << fmt::format("    {:<{}}  {:<{}}  {:<{}}  {} .. {}\n", c.slots[i].name, w, labels[i], lw, ranges[i], rw,
-                            seconds_text(static_cast<double>(s) * m.dt), seconds_text(static_cast<double>(e) * m.dt));
-    }
-    io.out << fmt::format("  hull duration: {} .. {}\n", c.hull_min,
-                          c.hull_max > 0 ? fmt::format("{} samples", c.hull_max) : std::string("unbounded"));
+  const compiler::explanation& x = *explained.value;
+  if (a.has("json")) {
+    io.out << to_json(x).dump(2) << "\n";
+  } else {
+    print_text(io, x);
   }
-  if (a.has("json")) io.out << out.dump(2) << "\n";
 
-  std::vector<std::pair<int, std::string>> charts;
-  if (auto png = a.value("png")) charts.emplace_back(chosen.front(), *png);
+  std::vector<std::pair<const compiler::composite_explanation*, std::string>> charts;
+  if (auto png = a.value("png")) charts.emplace_back(&x.composites.front(), *png);
   if (auto dir = a.value("png-dir")) {
     std::error_code ec;
     std::filesystem::create_directories(*dir, ec);
@@ -201,33 +177,24 @@ int run_explain(std::span<const std::string_view> argv, io& io) {
       io.err << "maherp explain: cannot create '" << *dir << "': " << ec.message() << "\n";
       return exit_usage;
     }
-    for (int ci : chosen) charts.emplace_back(ci, (std::filesystem::path(*dir) / (m.composites[ci].name + ".png")).string());
+    for (const auto& c : x.composites) charts.emplace_back(&c, (std::filesystem::path(*dir) / (c.name + ".png")).string());
   }
-  for (const auto& [ci, png] : charts) {
+  for (const auto& [c, png] : charts) {
 #ifdef MAHERP_HAVE_timeline
-    const auto& c = m.composites[ci];
-    if (c.witness.empty()) continue;
+    if (c->witness.empty()) continue;
     timeline::witness_scenario w;
-    w.composite = c.name;
-    w.dt = m.dt;
-    const std::size_t n = c.slots.size();
-    for (std::size_t i = 0; i < c.witness.size(); ++i) {
-      auto [s, e] = c.witness[i];
-      w.slots.push_back({c.slots[i].name, witness_label(m, c.slots[i], e - s), s, e});
-    }
-    for (std::size_t i = 0; i + 1 < c.witness.size(); ++i) {
-      relation between{c.closed.empty() ? std::uint16_t{0} : c.closed[i * n + i + 1]};
-      // The scenario's own relation between the consecutive slots, decided on the witness times.
-      auto b = allen::relation_between(c.witness[i].first, c.witness[i].second, c.witness[i + 1].first,
-                                       c.witness[i + 1].second);
-      w.relations.push_back(std::string(allen::long_name(b)) +
-                            (between.is_basic() ? std::string() : " (allowed: " + allen::to_string(between) + ")"));
+    w.composite = c->name;
+    w.dt = x.dt;
+    for (const auto& wi : c->witness) w.slots.push_back({wi.slot, wi.label, wi.start, wi.end});
+    for (const auto& wr : c->witness_relations) {
+      w.relations.push_back(std::string(allen::long_name(wr.scenario)) +
+                            (wr.allowed.is_basic() ? std::string() : " (allowed: " + allen::to_string(wr.allowed) + ")"));
     }
     timeline::witness_options wo;
     wo.width = width;
     auto bytes = timeline::render_witness(w, wo);
     if (!bytes) {
-      io.err << "maherp explain: cannot draw the witness of '" << c.name << "': " << bytes.error << "\n";
+      io.err << "maherp explain: cannot draw the witness of '" << c->name << "': " << bytes.error << "\n";
       return exit_input_errors;
     }
     if (auto err = runtime::write_file_atomically(png, *bytes)) {
@@ -235,8 +202,9 @@ int run_explain(std::span<const std::string_view> argv, io& io) {
       return exit_usage;
     }
 #else
-    (void)ci;
+    (void)c;
     (void)png;
+    (void)width;
     io.err << "maherp explain: this build has no timeline renderer; --png is not available\n";
     return exit_usage;
 #endif
