@@ -23,14 +23,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* help_text = R"(usage: maherp simulate --out DIR [options]
+constexpr const char* help_text = R"(usage: maherp simulate -o DIR [options]
        maherp simulate --preview OUT.png [--preview-label LABEL]
 
 Generates the reaching data sets (docs/simulation.md, docs/datasets.md): optimal reaches of a
 muscle-driven three-joint arm from pose I into the target volumes A, B, C and between them.
 
 options:
-  --out DIR            write the data set directory DIR (must not exist, or be empty)
+  -o, --output DIR     write the data set directory DIR (must not exist, or be empty);
+                       --out DIR is the same
   --labels L1,L2,...   labels to write (default: all nine: I_to_A,I_to_B,I_to_C,A_to_B,A_to_C,
                        B_to_A,B_to_C,C_to_A,C_to_B); reaches they start from are solved as needed
   --per-label N        trajectories per label, 1..1000 (default 1000)
@@ -46,36 +47,10 @@ options:
   -q                   print errors only
 )";
 
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::string item;
-  std::istringstream in(s);
-  while (std::getline(in, item, ',')) out.push_back(item);
-  return out;
-}
-
-long long parse_integer(const std::string& s, const char* what) {
-  long long v = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size() || s.empty())
-    throw usage_error{fmt::format("{} must be an integer, got '{}'", what, s)};
-  return v;
-}
-
-sim::vec3 parse_point(const std::string& s, const char* what) {
-  auto parts = split_list(s);
-  if (parts.size() != 3) throw usage_error{fmt::format("{} needs three numbers X,Y,Z, got '{}'", what, s)};
-  sim::vec3 p;
-  for (int i = 0; i < 3; ++i) {
-    try {
-      std::size_t used = 0;
-      p[i] = std::stod(parts[i], &used);
-      if (used != parts[i].size() || !std::isfinite(p[i])) throw std::invalid_argument("trailing");
-    } catch (const std::exception&) {
-      throw usage_error{fmt::format("{} needs three numbers X,Y,Z, got '{}'", what, s)};
-    }
-  }
-  return p;
+// The exit status of a simulator error: bad options are bad usage; an unreachable target or a
+// reach that failed is a problem of the input (the arm, the volumes).
+int exit_status_of(const sim::sim_error& e) {
+  return e.kind == sim::sim_error_kind::bad_options ? exit_usage : exit_input_errors;
 }
 
 // Checks that DIR can be created: its parent is a writable directory and DIR is absent or empty.
@@ -113,39 +88,17 @@ class progress_bar {
 
 int run_preview(const std::string& out, const std::string& label_name, const sim::generation_options& gen,
                 const sim::arm_model& arm, io& io, bool quiet) {
-  auto label = sim::parse_label(label_name);
-  if (!label) throw usage_error{fmt::format("unknown label '{}'", label_name)};
-  auto centre = [&](char v) {
-    for (const auto& vol : gen.volumes)
-      if (vol.name[0] == v) return vol.centre;
-    return sim::vec3(0, 0, 0);
-  };
-  sim::reach_problem pb;
-  pb.weights = gen.weights;
-  pb.x0 = arm.rest_state(gen.initial_posture, gen.weights.residual);
-  sim::reach_solution s;
-  if (label->from != 'I') {
-    pb.target = centre(label->from);
-    auto r = sim::solve_with_retries(arm, pb, nullptr, nullptr, gen.tolerance, &s);
-    if (!r.ok) {
-      io.err << fmt::format("maherp simulate: the reach I_to_{} failed: {}\n", label->from, r.status);
-      return exit_input_errors;
-    }
-    pb.x0 = s.x.back();
+  auto reach = sim::solve_label_reach(arm, gen, label_name);
+  if (!reach.value) {
+    if (reach.error->kind == sim::sim_error_kind::bad_options) throw usage_error{reach.error->message};
+    io.err << "maherp simulate: " << reach.error->message << "\n";
+    return exit_status_of(*reach.error);
   }
-  pb.target = centre(label->to);
-  if (!arm.inverse_kinematics(pb.target, gen.weights.limit_margin)) {
-    io.err << "maherp simulate: the preview target is unreachable\n";
-    return exit_input_errors;
-  }
-  auto r = sim::solve_with_retries(arm, pb, nullptr, nullptr, gen.tolerance, &s);
-  if (!r.ok) {
-    io.err << fmt::format("maherp simulate: the reach {} failed: {}\n", label_name, r.status);
-    return exit_input_errors;
-  }
+  const auto& s = reach.value->solution;
+  const auto label = sim::parse_label(label_name);
   std::string title = fmt::format("{}: optimal reach to the centre of {} (final error {:.2f} mm)", label_name,
                                   label->to, s.final_error * 1e3);
-  if (auto e = sim::render_preview(arm, s, pb.target, gen.volumes, title, out)) {
+  if (auto e = sim::render_preview(arm, s, reach.value->target, gen.volumes, title, out)) {
     io.err << "maherp simulate: " << *e << "\n";
     return exit_usage;
   }
@@ -156,7 +109,8 @@ int run_preview(const std::string& out, const std::string& label_name, const sim
 int run_simulate(std::span<const std::string_view> argv, io& io) {
   args a;
   a.flag("help", "h").flag("csv").flag("q", "q");
-  a.option("out", "o").option("labels").option("per-label").option("noise").option("seed").option("threads");
+  a.output_option().alias("out", "output");
+  a.option("labels").option("per-label").option("noise").option("seed").option("threads");
   a.option("centre-a").option("centre-b").option("centre-c").option("preview").option("preview-label");
   a.parse(argv);
   if (a.has("help")) {
@@ -167,51 +121,35 @@ int run_simulate(std::span<const std::string_view> argv, io& io) {
   const bool quiet = a.has("q");
   sim::arm_model arm;
   sim::generation_options gen;
-  if (auto v = a.value("labels")) gen.labels = split_list(*v);
-  if (auto v = a.value("per-label")) {
-    long long n = parse_integer(*v, "--per-label");
-    if (n <= 0) throw usage_error{fmt::format("--per-label must be positive, got {}", n)};
-    if (n > 1000000) throw usage_error{fmt::format("--per-label {} is too large", n)};
-    gen.per_label = static_cast<int>(n);
-  }
-  if (auto v = a.value("threads")) {
-    long long n = parse_integer(*v, "--threads");
-    if (n <= 0 || n > 1024) throw usage_error{fmt::format("--threads must be in 1..1024, got {}", n)};
-    gen.threads = static_cast<int>(n);
-  }
+  if (auto v = a.list("labels")) gen.labels = std::move(*v);
+  if (auto n = a.integer("per-label", 1, 1000000)) gen.per_label = static_cast<int>(*n);
+  if (auto n = a.integer("threads", 1, 1024)) gen.threads = static_cast<int>(*n);
   const char* names[3] = {"centre-a", "centre-b", "centre-c"};
-  for (int i = 0; i < 3; ++i)
-    if (auto v = a.value(names[i])) gen.volumes[i].centre = parse_point(*v, names[i]);
+  for (int i = 0; i < 3; ++i) {
+    if (auto p = a.number_list(names[i], 3)) gen.volumes[i].centre = sim::vec3((*p)[0], (*p)[1], (*p)[2]);
+  }
   sim::write_options wo;
-  if (auto v = a.value("noise")) {
+  if (auto levels = a.integer_list("noise", 0, 100)) {
     wo.noise.clear();
-    for (const auto& s : split_list(*v)) {
-      long long p = parse_integer(s, "--noise");
-      if (p < 0 || p > 100) throw usage_error{fmt::format("noise levels must be in 0..100, got {}", p)};
+    for (auto p : *levels) {
       if (std::find(wo.noise.begin(), wo.noise.end(), static_cast<int>(p)) != wo.noise.end())
-        throw usage_error{fmt::format("noise level {} is given twice", p)};
+        throw usage_error{fmt::format("--noise: level {} is given twice", p)};
       wo.noise.push_back(static_cast<int>(p));
     }
-    if (wo.noise.empty()) throw usage_error{"--noise needs at least one level"};
   }
-  if (auto v = a.value("seed")) {
-    long long s = parse_integer(*v, "--seed");
-    if (s < 0) throw usage_error{fmt::format("--seed must be non-negative, got {}", s)};
-    wo.seed = static_cast<std::uint64_t>(s);
-  }
+  if (auto seed = a.unsigned_integer("seed")) wo.seed = *seed;
   wo.csv = a.has("csv");
 
-  auto out = a.value("out");
+  auto out = a.output();
   auto preview = a.value("preview");
-  if (!out && !preview) throw usage_error{"give --out DIR (or --preview OUT.png)"};
+  if (!out && !preview) throw usage_error{"give -o DIR (or --preview OUT.png)"};
   if (preview) {
     int rc = run_preview(*preview, a.value("preview-label").value_or("I_to_B"), gen, arm, io, quiet);
     if (rc != exit_ok || !out) return rc;
   }
   if (auto e = sim::validate(arm, gen)) {
-    bool unreachable = e->find("unreachable") != std::string::npos;
-    io.err << "maherp simulate: " << *e << "\n";
-    return unreachable ? exit_input_errors : exit_usage;
+    io.err << "maherp simulate: " << e->message << "\n";
+    return exit_status_of(*e);
   }
   if (auto e = check_output(*out)) {
     io.err << "maherp simulate: " << *e << "\n";

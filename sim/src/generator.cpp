@@ -149,31 +149,34 @@ reach_record solve_with_retries(const arm_model& arm, const reach_problem& probl
   return r;
 }
 
-std::optional<std::string> validate(const arm_model& arm, const generation_options& o) {
-  if (o.labels.empty()) return "no labels to simulate";
+std::optional<sim_error> validate(const arm_model& arm, const generation_options& o) {
+  auto bad = [](std::string message) {
+    return sim_error{sim_error_kind::bad_options, std::move(message)};
+  };
+  if (o.labels.empty()) return bad("no labels to simulate");
   std::vector<std::string> seen;
   for (const auto& l : o.labels) {
     if (!parse_label(l)) {
       std::string known;
       for (const auto& s : standard_labels()) known += (known.empty() ? "" : ", ") + s;
-      return fmt::format("unknown label '{}' (known labels: {})", l, known);
+      return bad(fmt::format("unknown label '{}' (known labels: {})", l, known));
     }
     if (std::find(seen.begin(), seen.end(), l) != seen.end())
-      return fmt::format("label '{}' is given twice", l);
+      return bad(fmt::format("label '{}' is given twice", l));
     seen.push_back(l);
   }
   for (const auto& v : o.volumes) {
-    if (!(v.side > 0) || v.grid <= 0) return fmt::format("volume {} is empty", v.name);
+    if (!(v.side > 0) || v.grid <= 0) return bad(fmt::format("volume {} is empty", v.name));
     int capacity = v.grid * v.grid * v.grid;
     if (o.per_label <= 0)
-      return fmt::format("the number of trajectories per label must be positive (got {})", o.per_label);
+      return bad(fmt::format("the number of trajectories per label must be positive (got {})", o.per_label));
     if (o.per_label > capacity)
-      return fmt::format("at most {} trajectories per label: volume {} has {} grid points",
-                         capacity, v.name, capacity);
+      return bad(fmt::format("at most {} trajectories per label: volume {} has {} grid points",
+                             capacity, v.name, capacity));
   }
-  if (o.threads <= 0) return fmt::format("the number of threads must be positive (got {})", o.threads);
+  if (o.threads <= 0) return bad(fmt::format("the number of threads must be positive (got {})", o.threads));
   if (!arm.within_limits(o.initial_posture))
-    return "the initial posture is outside the joint limits";
+    return bad("the initial posture is outside the joint limits");
   // Every target of every volume the labels use must be reachable inside the joint limits, with
   // the solver's soft-limit margin to spare.
   for (const auto& v : o.volumes) {
@@ -185,14 +188,59 @@ std::optional<std::string> validate(const arm_model& arm, const generation_optio
     if (!used) continue;
     for (const vec3& p : trajectory_targets(v, o.per_label)) {
       if (!arm.inverse_kinematics(p, o.weights.limit_margin)) {
-        return fmt::format(
+        return sim_error{sim_error_kind::unreachable, fmt::format(
             "target ({:.4f}, {:.4f}, {:.4f}) m of volume {} is unreachable: no posture inside the "
             "joint limits puts the wrist there (reach {:.2f} m)",
-            p.x(), p.y(), p.z(), v.name, arm.parameters().upper_arm.length + arm.parameters().forearm.length);
+            p.x(), p.y(), p.z(), v.name, arm.parameters().upper_arm.length + arm.parameters().forearm.length)};
       }
     }
   }
   return std::nullopt;
+}
+
+label_reach_result solve_label_reach(const arm_model& arm, const generation_options& o,
+                                     std::string_view label_name) {
+  label_reach_result r;
+  auto fail = [&r](sim_error_kind kind, std::string message) {
+    r.error = sim_error{kind, std::move(message)};
+    return r;
+  };
+  auto label = parse_label(label_name);
+  if (!label) return fail(sim_error_kind::bad_options, fmt::format("unknown label '{}'", label_name));
+  auto centre = [&](char v) {
+    for (const auto& vol : o.volumes)
+      if (vol.name[0] == v) return vol.centre;
+    return vec3(0, 0, 0);
+  };
+  reach_problem pb;
+  pb.weights = o.weights;
+  pb.x0 = arm.rest_state(o.initial_posture, o.weights.residual);
+  reach_solution s;
+  if (label->from != 'I') {
+    // The chain: the reach into the start volume first; this reach starts where it ends.
+    pb.target = centre(label->from);
+    if (!arm.inverse_kinematics(pb.target, o.weights.limit_margin)) {
+      return fail(sim_error_kind::unreachable,
+                  fmt::format("the centre of volume {} is unreachable", label->from));
+    }
+    auto first = solve_with_retries(arm, pb, nullptr, nullptr, o.tolerance, &s);
+    if (!first.ok) {
+      return fail(sim_error_kind::solver_failed,
+                  fmt::format("the reach I_to_{} failed: {}", label->from, first.status));
+    }
+    pb.x0 = s.x.back();
+  }
+  pb.target = centre(label->to);
+  if (!arm.inverse_kinematics(pb.target, o.weights.limit_margin)) {
+    return fail(sim_error_kind::unreachable, "the preview target is unreachable");
+  }
+  auto reach = solve_with_retries(arm, pb, nullptr, nullptr, o.tolerance, &s);
+  if (!reach.ok) {
+    return fail(sim_error_kind::solver_failed,
+                fmt::format("the reach {} failed: {}", label_name, reach.status));
+  }
+  r.value = label_reach{std::move(s), pb.target};
+  return r;
 }
 
 generation_result generate(const arm_model& arm, const generation_options& o) {

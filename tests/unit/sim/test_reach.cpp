@@ -103,17 +103,44 @@ TEST(Reach, ValidateRejectsBadOptions) {
   generation_options o;
   o.labels = {"I_to_A", "X_to_B"};
   ASSERT_TRUE(validate(arm, o));
-  EXPECT_NE(validate(arm, o)->find("unknown label 'X_to_B'"), std::string::npos);
+  EXPECT_EQ(validate(arm, o)->kind, sim_error_kind::bad_options);
+  EXPECT_NE(validate(arm, o)->message.find("unknown label 'X_to_B'"), std::string::npos);
   o = {};
   o.per_label = 0;
-  EXPECT_NE(validate(arm, o)->find("must be positive"), std::string::npos);
+  EXPECT_EQ(validate(arm, o)->kind, sim_error_kind::bad_options);
+  EXPECT_NE(validate(arm, o)->message.find("must be positive"), std::string::npos);
   o = {};
   o.volumes[1].centre = vec3(0.7, 0, 0);
-  EXPECT_NE(validate(arm, o)->find("unreachable"), std::string::npos);
+  // 0.7 m from the shoulder is beyond the arm's reach (upper arm + forearm): a typed error.
+  EXPECT_EQ(validate(arm, o)->kind, sim_error_kind::unreachable);
+  EXPECT_NE(validate(arm, o)->message.find("unreachable"), std::string::npos);
   o = {};
   o.labels = {"I_to_A", "I_to_A"};
-  EXPECT_NE(validate(arm, o)->find("twice"), std::string::npos);
+  EXPECT_EQ(validate(arm, o)->kind, sim_error_kind::bad_options);
+  EXPECT_NE(validate(arm, o)->message.find("twice"), std::string::npos);
   EXPECT_FALSE(validate(arm, generation_options{}));
+}
+
+TEST(Reach, LabelReachChainsFromTheStartVolumeAndTypesItsErrors) {
+  arm_model arm;
+  generation_options o;
+  auto bad = solve_label_reach(arm, o, "I_to_Q");
+  ASSERT_FALSE(bad.value);
+  EXPECT_EQ(bad.error->kind, sim_error_kind::bad_options);
+  o.volumes[0].centre = vec3(0.9, 0, 0);  // A out of reach: the chain into A cannot start
+  auto far = solve_label_reach(arm, o, "A_to_B");
+  ASSERT_FALSE(far.value);
+  EXPECT_EQ(far.error->kind, sim_error_kind::unreachable);
+  o = {};
+  auto chained = solve_label_reach(arm, o, "C_to_A");
+  ASSERT_TRUE(chained.value) << chained.error->message;
+  EXPECT_FALSE(chained.error);
+  // It ends at the centre of A and starts where a reach into C ends: at C's centre, within the
+  // tolerance, not at the initial posture.
+  const auto& x = chained.value->solution.x;
+  EXPECT_LE((arm.wrist(joint_angles(x.back())) - o.volumes[0].centre).norm(), o.tolerance);
+  EXPECT_LE((arm.wrist(joint_angles(x.front())) - o.volumes[2].centre).norm(), o.tolerance);
+  EXPECT_EQ(chained.value->target, o.volumes[0].centre);
 }
 
 TEST(Reach, TargetsOfASubsetSpreadOverTheCube) {

@@ -83,9 +83,37 @@ struct generation_result {
   double seconds = 0;
 };
 
+// Why the simulator refused options or could not solve a reach. The kind decides what the caller
+// does (the CLI's exit status): bad options are a usage error; an unreachable target or a failed
+// solve is a problem of the model's input.
+enum class sim_error_kind {
+  bad_options,    // unknown or repeated label, counts out of range, an empty volume
+  unreachable,    // a target that no posture inside the joint limits puts the wrist on
+  solver_failed,  // a reach that did not end within the tolerance of its target
+};
+
+struct sim_error {
+  sim_error_kind kind = sim_error_kind::bad_options;
+  std::string message;  // one sentence for the user
+};
+
 // Checks options before any work: labels known, counts positive and within the grid, every target
-// reachable inside the joint limits. Returns a message for the user, or nothing.
-std::optional<std::string> validate(const arm_model& arm, const generation_options& options);
+// reachable inside the joint limits. Returns the first problem, or nothing.
+std::optional<sim_error> validate(const arm_model& arm, const generation_options& options);
+
+// One reach of a label to the centre of its target volume (the preview picture). A label that does
+// not start at I starts where the reach from I to the centre of its start volume ends, so that
+// reach is solved first.
+struct label_reach {
+  reach_solution solution;
+  vec3 target = vec3::Zero();
+};
+struct label_reach_result {
+  std::optional<label_reach> value;
+  std::optional<sim_error> error;  // set exactly when value is not
+};
+label_reach_result solve_label_reach(const arm_model& arm, const generation_options& options,
+                                     std::string_view label);
 
 // The trajectory targets of one volume for `count` trajectories: the serpentine order, subsampled
 // evenly when count is smaller than the grid.
