@@ -57,7 +57,8 @@ file cannot be read.
                  other basic relation with probability (S-1)/12
     --seed K     seed of the first network (default 1); network k uses seed K+k
     --count C    number of networks (default 1)
-    -o PATH      output file (count 1) or directory (count > 1, files A-nN-dD-sS-seedK.csp);
+    -o, --output PATH
+                 output file (count 1) or directory (count > 1, files A-nN-dD-sS-seedK.csp);
                  without it the networks are printed one after the other
 )";
 
