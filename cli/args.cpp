@@ -42,7 +42,8 @@ void args::parse(std::span<const std::string_view> argv) {
     std::optional<std::string> inline_value;
     if (a.starts_with("--")) {
       auto eq = a.find('=');
-      name = std::string(a.substr(2, eq == std::string_view::npos ? std::string_view::npos : eq - 2));
+      name =
+          std::string(a.substr(2, eq == std::string_view::npos ? std::string_view::npos : eq - 2));
       if (eq != std::string_view::npos) inline_value = std::string(a.substr(eq + 1));
       if (auto it = long_aliases_.find(name); it != long_aliases_.end()) name = it->second;
     } else {
@@ -55,7 +56,8 @@ void args::parse(std::span<const std::string_view> argv) {
       seen_flags_.insert(name);
     } else if (options_.contains(name)) {
       if (!inline_value) {
-        if (i + 1 >= argv.size()) throw usage_error{"option '" + std::string(a) + "' needs a value"};
+        if (i + 1 >= argv.size())
+          throw usage_error{"option '" + std::string(a) + "' needs a value"};
         inline_value = std::string(argv[++i]);
       }
       values_[name] = *inline_value;
@@ -65,7 +67,9 @@ void args::parse(std::span<const std::string_view> argv) {
   }
 }
 
-bool args::has(std::string_view name) const { return seen_flags_.contains(name); }
+bool args::has(std::string_view name) const {
+  return seen_flags_.contains(name);
+}
 
 std::optional<std::string> args::value(std::string_view name) const {
   auto it = values_.find(name);
@@ -122,7 +126,8 @@ std::vector<std::string> split_commas(std::string_view text) {
   std::size_t begin = 0;
   while (true) {
     std::size_t comma = text.find(',', begin);
-    out.emplace_back(text.substr(begin, comma == std::string_view::npos ? text.size() - begin : comma - begin));
+    out.emplace_back(
+        text.substr(begin, comma == std::string_view::npos ? text.size() - begin : comma - begin));
     if (comma == std::string_view::npos) break;
     begin = comma + 1;
   }
@@ -143,7 +148,8 @@ std::optional<std::int64_t> args::integer(std::string_view name, std::int64_t lo
   auto v = value(name);
   if (!v) return std::nullopt;
   auto x = parse_integer(*v);
-  if (!x || *x < lo || *x > hi) bad_value(name, fmt::format("a whole number in {}..{}", lo, hi), *v);
+  if (!x || *x < lo || *x > hi)
+    bad_value(name, fmt::format("a whole number in {}..{}", lo, hi), *v);
   return x;
 }
 
@@ -199,7 +205,8 @@ std::optional<std::vector<std::int64_t>> args::integer_list(std::string_view nam
   return out;
 }
 
-std::optional<std::vector<double>> args::number_list(std::string_view name, std::size_t count) const {
+std::optional<std::vector<double>> args::number_list(std::string_view name,
+                                                     std::size_t count) const {
   auto v = value(name);
   if (!v) return std::nullopt;
   auto items = split_commas(*v);

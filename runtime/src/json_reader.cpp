@@ -159,8 +159,8 @@ std::optional<json> parse_json(std::string_view text, problem_sink& sink) {
       auto colon = what.find(": ", pos);
       if (colon != std::string::npos) what = what.substr(colon + 2);
     }
-    sink.add("", fmt::format("not valid JSON at {}: {}",
-                             line_column(text, e.byte ? e.byte - 1 : 0), what));
+    sink.add("", fmt::format("not valid JSON at {}: {}", line_column(text, e.byte ? e.byte - 1 : 0),
+                             what));
   } catch (const std::exception& e) {
     // out_of_range 406 ("number overflow parsing '1e999'") has no position; drop the id prefix.
     std::string what = e.what();
@@ -305,25 +305,24 @@ std::optional<std::vector<T>> read_list(const json& v, const std::string& at, pr
 
 std::optional<std::vector<std::string>> read_strings(const json& v, const std::string& at,
                                                      problem_sink& sink) {
-  return read_list<std::string>(v, at, sink, "an array of strings", [&](const json& e, const std::string& a) {
-    return read_string(e, a, sink);
-  });
+  return read_list<std::string>(
+      v, at, sink, "an array of strings",
+      [&](const json& e, const std::string& a) { return read_string(e, a, sink); });
 }
 
 std::optional<std::vector<double>> read_numbers(const json& v, const std::string& at,
                                                 problem_sink& sink) {
-  return read_list<double>(v, at, sink, "an array of numbers", [&](const json& e, const std::string& a) {
-    return read_number(e, a, sink);
-  });
+  return read_list<double>(
+      v, at, sink, "an array of numbers",
+      [&](const json& e, const std::string& a) { return read_number(e, a, sink); });
 }
 
 std::optional<std::vector<std::int64_t>> read_integers(const json& v, const std::string& at,
                                                        problem_sink& sink, std::int64_t lo,
                                                        std::int64_t hi) {
-  return read_list<std::int64_t>(v, at, sink, "an array of integers",
-                                 [&](const json& e, const std::string& a) {
-                                   return read_integer(e, a, sink, lo, hi);
-                                 });
+  return read_list<std::int64_t>(
+      v, at, sink, "an array of integers",
+      [&](const json& e, const std::string& a) { return read_integer(e, a, sink, lo, hi); });
 }
 
 json_object::json_object(const json& v, std::string at, problem_sink& sink,
@@ -397,8 +396,7 @@ const json* json_object::array(std::string_view key, std::string_view what) cons
   return v ? read_array(*v, at(key), *sink_, what) : nullptr;
 }
 
-json_object json_object::object(std::string_view key,
-                                std::initializer_list<std::string_view> known,
+json_object json_object::object(std::string_view key, std::initializer_list<std::string_view> known,
                                 extensions x) const {
   const json* v = required(key);
   if (!v) return json_object(at(key), *sink_);
@@ -419,8 +417,7 @@ std::optional<bool> json_object::boolean_or(std::string_view key, bool fallback)
 }
 
 std::optional<std::int64_t> json_object::integer_or(std::string_view key, std::int64_t lo,
-                                                    std::int64_t hi,
-                                                    std::int64_t fallback) const {
+                                                    std::int64_t hi, std::int64_t fallback) const {
   if (!object_) return std::nullopt;
   const json* v = optional(key);
   return v ? read_integer(*v, at(key), *sink_, lo, hi) : std::optional<std::int64_t>(fallback);

@@ -30,9 +30,11 @@ std::string error_of(F f) {
 }
 
 TEST(cli_args, output_is_one_option_under_three_names) {
-  for (auto argv : std::vector<std::vector<std::string_view>>{
-           {"-o", "f.json"}, {"--output", "f.json"}, {"--output=f.json"}, {"--out", "f.json"},
-           {"--out=f.json"}}) {
+  for (auto argv : std::vector<std::vector<std::string_view>>{{"-o", "f.json"},
+                                                              {"--output", "f.json"},
+                                                              {"--output=f.json"},
+                                                              {"--out", "f.json"},
+                                                              {"--out=f.json"}}) {
     auto a = parsed(argv);
     ASSERT_TRUE(a.output()) << argv[0];
     EXPECT_EQ(*a.output(), "f.json") << argv[0];
@@ -61,9 +63,11 @@ TEST(cli_args, integer_accepts_decimal_whole_numbers_in_range) {
   EXPECT_EQ(parsed({"--n", "12"}).integer("n", 1, 12), 12);
   EXPECT_EQ(parsed({"--n=-3"}).integer("n", -3, 0), -3);
   EXPECT_FALSE(parsed({}).integer("n", 0, 1));
-  for (const char* bad : {"13", "0", "1.0", "1e1", "0x10", "", "12abc", " 12", "+5",
-                          "99999999999999999999"}) {
-    EXPECT_EQ(error_of([&] { parsed({"--n", bad}).integer("n", 1, 12); }),
+  for (const char* bad :
+       {"13", "0", "1.0", "1e1", "0x10", "", "12abc", " 12", "+5", "99999999999999999999"}) {
+    EXPECT_EQ(error_of([&] {
+                parsed({"--n", bad}).integer("n", 1, 12);
+              }),
               std::string("--n: must be a whole number in 1..12, not '") + bad + "'")
         << bad;
   }
@@ -74,9 +78,11 @@ TEST(cli_args, unsigned_integer_covers_every_seed) {
             18446744073709551615ull);
   EXPECT_EQ(parsed({"--seed", "0"}).unsigned_integer("seed"), 0u);
   for (const char* bad : {"-1", "18446744073709551616", "1.5", "x"}) {
-    EXPECT_EQ(error_of([&] { parsed({"--seed", bad}).unsigned_integer("seed"); }),
-              std::string("--seed: must be a whole number in 0..18446744073709551615, not '") +
-                  bad + "'")
+    EXPECT_EQ(
+        error_of([&] {
+          parsed({"--seed", bad}).unsigned_integer("seed");
+        }),
+        std::string("--seed: must be a whole number in 0..18446744073709551615, not '") + bad + "'")
         << bad;
   }
 }
@@ -86,7 +92,9 @@ TEST(cli_args, number_accepts_finite_decimals_in_range) {
   EXPECT_EQ(parsed({"--x", "1e-3"}).number("x", 0, 1), 1e-3);
   EXPECT_EQ(parsed({"--x", "-2"}).number("x", -2, 1), -2.0);
   for (const char* bad : {"nan", "inf", "-inf", "1.5", "0x1p-2", "0.5s", "", "one"}) {
-    EXPECT_EQ(error_of([&] { parsed({"--x", bad}).number("x", 0, 1); }),
+    EXPECT_EQ(error_of([&] {
+                parsed({"--x", bad}).number("x", 0, 1);
+              }),
               std::string("--x: must be a number in 0..1, not '") + bad + "'")
         << bad;
   }
@@ -99,7 +107,9 @@ TEST(cli_args, seconds_take_an_optional_unit) {
   EXPECT_EQ(parsed({"--t", "2min"}).seconds("t"), 120.0);
   EXPECT_EQ(parsed({"--t", "0"}).seconds("t"), 0.0);
   for (const char* bad : {"3h", "-1s", "s", "", "nan", "1 s", "inf"}) {
-    EXPECT_EQ(error_of([&] { parsed({"--t", bad}).seconds("t"); }),
+    EXPECT_EQ(error_of([&] {
+                parsed({"--t", bad}).seconds("t");
+              }),
               std::string("--t: must be a time (12.5, 12.5s, 250ms, 2min), not '") + bad + "'")
         << bad;
   }
@@ -109,21 +119,29 @@ TEST(cli_args, lists_have_no_empty_item) {
   EXPECT_EQ(parsed({"--l", "a,b,c"}).list("l"), (std::vector<std::string>{"a", "b", "c"}));
   EXPECT_EQ(parsed({"--l", "a"}).list("l"), (std::vector<std::string>{"a"}));
   for (const char* bad : {"", ",", "a,,b", "a,", ",a"}) {
-    EXPECT_EQ(error_of([&] { parsed({"--l", bad}).list("l"); }),
-              std::string("--l: must be a comma-separated list with no empty item, not '") + bad +
-                  "'")
+    EXPECT_EQ(
+        error_of([&] {
+          parsed({"--l", bad}).list("l");
+        }),
+        std::string("--l: must be a comma-separated list with no empty item, not '") + bad + "'")
         << bad;
   }
   EXPECT_EQ(parsed({"--l", "0,10,30"}).integer_list("l", 0, 100),
             (std::vector<std::int64_t>{0, 10, 30}));
-  EXPECT_EQ(error_of([] { parsed({"--l", "0,120"}).integer_list("l", 0, 100); }),
+  EXPECT_EQ(error_of([] {
+              parsed({"--l", "0,120"}).integer_list("l", 0, 100);
+            }),
             "--l: must be comma-separated whole numbers in 0..100, not '0,120'");
-  EXPECT_EQ(error_of([] { parsed({"--l", "0,x"}).integer_list("l", 0, 100); }),
+  EXPECT_EQ(error_of([] {
+              parsed({"--l", "0,x"}).integer_list("l", 0, 100);
+            }),
             "--l: must be comma-separated whole numbers in 0..100, not '0,x'");
   EXPECT_EQ(parsed({"--l", "0.2,-0.3,0.15"}).number_list("l", 3),
             (std::vector<double>{0.2, -0.3, 0.15}));
   for (const char* bad : {"1,2", "1,2,3,4", "1,x,3", "1,,3", "1,2,nan"}) {
-    EXPECT_EQ(error_of([&] { parsed({"--l", bad}).number_list("l", 3); }),
+    EXPECT_EQ(error_of([&] {
+                parsed({"--l", bad}).number_list("l", 3);
+              }),
               std::string("--l: must be 3 comma-separated numbers, not '") + bad + "'")
         << bad;
   }

@@ -79,7 +79,8 @@ TEST(explain, one_composite_relations_implications_and_witness) {
     EXPECT_LT(im.from, im.to);
     EXPECT_TRUE(im.written.includes(im.closed));
     EXPECT_NE(im.written, im.closed);
-    if (im.from == ri && im.to == pi) r_before_p = im.closed == allen::relation(allen::basic::before);
+    if (im.from == ri && im.to == pi)
+      r_before_p = im.closed == allen::relation(allen::basic::before);
   }
   EXPECT_TRUE(r_before_p);
 

@@ -52,15 +52,16 @@ TEST(json_pointer, escapes_tilde_before_slash) {
 TEST(json_pointer, every_location_resolves_with_nlohmann) {
   // An independent check: nlohmann's own RFC 6901 implementation finds what our pointer names.
   json doc = parse_ok(R"({"a/b": {"c~d": [10, {"~1": 7}]}})");
-  std::string at = pointer_child(pointer_child(pointer_child(pointer_child("", "a/b"), "c~d"), 1), "~1");
+  std::string at =
+      pointer_child(pointer_child(pointer_child(pointer_child("", "a/b"), "c~d"), 1), "~1");
   EXPECT_EQ(at, "/a~1b/c~0d/1/~01");
   EXPECT_EQ(doc.at(json::json_pointer(at)), 7);
 }
 
 TEST(json_parse, rejects_duplicate_keys_at_their_location) {
   problem_sink sink;
-  auto v = parse_json(R"({"a": 1, "b": {"c": [ {"d": 1, "d": 2} ], "c/~": 0, "c/~": 1}, "a": 3})",
-                      sink);
+  auto v =
+      parse_json(R"({"a": 1, "b": {"c": [ {"d": 1, "d": 2} ], "c/~": 0, "c/~": 1}, "a": 3})", sink);
   ASSERT_TRUE(v);
   EXPECT_EQ(sink.size(), 3u) << all(sink);
   EXPECT_TRUE(has(sink, "/b/c/0/d", "duplicate key 'd'")) << all(sink);

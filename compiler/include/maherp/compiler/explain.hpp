@@ -48,11 +48,11 @@ struct composite_explanation {
   std::vector<explained_slot> slots;
   // Row-major slots × slots after path consistency (row to column); empty when not decided.
   std::vector<allen::relation> relations;
-  std::vector<explained_implication> implied;  // in pair order
-  std::vector<witness_interval> witness;       // one per slot; empty when not decided
+  std::vector<explained_implication> implied;       // in pair order
+  std::vector<witness_interval> witness;            // one per slot; empty when not decided
   std::vector<witness_relation> witness_relations;  // witness.size() - 1 entries
-  long hull_min = 0;                // samples
-  std::optional<long> hull_max;     // samples; none when unbounded
+  long hull_min = 0;                                // samples
+  std::optional<long> hull_max;                     // samples; none when unbounded
 
   allen::relation at(std::size_t i, std::size_t j) const { return relations[i * slots.size() + j]; }
 };

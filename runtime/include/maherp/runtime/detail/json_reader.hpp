@@ -146,8 +146,8 @@ enum class extensions { ignored, rejected };
 class json_object {
  public:
   json_object(const json& v, std::string at, problem_sink& sink,
-              std::initializer_list<std::string_view> known,
-              extensions x = extensions::ignored, std::string_view what = "an object");
+              std::initializer_list<std::string_view> known, extensions x = extensions::ignored,
+              std::string_view what = "an object");
   // The view keeps a pointer to the value: a temporary would dangle.
   json_object(json&&, std::string, problem_sink&, std::initializer_list<std::string_view>,
               extensions = extensions::ignored, std::string_view = "an object") = delete;
@@ -166,8 +166,7 @@ class json_object {
   // Required fields of each type (nullopt: missing or bad, reported).
   std::optional<std::string> string(std::string_view key) const;
   std::optional<bool> boolean(std::string_view key) const;
-  std::optional<std::int64_t> integer(std::string_view key, std::int64_t lo,
-                                      std::int64_t hi) const;
+  std::optional<std::int64_t> integer(std::string_view key, std::int64_t lo, std::int64_t hi) const;
   std::optional<double> number(std::string_view key) const;
   std::optional<std::vector<std::string>> strings(std::string_view key) const;
   std::optional<std::vector<double>> numbers(std::string_view key) const;
@@ -190,8 +189,8 @@ class json_object {
   std::optional<std::optional<std::string>> string_or_null(std::string_view key,
                                                            bool required = false) const;
   // An integer in [lo, hi] or null, in the same way.
-  std::optional<std::optional<std::int64_t>> integer_or_null(std::string_view key,
-                                                             std::int64_t lo, std::int64_t hi,
+  std::optional<std::optional<std::int64_t>> integer_or_null(std::string_view key, std::int64_t lo,
+                                                             std::int64_t hi,
                                                              bool required = false) const;
 
  private:
