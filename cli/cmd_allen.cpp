@@ -73,7 +73,8 @@ int run_generate(const args& a, io& io) {
   // (a degree of n - 1 or more constrains every pair)
   const double degree = *a.number("degree", 0, 1e6);
   const double size = a.number("size", 1, 13).value_or(6.5);
-  const auto seed = static_cast<std::uint64_t>(a.integer("seed", 0, 1'000'000'000'000'000).value_or(1));
+  const auto seed =
+      static_cast<std::uint64_t>(a.integer("seed", 0, 1'000'000'000'000'000).value_or(1));
   const auto count = a.integer("count", 1, 100000).value_or(1);
   const auto output = a.output();
   const int total = static_cast<int>(count);
@@ -145,7 +146,8 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
   const auto lookahead_after = static_cast<std::uint64_t>(
       a.integer("lookahead-after", 0, quadrillion)
           .value_or(static_cast<std::int64_t>(allen::search_options{}.lookahead_after)));
-  const auto restarts = static_cast<std::uint64_t>(a.integer("restarts", 0, quadrillion).value_or(0));
+  const auto restarts =
+      static_cast<std::uint64_t>(a.integer("restarts", 0, quadrillion).value_or(0));
 
   allen::closure_kernel kernel = allen::path_consistency::best_kernel();
   if (const auto name = a.value("kernel")) {

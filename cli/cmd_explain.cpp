@@ -73,7 +73,8 @@ nlohmann::ordered_json to_json(const compiler::explanation& x) {
     }
     jc["witness"] = ojson::array();
     for (const auto& w : c.witness) {
-      jc["witness"].push_back({{"slot", w.slot}, {"label", w.label}, {"start", w.start}, {"end", w.end}});
+      jc["witness"].push_back(
+          {{"slot", w.slot}, {"label", w.label}, {"start", w.start}, {"end", w.end}});
     }
     jc["hull"] = {{"min", c.hull_min}, {"max", c.hull_max ? ojson(*c.hull_max) : ojson(nullptr)}};
     out["composites"].push_back(jc);
@@ -100,7 +101,8 @@ void print_text(io& io, const compiler::explanation& x) {
     io.out << "\n";
     for (std::size_t i = 0; i < n; ++i) {
       io.out << "    " << fmt::format("{:<{}}", c.slots[i].name, w);
-      for (std::size_t j = 0; j < n; ++j) io.out << "  " << fmt::format("{:<{}}", i == j ? "=" : cell(c.at(i, j)), w);
+      for (std::size_t j = 0; j < n; ++j)
+        io.out << "  " << fmt::format("{:<{}}", i == j ? "=" : cell(c.at(i, j)), w);
       io.out << "\n";
     }
     if (c.implied.empty()) {
@@ -121,18 +123,26 @@ void print_text(io& io, const compiler::explanation& x) {
     }
     for (std::size_t i = 0; i < c.witness.size(); ++i) {
       const auto& wi = c.witness[i];
-      io.out << fmt::format("    {:<{}}  {:<{}}  {:<{}}  {} .. {}\n", wi.slot, w, wi.label, lw, ranges[i], rw,
-                            seconds_text(static_cast<double>(wi.start) * x.dt),
+      io.out << fmt::format("    {:<{}}  {:<{}}  {:<{}}  {} .. {}\n", wi.slot, w, wi.label, lw,
+                            ranges[i], rw, seconds_text(static_cast<double>(wi.start) * x.dt),
                             seconds_text(static_cast<double>(wi.end) * x.dt));
     }
-    io.out << fmt::format("  hull duration: {} .. {}\n", c.hull_min,
-                          c.hull_max ? fmt::format("{} samples", *c.hull_max) : std::string("unbounded"));
+    io.out << fmt::format(
+        "  hull duration: {} .. {}\n", c.hull_min,
+        c.hull_max ? fmt::format("{} samples", *c.hull_max) : std::string("unbounded"));
   }
 }
 
 int run_explain(std::span<const std::string_view> argv, io& io) {
   args a;
-  a.flag("help", "h").flag("json").flag("werror").flag("quiet", "q").option("composite").option("png").option("png-dir").option("width");
+  a.flag("help", "h")
+      .flag("json")
+      .flag("werror")
+      .flag("quiet", "q")
+      .option("composite")
+      .option("png")
+      .option("png-dir")
+      .option("width");
   a.parse(argv);
   if (a.has("help")) {
     io.out << help;
@@ -156,7 +166,8 @@ int run_explain(std::span<const std::string_view> argv, io& io) {
     if (a.has("json")) print_diagnostics(io, sources, sink, {true, false, dopts.quiet});
     return exit_input_errors;
   }
-  const auto explained = compiler::explain(*r->checked, sources.get(0), a.value("composite").value_or(""));
+  const auto explained =
+      compiler::explain(*r->checked, sources.get(0), a.value("composite").value_or(""));
   if (!explained.value) {
     io.err << "maherp explain: " << explained.error << "\n";
     return exit_usage;
@@ -177,7 +188,8 @@ int run_explain(std::span<const std::string_view> argv, io& io) {
       io.err << "maherp explain: cannot create '" << *dir << "': " << ec.message() << "\n";
       return exit_usage;
     }
-    for (const auto& c : x.composites) charts.emplace_back(&c, (std::filesystem::path(*dir) / (c.name + ".png")).string());
+    for (const auto& c : x.composites)
+      charts.emplace_back(&c, (std::filesystem::path(*dir) / (c.name + ".png")).string());
   }
   for (const auto& [c, png] : charts) {
 #ifdef MAHERP_HAVE_timeline
@@ -188,13 +200,16 @@ int run_explain(std::span<const std::string_view> argv, io& io) {
     for (const auto& wi : c->witness) w.slots.push_back({wi.slot, wi.label, wi.start, wi.end});
     for (const auto& wr : c->witness_relations) {
       w.relations.push_back(std::string(allen::long_name(wr.scenario)) +
-                            (wr.allowed.is_basic() ? std::string() : " (allowed: " + allen::to_string(wr.allowed) + ")"));
+                            (wr.allowed.is_basic()
+                                 ? std::string()
+                                 : " (allowed: " + allen::to_string(wr.allowed) + ")"));
     }
     timeline::witness_options wo;
     wo.width = width;
     auto bytes = timeline::render_witness(w, wo);
     if (!bytes) {
-      io.err << "maherp explain: cannot draw the witness of '" << c->name << "': " << bytes.error << "\n";
+      io.err << "maherp explain: cannot draw the witness of '" << c->name << "': " << bytes.error
+             << "\n";
       return exit_input_errors;
     }
     if (auto err = runtime::write_file_atomically(png, *bytes)) {

@@ -72,7 +72,9 @@ int run_render(std::span<const std::string_view> argv, io& io) {
     throw usage_error{"'--to' must be after '--from'"};
   }
   if (auto v = a.seconds("row-seconds")) {
-    if (!(*v > 0)) throw usage_error{"--row-seconds: must be a positive time, not '" + *a.value("row-seconds") + "'"};
+    if (!(*v > 0))
+      throw usage_error{"--row-seconds: must be a positive time, not '" + *a.value("row-seconds") +
+                        "'"};
     options.row_seconds = v;
   }
   if (a.has("no-wrap")) {

@@ -48,7 +48,8 @@ int run_sample(std::span<const std::string_view> argv, io& io) {
   const std::string& path = a.positional().front();
   auto loaded = runtime::load_tables_file(path);
   if (!loaded.value) {
-    for (const auto& p : loaded.problems) io.err << fmt::format("maherp: {}: {}\n", path, p.message());
+    for (const auto& p : loaded.problems)
+      io.err << fmt::format("maherp: {}: {}\n", path, p.message());
     return loaded.io_error ? exit_usage : exit_input_errors;
   }
   std::string error;

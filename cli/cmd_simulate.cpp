@@ -90,7 +90,8 @@ int run_preview(const std::string& out, const std::string& label_name, const sim
                 const sim::arm_model& arm, io& io, bool quiet) {
   auto reach = sim::solve_label_reach(arm, gen, label_name);
   if (!reach.value) {
-    if (reach.error->kind == sim::sim_error_kind::bad_options) throw usage_error{reach.error->message};
+    if (reach.error->kind == sim::sim_error_kind::bad_options)
+      throw usage_error{reach.error->message};
     io.err << "maherp simulate: " << reach.error->message << "\n";
     return exit_status_of(*reach.error);
   }
@@ -126,7 +127,8 @@ int run_simulate(std::span<const std::string_view> argv, io& io) {
   if (auto n = a.integer("threads", 1, 1024)) gen.threads = static_cast<int>(*n);
   const char* names[3] = {"centre-a", "centre-b", "centre-c"};
   for (int i = 0; i < 3; ++i) {
-    if (auto p = a.number_list(names[i], 3)) gen.volumes[i].centre = sim::vec3((*p)[0], (*p)[1], (*p)[2]);
+    if (auto p = a.number_list(names[i], 3))
+      gen.volumes[i].centre = sim::vec3((*p)[0], (*p)[1], (*p)[2]);
   }
   sim::write_options wo;
   if (auto levels = a.integer_list("noise", 0, 100)) {

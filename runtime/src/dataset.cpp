@@ -62,8 +62,12 @@ using detail::pointer_child;
 using detail::problem_sink;
 
 // A pointer to `key` in the object at `at`, or to element `i` of the array at `at`.
-std::string at(const std::string& base, std::string_view key) { return pointer_child(base, key); }
-std::string at(const std::string& base, std::size_t i) { return pointer_child(base, i); }
+std::string at(const std::string& base, std::string_view key) {
+  return pointer_child(base, key);
+}
+std::string at(const std::string& base, std::size_t i) {
+  return pointer_child(base, i);
+}
 
 constexpr std::int64_t max_noise = 100;
 
@@ -79,8 +83,8 @@ std::optional<dataset_manifest> parse_manifest(const json& m, problem_sink& sink
   dataset_manifest out;
   json_object doc(m, "", sink,
                   {"format", "version", "generator", "dt", "samples", "joints", "frame",
-                   "per_label", "seed", "labels", "initial_posture", "volumes", "noise",
-                   "datasets", "split", "arrays", "model", "summary"},
+                   "per_label", "seed", "labels", "initial_posture", "volumes", "noise", "datasets",
+                   "split", "arrays", "model", "summary"},
                   detail::extensions::ignored, "a JSON object");
   if (!doc.ok()) return std::nullopt;
   auto format = doc.string("format");
@@ -175,8 +179,9 @@ std::optional<dataset_manifest> parse_manifest(const json& m, problem_sink& sink
         }
       }
       const std::int64_t last =
-          out.per_label > 0 ? static_cast<std::int64_t>(std::min<std::size_t>(out.per_label - 1, 1u << 30))
-                            : 0;
+          out.per_label > 0
+              ? static_cast<std::int64_t>(std::min<std::size_t>(out.per_label - 1, 1u << 30))
+              : 0;
       for (const auto& l : out.labels) {
         auto it = test->find(l);
         if (it == test->end()) {
@@ -188,7 +193,8 @@ std::optional<dataset_manifest> parse_manifest(const json& m, problem_sink& sink
         auto idx = detail::read_integers(*it, lw, sink, 0, last);
         std::vector<std::size_t> v;
         if (idx) v.assign(idx->begin(), idx->end());
-        if (!std::is_sorted(v.begin(), v.end()) || std::adjacent_find(v.begin(), v.end()) != v.end()) {
+        if (!std::is_sorted(v.begin(), v.end()) ||
+            std::adjacent_find(v.begin(), v.end()) != v.end()) {
           sink.add(lw, fmt::format("split.test.{} must be strictly increasing", l));
         }
         out.test.push_back(std::move(v));
@@ -209,7 +215,8 @@ std::optional<dataset_manifest> parse_manifest(const json& m, problem_sink& sink
       auto shape = a.integers("shape", 1, std::int64_t{1} << 32);
       auto checksum = a.string("checksum");
       if (file && !safe_relative(*file)) {
-        sink.add(a.at("file"), fmt::format("array file '{}' must be a relative path inside the data set", *file));
+        sink.add(a.at("file"),
+                 fmt::format("array file '{}' must be a relative path inside the data set", *file));
       }
       if (dtype && *dtype != "float64" && *dtype != "float32") {
         sink.add(a.at("dtype"), fmt::format("dtype is '{}' (float64 or float32 expected)", *dtype));
@@ -218,7 +225,8 @@ std::optional<dataset_manifest> parse_manifest(const json& m, problem_sink& sink
         sink.add(a.at("shape"), "needs one to four dimensions");
       }
       if (checksum && (checksum->size() != 24 || checksum->rfind("fnv1a64:", 0) != 0)) {
-        sink.add(a.at("checksum"), fmt::format("malformed checksum '{}' (fnv1a64: and 16 hex digits)", *checksum));
+        sink.add(a.at("checksum"),
+                 fmt::format("malformed checksum '{}' (fnv1a64: and 16 hex digits)", *checksum));
       }
       if (label && std::find(out.labels.begin(), out.labels.end(), *label) == out.labels.end()) {
         sink.add(a.at("label"), fmt::format("'{}' is not one of the labels", *label));
@@ -320,8 +328,9 @@ dataset_result<dataset_manifest> read_dataset_manifest(const std::filesystem::pa
   // One line per problem, each naming the file and the field.
   for (const auto& p : sink.problems()) {
     if (!r.error.empty()) r.error += '\n';
-    r.error += p.location.empty() ? fmt::format("'{}': {}", path.string(), p.reason)
-                                  : fmt::format("'{}': {}: {}", path.string(), p.location, p.reason);
+    r.error += p.location.empty()
+                   ? fmt::format("'{}': {}", path.string(), p.reason)
+                   : fmt::format("'{}': {}: {}", path.string(), p.location, p.reason);
   }
   return r;
 }

@@ -101,7 +101,8 @@ class reader {
                   detail::extensions::ignored, "an interval object");
     if (!o.ok()) return iv;
     if (auto label = o.string("label")) iv.label = std::move(*label);
-    if (auto level = o.integer("level", 0, intervals_max_level)) iv.level = static_cast<int>(*level);
+    if (auto level = o.integer("level", 0, intervals_max_level))
+      iv.level = static_cast<int>(*level);
     if (auto stream = o.string_or_null("stream")) iv.stream = std::move(*stream);
     if (auto start = o.integer("start", 0, intervals_max_sample)) iv.start = *start;
     if (auto end = o.integer("end", 0, intervals_max_sample)) iv.end = *end;

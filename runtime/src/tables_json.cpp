@@ -231,8 +231,12 @@ using detail::json_object;
 using detail::pointer_child;
 using detail::problem_sink;
 
-std::string at(const std::string& base, std::string_view key) { return pointer_child(base, key); }
-std::string at(const std::string& base, std::size_t index) { return pointer_child(base, index); }
+std::string at(const std::string& base, std::string_view key) {
+  return pointer_child(base, key);
+}
+std::string at(const std::string& base, std::size_t index) {
+  return pointer_child(base, index);
+}
 
 constexpr std::int64_t int_max = std::numeric_limits<int>::max();
 
@@ -284,8 +288,8 @@ class loader {
     }
     if (streams) read_stream_names(*streams);
     const json* levels = doc.array("levels");
-    level_count_ = levels ? static_cast<int>(std::min<std::size_t>(levels->size(), tables_max_labels))
-                          : 0;
+    level_count_ =
+        levels ? static_cast<int>(std::min<std::size_t>(levels->size(), tables_max_labels)) : 0;
     // Without the label list no name can be resolved: the sections that name labels would only
     // repeat that problem.
     if (!labels) return;
@@ -456,8 +460,7 @@ class loader {
         if (auto x = detail::read_integer(*index, l.at("index"), sink_, 0,
                                           static_cast<std::int64_t>(tables_max_labels));
             x && *x != static_cast<std::int64_t>(i)) {
-          sink_.add(l.at("index"),
-                    fmt::format("is {}, but the label is at position {}", *x, i));
+          sink_.add(l.at("index"), fmt::format("is {}, but the label is at position {}", *x, i));
         }
       }
       if (auto name = l.string("name")) {
@@ -479,8 +482,7 @@ class loader {
           lt.stream = it->second;
         }
       }
-      read_duration(l.object("duration", {"min", "max", "pmf", "survival", "hazard"}),
-                    lt.duration);
+      read_duration(l.object("duration", {"min", "max", "pmf", "survival", "hazard"}), lt.duration);
     }
   }
 
@@ -536,8 +538,7 @@ class loader {
 
   void read_levels(const json& levels) {
     for (std::size_t h = 0; h < levels.size() && !sink_.full(); ++h) {
-      json_object o(levels[h], at("/levels", h), sink_,
-                    {"index", "name", "labels", "composition"});
+      json_object o(levels[h], at("/levels", h), sink_, {"index", "name", "labels", "composition"});
       if (!o.ok()) continue;
       level_table lt;
       if (auto index = o.integer("index", 0, static_cast<std::int64_t>(tables_max_labels))) {
@@ -633,9 +634,9 @@ class loader {
           } else if (*from == "slots") {
             ct.duration_source = hull_source::slots;
           } else {
-            sink_.add(d.at("from"),
-                      fmt::format("is \"{}\"; it must be \"network\", \"within\" or \"slots\"",
-                                  *from));
+            sink_.add(
+                d.at("from"),
+                fmt::format("is \"{}\"; it must be \"network\", \"within\" or \"slots\"", *from));
           }
         }
       }

@@ -169,12 +169,14 @@ std::optional<sim_error> validate(const arm_model& arm, const generation_options
     if (!(v.side > 0) || v.grid <= 0) return bad(fmt::format("volume {} is empty", v.name));
     int capacity = v.grid * v.grid * v.grid;
     if (o.per_label <= 0)
-      return bad(fmt::format("the number of trajectories per label must be positive (got {})", o.per_label));
+      return bad(fmt::format("the number of trajectories per label must be positive (got {})",
+                             o.per_label));
     if (o.per_label > capacity)
       return bad(fmt::format("at most {} trajectories per label: volume {} has {} grid points",
                              capacity, v.name, capacity));
   }
-  if (o.threads <= 0) return bad(fmt::format("the number of threads must be positive (got {})", o.threads));
+  if (o.threads <= 0)
+    return bad(fmt::format("the number of threads must be positive (got {})", o.threads));
   if (!arm.within_limits(o.initial_posture))
     return bad("the initial posture is outside the joint limits");
   // Every target of every volume the labels use must be reachable inside the joint limits, with
@@ -188,10 +190,13 @@ std::optional<sim_error> validate(const arm_model& arm, const generation_options
     if (!used) continue;
     for (const vec3& p : trajectory_targets(v, o.per_label)) {
       if (!arm.inverse_kinematics(p, o.weights.limit_margin)) {
-        return sim_error{sim_error_kind::unreachable, fmt::format(
-            "target ({:.4f}, {:.4f}, {:.4f}) m of volume {} is unreachable: no posture inside the "
-            "joint limits puts the wrist there (reach {:.2f} m)",
-            p.x(), p.y(), p.z(), v.name, arm.parameters().upper_arm.length + arm.parameters().forearm.length)};
+        return sim_error{
+            sim_error_kind::unreachable,
+            fmt::format("target ({:.4f}, {:.4f}, {:.4f}) m of volume {} is unreachable: no posture "
+                        "inside the "
+                        "joint limits puts the wrist there (reach {:.2f} m)",
+                        p.x(), p.y(), p.z(), v.name,
+                        arm.parameters().upper_arm.length + arm.parameters().forearm.length)};
       }
     }
   }
@@ -206,7 +211,8 @@ label_reach_result solve_label_reach(const arm_model& arm, const generation_opti
     return r;
   };
   auto label = parse_label(label_name);
-  if (!label) return fail(sim_error_kind::bad_options, fmt::format("unknown label '{}'", label_name));
+  if (!label)
+    return fail(sim_error_kind::bad_options, fmt::format("unknown label '{}'", label_name));
   auto centre = [&](char v) {
     for (const auto& vol : o.volumes)
       if (vol.name[0] == v) return vol.centre;
