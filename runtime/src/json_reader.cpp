@@ -54,39 +54,56 @@ void problem_sink::add_soft(std::string location, std::string reason) {
 
 namespace {
 
-// Follows the parser's events to know the JSON pointer of the value being read, so that a key
-// given twice (which nlohmann would silently collapse to the last one) is reported where it is.
-class duplicate_key_finder {
+// nlohmann's DOM builder behind a SAX handler that follows the JSON pointer of the value being
+// read, so that a key given twice (which nlohmann would silently collapse to the last one) is
+// reported where it is, and a syntax error is kept with its byte offset. (A SAX handler rather
+// than a parse callback: the callback parser keeps a second stack and costs about a third more.)
+class located_dom_parser {
  public:
-  explicit duplicate_key_finder(problem_sink& sink) : sink_(sink) {}
+  using dom = nlohmann::detail::json_sax_dom_parser<json>;
 
-  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-        frames_.push_back({false, 0, {}, {}});
-        break;
-      case json::parse_event_t::array_start:
-        frames_.push_back({true, 0, {}, {}});
-        break;
-      case json::parse_event_t::key: {
-        auto& f = frames_.back();
-        f.key = parsed.get<std::string>();
-        if (!f.keys.insert(f.key).second) {
-          sink_.add_soft(path(), fmt::format("duplicate key '{}'", f.key));
-        }
-        break;
-      }
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        frames_.pop_back();
-        element_done();
-        break;
-      case json::parse_event_t::value:
-        element_done();
-        break;
-    }
-    return true;
+  located_dom_parser(json& root, problem_sink& duplicates) : dom_(root, false), sink_(duplicates) {}
+
+  bool null() { return value(dom_.null()); }
+  bool boolean(bool v) { return value(dom_.boolean(v)); }
+  bool number_integer(json::number_integer_t v) { return value(dom_.number_integer(v)); }
+  bool number_unsigned(json::number_unsigned_t v) { return value(dom_.number_unsigned(v)); }
+  bool number_float(json::number_float_t v, const json::string_t& s) {
+    return value(dom_.number_float(v, s));
   }
+  bool string(json::string_t& v) { return value(dom_.string(v)); }
+  bool binary(json::binary_t& v) { return value(dom_.binary(v)); }
+  bool start_object(std::size_t n) {
+    frames_.push_back({false, 0, {}, {}});
+    return dom_.start_object(n);
+  }
+  bool key(json::string_t& k) {
+    auto& f = frames_.back();
+    f.key = k;
+    if (!f.keys.insert(k).second) sink_.add_soft(path(), fmt::format("duplicate key '{}'", k));
+    return dom_.key(k);
+  }
+  bool end_object() {
+    frames_.pop_back();
+    return value(dom_.end_object());
+  }
+  bool start_array(std::size_t n) {
+    frames_.push_back({true, 0, {}, {}});
+    return dom_.start_array(n);
+  }
+  bool end_array() {
+    frames_.pop_back();
+    return value(dom_.end_array());
+  }
+  template <class Exception>
+  bool parse_error(std::size_t byte, const std::string& /*token*/, const Exception& e) {
+    error_byte_ = byte;
+    error_ = e.what();
+    return false;
+  }
+
+  const std::optional<std::string>& error() const { return error_; }
+  std::size_t error_byte() const { return error_byte_; }
 
  private:
   struct frame {
@@ -96,8 +113,10 @@ class duplicate_key_finder {
     std::set<std::string> keys;
   };
 
-  void element_done() {
+  // A value of the enclosing array is complete: the next one has the next index.
+  bool value(bool ok) {
     if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+    return ok;
   }
 
   std::string path() const {
@@ -109,8 +128,11 @@ class duplicate_key_finder {
     return p;
   }
 
+  dom dom_;
   problem_sink& sink_;
   std::vector<frame> frames_;
+  std::optional<std::string> error_;
+  std::size_t error_byte_ = 0;
 };
 
 std::string join_keys(std::initializer_list<std::string_view> known) {
@@ -138,39 +160,42 @@ std::string line_column(std::string_view text, std::size_t byte) {
   return fmt::format("line {}, column {}", line, column);
 }
 
+// nlohmann's text reads "[json.exception.parse_error.101] parse error at line 1, column 2:
+// syntax error while parsing value - ..."; keep the explanation after its own location.
+std::string explanation(std::string what) {
+  auto pos = what.find("parse error");
+  if (pos != std::string::npos) {
+    auto colon = what.find(": ", pos);
+    if (colon != std::string::npos) return what.substr(colon + 2);
+  }
+  // out_of_range 406 ("number overflow parsing '1e999'") has no position: drop the id prefix.
+  if (what.starts_with("[json.exception.")) {
+    auto close = what.find("] ");
+    if (close != std::string::npos) return what.substr(close + 2);
+  }
+  return what;
+}
+
 std::optional<json> parse_json(std::string_view text, problem_sink& sink) {
   // Duplicates are collected apart and only kept when the text parses: a syntax error is then
   // the one problem reported.
   problem_sink duplicates(json_max_problems);
+  json root;
   try {
-    duplicate_key_finder finder(duplicates);
-    json root = json::parse(text.begin(), text.end(),
-                            [&finder](int depth, json::parse_event_t event, json& parsed) {
-                              return finder(depth, event, parsed);
-                            });
-    for (auto& p : duplicates.take()) sink.add_soft(std::move(p.location), std::move(p.reason));
-    return root;
-  } catch (const json::parse_error& e) {
-    std::string what = e.what();
-    // nlohmann's text reads "[json.exception.parse_error.101] parse error at line 1, column 2:
-    // syntax error while parsing value - ..."; keep the explanation after its location.
-    auto pos = what.find("parse error");
-    if (pos != std::string::npos) {
-      auto colon = what.find(": ", pos);
-      if (colon != std::string::npos) what = what.substr(colon + 2);
+    located_dom_parser handler(root, duplicates);
+    const bool ok = json::sax_parse(text.begin(), text.end(), &handler);
+    if (!ok || handler.error()) {
+      const std::size_t byte = handler.error_byte();
+      sink.add("", fmt::format("not valid JSON at {}: {}", line_column(text, byte ? byte - 1 : 0),
+                               explanation(handler.error().value_or("unexpected end"))));
+      return std::nullopt;
     }
-    sink.add("", fmt::format("not valid JSON at {}: {}", line_column(text, e.byte ? e.byte - 1 : 0),
-                             what));
   } catch (const std::exception& e) {
-    // out_of_range 406 ("number overflow parsing '1e999'") has no position; drop the id prefix.
-    std::string what = e.what();
-    if (what.starts_with("[json.exception.")) {
-      auto close = what.find("] ");
-      if (close != std::string::npos) what = what.substr(close + 2);
-    }
-    sink.add("", fmt::format("not valid JSON: {}", what));
+    sink.add("", fmt::format("not valid JSON: {}", explanation(e.what())));
+    return std::nullopt;
   }
-  return std::nullopt;
+  for (auto& p : duplicates.take()) sink.add_soft(std::move(p.location), std::move(p.reason));
+  return root;
 }
 
 std::string type_phrase(const json& v) {
