@@ -74,13 +74,14 @@ class located_dom_parser {
   bool string(json::string_t& v) { return value(dom_.string(v)); }
   bool binary(json::binary_t& v) { return value(dom_.binary(v)); }
   bool start_object(std::size_t n) {
-    frames_.push_back({false, 0, {}, {}});
+    frames_.push_back({false, 0, nullptr, {}});
     return dom_.start_object(n);
   }
   bool key(json::string_t& k) {
     auto& f = frames_.back();
-    f.key = k;
-    if (!f.keys.insert(k).second) sink_.add_soft(path(), fmt::format("duplicate key '{}'", k));
+    auto [it, inserted] = f.keys.insert(k);
+    f.key = &*it;  // set nodes do not move
+    if (!inserted) sink_.add_soft(path(), fmt::format("duplicate key '{}'", k));
     return dom_.key(k);
   }
   bool end_object() {
@@ -88,7 +89,7 @@ class located_dom_parser {
     return value(dom_.end_object());
   }
   bool start_array(std::size_t n) {
-    frames_.push_back({true, 0, {}, {}});
+    frames_.push_back({true, 0, nullptr, {}});
     return dom_.start_array(n);
   }
   bool end_array() {
@@ -109,7 +110,7 @@ class located_dom_parser {
   struct frame {
     bool array;
     std::size_t index;
-    std::string key;
+    const std::string* key;  // the current key of an object, in `keys`
     std::set<std::string> keys;
   };
 
@@ -123,7 +124,7 @@ class located_dom_parser {
     std::string p;
     for (const auto& f : frames_) {
       p += '/';
-      p += f.array ? std::to_string(f.index) : pointer_token(f.key);
+      p += f.array ? std::to_string(f.index) : pointer_token(*f.key);
     }
     return p;
   }
@@ -307,17 +308,21 @@ const json* read_object(const json& v, const std::string& at, problem_sink& sink
 
 namespace {
 
-// Reads every element with `one`; nullopt when the array or any element is bad.
-template <class T, class Read>
+// Reads every element with `one`; nullopt when the array or any element is bad. `fast` accepts
+// an element without building its pointer (most elements of a long array are fine, and a pointer
+// string per element would cost more than the parse); the others go through `one`, which reports.
+template <class T, class Fast, class Read>
 std::optional<std::vector<T>> read_list(const json& v, const std::string& at, problem_sink& sink,
-                                        std::string_view what, Read one) {
+                                        std::string_view what, Fast fast, Read one) {
   if (!read_array(v, at, sink, what)) return std::nullopt;
   std::vector<T> out;
   out.reserve(v.size());
   bool ok = true;
   for (std::size_t i = 0; i < v.size() && !sink.full(); ++i) {
-    if (auto x = one(v[i], pointer_child(at, i))) {
+    if (auto x = fast(v[i])) {
       out.push_back(std::move(*x));
+    } else if (auto y = one(v[i], pointer_child(at, i))) {
+      out.push_back(std::move(*y));
     } else {
       ok = false;
     }
@@ -332,6 +337,9 @@ std::optional<std::vector<std::string>> read_strings(const json& v, const std::s
                                                      problem_sink& sink) {
   return read_list<std::string>(
       v, at, sink, "an array of strings",
+      [](const json& e) {
+        return e.is_string() ? std::optional<std::string>(e.get<std::string>()) : std::nullopt;
+      },
       [&](const json& e, const std::string& a) { return read_string(e, a, sink); });
 }
 
@@ -339,6 +347,11 @@ std::optional<std::vector<double>> read_numbers(const json& v, const std::string
                                                 problem_sink& sink) {
   return read_list<double>(
       v, at, sink, "an array of numbers",
+      [](const json& e) {
+        if (!e.is_number()) return std::optional<double>();
+        const double x = e.get<double>();
+        return std::isfinite(x) ? std::optional<double>(x) : std::nullopt;
+      },
       [&](const json& e, const std::string& a) { return read_number(e, a, sink); });
 }
 
@@ -347,6 +360,11 @@ std::optional<std::vector<std::int64_t>> read_integers(const json& v, const std:
                                                        std::int64_t hi) {
   return read_list<std::int64_t>(
       v, at, sink, "an array of integers",
+      [lo, hi](const json& e) {
+        if (!e.is_number_integer() || e.is_number_unsigned()) return std::optional<std::int64_t>();
+        const auto x = e.get<std::int64_t>();
+        return x >= lo && x <= hi ? std::optional<std::int64_t>(x) : std::nullopt;
+      },
       [&](const json& e, const std::string& a) { return read_integer(e, a, sink, lo, hi); });
 }
 

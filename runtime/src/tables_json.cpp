@@ -422,7 +422,13 @@ class loader {
         continue;
       }
       for (std::size_t j = 0; j < n; ++j) {
-        if (auto m = mask(row[j], at(rw, j))) out[i * n + j] = *m;
+        const json& e = row[j];
+        // The common case without building the element's pointer (L × L of them).
+        if (e.is_number_unsigned() && e.get<std::uint64_t>() <= all_relations) {
+          out[i * n + j] = static_cast<relation_mask>(e.get<std::uint64_t>());
+        } else if (auto m = mask(e, at(rw, j))) {
+          out[i * n + j] = *m;
+        }
       }
     }
   }
