@@ -1,0 +1,96 @@
+// The evidence file (`maherp.evidence`, version 1): per-sample natural-log likelihoods of every
+// level-0 label, as CSV. A validating reader with located errors, a deterministic writer, and an
+// evidence source over a file read into memory. The format is documented in docs/filter.md.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "maherp/runtime/tables.hpp"
+
+namespace maherp::runtime {
+
+inline constexpr std::string_view evidence_format_name = "maherp.evidence";
+inline constexpr int evidence_format_version = 1;
+
+// Anything that produces per-sample label scores (a file, a neural predictor) implements this.
+class evidence_source {
+ public:
+  virtual ~evidence_source() = default;
+  // Writes lambda_t(l) for every level-0 label into out (size tables.label_count(), composites'
+  // entries 0); false when there is no sample t.
+  virtual bool evidence_at(std::int64_t t, std::span<double> out) = 0;
+};
+
+// The reader stops collecting after this many problems (and says so in one last problem).
+inline constexpr std::size_t evidence_max_problems = 50;
+// The most samples a file may hold (bounds memory: rows × labels doubles).
+inline constexpr std::int64_t evidence_max_samples = 100'000'000;
+
+// Evidence in memory: row t holds lambda_t(l) for every label index l of the tables (level-0
+// labels from the file, composites' entries 0 and ignored by every consumer).
+struct evidence_table {
+  std::size_t label_count = 0;
+  std::vector<double> values;  // row-major, samples() × label_count
+
+  std::int64_t samples() const {
+    return label_count == 0 ? 0 : static_cast<std::int64_t>(values.size() / label_count);
+  }
+  std::span<const double> row(std::int64_t t) const {
+    return std::span<const double>(values).subspan(static_cast<std::size_t>(t) * label_count,
+                                                   label_count);
+  }
+  std::span<double> row(std::int64_t t) {
+    return std::span<double>(values).subspan(static_cast<std::size_t>(t) * label_count,
+                                             label_count);
+  }
+  friend bool operator==(const evidence_table&, const evidence_table&) = default;
+};
+
+// One problem: 1-based line and column (bytes), 0 for the whole file; and why, in a sentence.
+struct evidence_problem {
+  int line = 0;
+  int column = 0;
+  std::string reason;
+
+  friend bool operator==(const evidence_problem&, const evidence_problem&) = default;
+};
+
+// `evidence` is set exactly when `problems` is empty; `io_error` when the file could not be read.
+struct evidence_read_result {
+  std::optional<evidence_table> evidence;
+  std::vector<evidence_problem> problems;
+  bool io_error = false;
+};
+
+// Parses CSV text against the tables' labels. Never throws on bad input; collects every problem
+// (up to evidence_max_problems) with its line and column. Accepts "\n" and "\r\n" line ends, an
+// optional UTF-8 byte-order mark and an optional final newline.
+evidence_read_result parse_evidence(std::string_view csv, const tables& t);
+evidence_read_result read_evidence_file(const std::filesystem::path& path, const tables& t);
+
+// "PATH:LINE:COLUMN: reason" (the line and column left out when 0).
+std::string format_evidence_problem(std::string_view path, const evidence_problem& p);
+
+// Deterministic CSV: header `t` then the level-0 labels in table index order, one row per
+// sample, numbers in their shortest round-trip form, `-inf` for impossible, "\n" line ends.
+// parse_evidence of the result gives back an equal table for evidence without NaN or +inf.
+std::string write_evidence(const tables& t, const evidence_table& e);
+
+// An evidence source over evidence in memory (e.g. a file read with read_evidence_file).
+class evidence_table_source final : public evidence_source {
+ public:
+  explicit evidence_table_source(evidence_table e) : e_(std::move(e)) {}
+  bool evidence_at(std::int64_t t, std::span<double> out) override;
+  const evidence_table& table() const { return e_; }
+
+ private:
+  evidence_table e_;
+};
+
+}  // namespace maherp::runtime

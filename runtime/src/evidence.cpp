@@ -1,0 +1,302 @@
+// The evidence CSV reader (every problem located by line and column) and its writer.
+#include "maherp/runtime/evidence.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+namespace maherp::runtime {
+namespace {
+
+struct field {
+  std::string_view text;  // trimmed of spaces and tabs
+  int column = 1;         // 1-based byte column of the field's first character (after trimming)
+};
+
+// Splits one line (without its line end) at commas.
+std::vector<field> split(std::string_view line) {
+  std::vector<field> out;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', begin);
+    const std::size_t end = comma == std::string_view::npos ? line.size() : comma;
+    std::size_t a = begin, b = end;
+    while (a < b && (line[a] == ' ' || line[a] == '\t')) ++a;
+    while (b > a && (line[b - 1] == ' ' || line[b - 1] == '\t')) --b;
+    out.push_back({line.substr(a, b - a), static_cast<int>(a) + 1});
+    if (comma == std::string_view::npos) break;
+    begin = comma + 1;
+  }
+  return out;
+}
+
+bool iequals(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return (x | 0x20) == (y | 0x20);
+         });
+}
+
+// Shown text of a field in a message: cut long fields, escape control bytes.
+std::string shown(std::string_view s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size() && i < 40; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x20 || c == 0x7f)
+      out += fmt::format("\\x{:02x}", c);
+    else
+      out += static_cast<char>(c);
+  }
+  if (s.size() > 40) out += "...";
+  return out;
+}
+
+// A log-likelihood: a finite decimal number or -inf (also -infinity, any case). nullopt and a
+// reason otherwise.
+std::optional<double> parse_log_likelihood(std::string_view s, std::string& reason) {
+  if (s.empty()) {
+    reason = "an empty value; write a number or -inf";
+    return std::nullopt;
+  }
+  std::string_view body = s;
+  bool negative = false;
+  if (body.front() == '+' || body.front() == '-') {
+    negative = body.front() == '-';
+    body.remove_prefix(1);
+  }
+  if (iequals(body, "inf") || iequals(body, "infinity")) {
+    if (negative) return -std::numeric_limits<double>::infinity();
+    reason = fmt::format("'{}' is +infinity; a log-likelihood is at most finite (-inf is allowed)",
+                         shown(s));
+    return std::nullopt;
+  }
+  if (iequals(body, "nan")) {
+    reason = fmt::format("'{}' is not a number (NaN); write a number or -inf", shown(s));
+    return std::nullopt;
+  }
+  double v = 0;
+  const auto [ptr, ec] = std::from_chars(body.data(), body.data() + body.size(), v);
+  // from_chars would also take "inf"/"nan" spellings such as "infin"; only digits count here.
+  const bool digits = !body.empty() && (std::isdigit(static_cast<unsigned char>(body.front())) ||
+                                        body.front() == '.');
+  if (!digits || ptr != body.data() + body.size() ||
+      (ec != std::errc() && ec != std::errc::result_out_of_range)) {
+    reason = fmt::format("'{}' is not a number; write a decimal number or -inf", shown(s));
+    return std::nullopt;
+  }
+  if (ec == std::errc::result_out_of_range || !std::isfinite(v)) {
+    reason = fmt::format("'{}' is outside the range of a double", shown(s));
+    return std::nullopt;
+  }
+  return negative ? -v : v;
+}
+
+class problem_sink {
+ public:
+  void add(int line, int column, std::string reason) {
+    if (full_) return;
+    if (problems_.size() + 1 >= evidence_max_problems) {
+      problems_.push_back({line, column, "too many problems; stopping here"});
+      full_ = true;
+      return;
+    }
+    problems_.push_back({line, column, std::move(reason)});
+  }
+  bool full() const { return full_; }
+  bool empty() const { return problems_.empty(); }
+  std::vector<evidence_problem> take() { return std::move(problems_); }
+
+ private:
+  std::vector<evidence_problem> problems_;
+  bool full_ = false;
+};
+
+}  // namespace
+
+evidence_read_result parse_evidence(std::string_view csv, const tables& t) {
+  evidence_read_result result;
+  problem_sink sink;
+  if (csv.starts_with("\xEF\xBB\xBF")) csv.remove_prefix(3);
+  if (csv.empty()) {
+    result.problems.push_back({0, 0, "the file is empty; expected the header t,<level-0 labels>"});
+    return result;
+  }
+  // Lines, each without its "\n" or "\r\n"; a final newline ends the last line.
+  std::vector<std::string_view> lines;
+  for (std::size_t begin = 0; begin < csv.size();) {
+    std::size_t nl = csv.find('\n', begin);
+    std::size_t end = nl == std::string_view::npos ? csv.size() : nl;
+    std::string_view line = csv.substr(begin, end - begin);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back(line);
+    if (nl == std::string_view::npos) break;
+    begin = nl + 1;
+  }
+
+  // Header: t, then every level-0 label once, in any order.
+  const auto header = split(lines.front());
+  if (header.front().text != "t") {
+    sink.add(1, header.front().column,
+             fmt::format("the first column must be 't', not '{}'", shown(header.front().text)));
+  }
+  std::vector<int> column_label(header.size(), -1);  // label index of each column; -1 for t
+  std::map<int, int> seen;                           // label -> its column
+  for (std::size_t c = 1; c < header.size(); ++c) {
+    const field& f = header[c];
+    if (f.text.empty()) {
+      sink.add(1, f.column, "an empty column name; every column after 't' names a level-0 label");
+      continue;
+    }
+    auto label = t.find_label(f.text);
+    if (!label) {
+      sink.add(1, f.column, fmt::format("unknown label '{}'", shown(f.text)));
+      continue;
+    }
+    const auto& l = t.labels[static_cast<std::size_t>(*label)];
+    if (l.level != 0) {
+      sink.add(1, f.column,
+               fmt::format("'{}' is a composite (level {}); evidence gives level-0 labels only",
+                           l.name, l.level));
+      continue;
+    }
+    if (auto [it, fresh] = seen.emplace(*label, f.column); !fresh) {
+      sink.add(1, f.column,
+               fmt::format("label '{}' has a second column (the first is at column {})", l.name,
+                           it->second));
+      continue;
+    }
+    column_label[c] = *label;
+  }
+  for (std::size_t l = 0; l < t.labels.size(); ++l) {
+    if (t.labels[l].level == 0 && !seen.contains(static_cast<int>(l))) {
+      sink.add(1, static_cast<int>(lines.front().size()) + 1,
+               fmt::format("the header has no column for level-0 label '{}'", t.labels[l].name));
+    }
+  }
+
+  // Rows: t = 0, 1, 2, ... with one value per header column.
+  evidence_table e;
+  e.label_count = t.labels.size();
+  std::int64_t previous = -1;
+  std::size_t last = lines.size();
+  if (last > 1 && lines.back().empty()) --last;  // the final newline
+  if (last == 1) sink.add(2, 1, "no samples: expected rows t = 0, 1, 2, ... after the header");
+  std::vector<double> row(e.label_count, 0.0);
+  for (std::size_t i = 1; i < last && !sink.full(); ++i) {
+    const int line_no = static_cast<int>(i) + 1;
+    if (lines[i].empty()) {
+      sink.add(line_no, 1, "an empty line; every line after the header is one sample");
+      continue;
+    }
+    const auto fields = split(lines[i]);
+    if (fields.size() != header.size()) {
+      const int column = fields.size() > header.size()
+                             ? fields[header.size()].column
+                             : static_cast<int>(lines[i].size()) + 1;
+      sink.add(line_no, column,
+               fmt::format("{} fields, but the header has {}", fields.size(), header.size()));
+      continue;
+    }
+    std::int64_t tv = 0;
+    const field& tf = fields.front();
+    const auto [ptr, ec] = std::from_chars(tf.text.data(), tf.text.data() + tf.text.size(), tv);
+    if (tf.text.empty() || ec != std::errc() || ptr != tf.text.data() + tf.text.size() || tv < 0) {
+      sink.add(line_no, tf.column,
+               fmt::format("t '{}' is not a sample index (a whole number from 0)", shown(tf.text)));
+    } else if (tv > evidence_max_samples) {
+      sink.add(line_no, tf.column,
+               fmt::format("t = {} is beyond the largest sample index supported ({})", tv,
+                           evidence_max_samples));
+      break;
+    } else if (tv == previous) {
+      sink.add(line_no, tf.column, fmt::format("t = {} is repeated", tv));
+    } else if (tv < previous) {
+      sink.add(line_no, tf.column,
+               fmt::format("t = {} is out of order: it comes after t = {}", tv, previous));
+    } else {
+      if (tv != previous + 1) {
+        sink.add(line_no, tf.column,
+                 tv == previous + 2
+                     ? fmt::format("t = {} is missing (this row has t = {})", previous + 1, tv)
+                     : fmt::format("t = {} .. {} are missing (this row has t = {})", previous + 1,
+                                   tv - 1, tv));
+      }
+      previous = tv;
+    }
+    std::fill(row.begin(), row.end(), 0.0);
+    for (std::size_t c = 1; c < fields.size(); ++c) {
+      std::string reason;
+      auto v = parse_log_likelihood(fields[c].text, reason);
+      if (!v) {
+        const std::string name =
+            column_label[c] >= 0 ? t.labels[static_cast<std::size_t>(column_label[c])].name
+                                 : std::string(shown(header[c].text));
+        sink.add(line_no, fields[c].column, fmt::format("{} (column '{}')", reason, name));
+        continue;
+      }
+      if (column_label[c] >= 0) row[static_cast<std::size_t>(column_label[c])] = *v;
+    }
+    if (sink.empty()) e.values.insert(e.values.end(), row.begin(), row.end());
+  }
+  result.problems = sink.take();
+  if (result.problems.empty()) result.evidence = std::move(e);
+  return result;
+}
+
+evidence_read_result read_evidence_file(const std::filesystem::path& path, const tables& t) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  auto fail = [&] {
+    evidence_read_result r;
+    r.io_error = true;
+    r.problems.push_back({0, 0, fmt::format("cannot read '{}'", path.string())});
+    return r;
+  };
+  if (!in || std::filesystem::is_directory(path, ec)) return fail();
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) return fail();
+  return parse_evidence(buffer.str(), t);
+}
+
+std::string format_evidence_problem(std::string_view path, const evidence_problem& p) {
+  if (p.line == 0) return fmt::format("{}: {}", path, p.reason);
+  if (p.column == 0) return fmt::format("{}:{}: {}", path, p.line, p.reason);
+  return fmt::format("{}:{}:{}: {}", path, p.line, p.column, p.reason);
+}
+
+std::string write_evidence(const tables& t, const evidence_table& e) {
+  std::vector<std::size_t> level0;
+  for (std::size_t l = 0; l < t.labels.size(); ++l)
+    if (t.labels[l].level == 0) level0.push_back(l);
+  std::string out = "t";
+  for (std::size_t l : level0) {
+    out += ',';
+    out += t.labels[l].name;
+  }
+  out += '\n';
+  for (std::int64_t s = 0; s < e.samples(); ++s) {
+    out += fmt::format("{}", s);
+    const auto row = e.row(s);
+    for (std::size_t l : level0) {
+      out += ',';
+      out += fmt::format("{}", row[l]);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+bool evidence_table_source::evidence_at(std::int64_t t, std::span<double> out) {
+  if (t < 0 || t >= e_.samples() || out.size() != e_.label_count) return false;
+  const auto row = e_.row(t);
+  std::copy(row.begin(), row.end(), out.begin());
+  return true;
+}
+
+}  // namespace maherp::runtime
