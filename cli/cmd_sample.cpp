@@ -16,9 +16,11 @@ namespace {
 constexpr const char* help =
     R"(usage: maherp sample TABLES.json --seed N --duration T -o INTERVALS.json
 
-Draws one timeline from compiled tables: per stream, level-0 segments from the initial
-distribution, the transitions and the duration probabilities until T (the last segment is kept
-whole) or `end`; then the composite instances of every level that the segments form. Writes the
+Draws one timeline from the prior of the model (docs/filter.md): the level-0 segments of all
+streams jointly, sample by sample, from the semi-Markov chains reweighted by the Allen
+plausibility of every pair of segments that intersect or meet (hard rules are never broken; a
+draw that reaches a dead end is redrawn, at most 1000 times); the segments open at T are
+kept whole. Then the composite instances of every level that the segments form. Writes the
 intervals file (maherp.intervals, version 1). The same tables and seed give the same bytes.
 
   --seed N           the random seed, 0 .. 2^64 - 1 (required)
@@ -26,7 +28,7 @@ intervals file (maherp.intervals, version 1). The same tables and seed give the 
   -o, --output FILE  where to write the intervals (required)
   -q                 print nothing on success
 
-Exit status: 0 written, 1 the tables are invalid, 2 bad usage or a file cannot be read or written.
+Exit status: 0 written, 1 the tables are invalid or have no timeline of T samples, 2 bad usage or a file cannot be read or written.
 )";
 
 int run_sample(std::span<const std::string_view> argv, io& io) {
@@ -67,6 +69,11 @@ int run_sample(std::span<const std::string_view> argv, io& io) {
   opts.seed = seed;
   opts.duration = *duration;
   auto result = runtime::sample_timeline(*loaded.value, opts);
+  if (!result.failure.empty()) {
+    io.err << fmt::format("maherp: {}: cannot sample {} samples: {}\n", path, *duration,
+                          result.failure);
+    return exit_input_errors;
+  }
   auto file = runtime::to_intervals_file(*loaded.value, result);
   auto problems = runtime::validate_intervals(file);
   if (!problems.empty()) {
@@ -80,9 +87,12 @@ int run_sample(std::span<const std::string_view> argv, io& io) {
   if (!a.has("quiet")) {
     std::size_t composites = 0;
     for (const auto& x : result.intervals) composites += x.level > 0 ? 1 : 0;
-    io.out << fmt::format("{}: wrote {} ({} segments, {} composite instances over {} samples)\n",
+    io.out << fmt::format("{}: wrote {} ({} segments, {} composite instances over {} samples",
                           path, *output, result.intervals.size() - composites, composites,
                           *duration);
+    if (result.rejections > 0)
+      io.out << fmt::format("; {} draws redrawn after a dead end", result.rejections);
+    io.out << ")\n";
   }
   return exit_ok;
 }

@@ -56,12 +56,6 @@ std::size_t random_source::discrete(std::span<const double> weights) {
 
 namespace {
 
-// Each stream draws from its own generator, so adding a stream leaves the others' draws unchanged.
-std::uint64_t stream_seed(std::uint64_t seed, std::size_t stream) {
-  std::uint64_t st = static_cast<std::uint64_t>(stream) + 1;
-  return seed ^ splitmix64(st);
-}
-
 relation_mask composition_mask(const level_table& level, int a, int b) {
   relation_mask out = all_relations;
   for (const auto& r : level.composition) {
@@ -195,29 +189,240 @@ bool instance_pair_allowed(const tables& t, const composite_table& c, std::size_
   return h < t.levels.size() && (composition_mask(t.levels[h], li, lj) & bit);
 }
 
+namespace {
+
+// The level-0 prior of docs/filter.md as a Markov chain on the product state, simulated event by
+// event. The state of stream s is `ended` or its open segment (label, start); the run length at
+// the step t-1 -> t is r = t - start.
+class joint_chain {
+ public:
+  struct stream_state {
+    bool active = false;
+    std::size_t local = 0;  // index into stream_table::labels
+    int label = 0;
+    std::int64_t start = 0;
+  };
+
+  explicit joint_chain(const tables& t) : t_(t) {}
+
+  // t = 0: each stream draws its first label from `initial`; no pair is decided yet.
+  void start(random_source& rng) {
+    state_.assign(t_.streams.size(), {});
+    for (std::size_t s = 0; s < t_.streams.size(); ++s) {
+      const auto& st = t_.streams[s];
+      if (st.labels.empty()) continue;
+      const std::size_t first = rng.discrete(st.initial);
+      state_[s] = {true, first, st.labels[first], 0};
+    }
+  }
+
+  // The hazard h_l(r) of the open segment of stream s at the step to sample t.
+  double hazard(std::size_t s, std::int64_t t) const {
+    const auto& d = t_.labels[static_cast<std::size_t>(state_[s].label)].duration;
+    const std::int64_t r = t - state_[s].start;
+    if (r < d.min) return 0.0;
+    if (r >= d.max) return 1.0;
+    return d.hazard[static_cast<std::size_t>(r - d.min)];
+  }
+
+  // One step t-1 -> t: draws an event with probability w(e) / W (w = chain weight times psi over
+  // the pairs the event decides) and applies it, appending each ended segment [start, t) through
+  // `ended`. False on a dead end (W = 0), the state unchanged. `too_many` is set when more
+  // streams may end at once than the enumeration supports.
+  template <class on_ended>
+  bool step(std::int64_t t, random_source& rng, on_ended&& ended, bool& too_many) {
+    candidates_.clear();
+    hazards_.clear();
+    for (std::size_t s = 0; s < state_.size(); ++s) {
+      if (!state_[s].active) continue;
+      const double h = hazard(s, t);
+      if (h > 0) {
+        candidates_.push_back(s);
+        hazards_.push_back(h);
+      }
+    }
+    if (candidates_.empty()) return true;  // every stream continues: W = 1, nothing decided
+    const std::size_t k = candidates_.size();
+    if (k > max_joint_endings) {
+      too_many = true;
+      return false;
+    }
+    // Events grouped by the set E of streams whose segment ends (a bit mask over candidates_).
+    // Given E, every factor but the next labels is fixed, and each ending stream's next label
+    // meets every segment of E and nothing else (two new segments start together: undecided), so
+    // the next labels are independent given E and their weights sum per stream.
+    const std::size_t subsets = std::size_t{1} << k;
+    subset_weights_.assign(subsets, 0.0);
+    for (std::size_t m = 1; m < subsets; ++m) subset_weights_[m] = subset_weight(m, t);
+    {
+      double w = 1.0;  // the empty set: every candidate continues, no pair decided
+      for (std::size_t i = 0; i < k; ++i) w *= 1.0 - hazards_[i];
+      subset_weights_[0] = w;
+    }
+    double total = 0;
+    for (double w : subset_weights_) total += w;
+    if (!(total > 0)) return false;
+    const std::size_t m = rng.discrete(subset_weights_);
+    // Every next label is drawn against the segments that end now, before any state changes.
+    chosen_.assign(k, 0);
+    for (std::size_t i = 0; i < k; ++i) {
+      if (!(m >> i & 1)) continue;
+      next_weights(candidates_[i], m, next_);
+      chosen_[i] = rng.discrete(next_);
+    }
+    for (std::size_t i = 0; i < k; ++i) {
+      if (!(m >> i & 1)) continue;
+      const std::size_t s = candidates_[i];
+      ended(s, state_[s].label, state_[s].start, t);
+      const auto& st = t_.streams[s];
+      if (chosen_[i] == st.labels.size())
+        state_[s].active = false;  // `end`: absorbing
+      else
+        state_[s] = {true, chosen_[i], st.labels[chosen_[i]], t};
+    }
+    return true;
+  }
+
+  const std::vector<stream_state>& state() const { return state_; }
+  void restore(const std::vector<stream_state>& s) { state_ = s; }
+
+  // More ending streams at one step than this is refused: the enumeration costs 2^k.
+  static constexpr std::size_t max_joint_endings = 12;
+
+ private:
+  // The weights of the next label of ending stream s (its labels, then `end`) given the set m of
+  // ending candidates: p(next | l) times psi(a, next, meets) for every ending segment a.
+  void next_weights(std::size_t s, std::size_t m, std::vector<double>& out) const {
+    const auto& st = t_.streams[s];
+    const std::size_t n = st.labels.size();
+    out.resize(n + 1);
+    for (std::size_t j = 0; j <= n; ++j) {
+      double w = st.transition(state_[s].local, j);
+      if (j < n && w > 0) {
+        for (std::size_t i = 0; i < candidates_.size() && w > 0; ++i)
+          if (m >> i & 1)
+            w *= t_.plausibility(state_[candidates_[i]].label, st.labels[j], meets_relation);
+      }
+      out[j] = w;
+    }
+  }
+
+  double subset_weight(std::size_t m, std::int64_t t) {
+    const std::size_t k = candidates_.size();
+    double w = 1.0;
+    for (std::size_t i = 0; i < k && w > 0; ++i) w *= (m >> i & 1) ? hazards_[i] : 1.0 - hazards_[i];
+    if (!(w > 0)) return 0.0;
+    // Pairs decided because a segment of E ends at t while the other is still open, or both end.
+    for (std::size_t i = 0; i < k && w > 0; ++i) {
+      if (!(m >> i & 1)) continue;
+      const auto& a = state_[candidates_[i]];
+      for (std::size_t u = 0; u < state_.size() && w > 0; ++u) {
+        const auto& b = state_[u];
+        if (u == candidates_[i] || !b.active) continue;
+        const auto pos = std::find(candidates_.begin(), candidates_.end(), u);
+        const bool b_ends = pos != candidates_.end() && (m >> (pos - candidates_.begin()) & 1);
+        if (b_ends && u < candidates_[i]) continue;  // that pair is scored from u's side
+        // An open segment ends after t: any end past t gives the same relation.
+        const int rel = basic_relation_between(a.start, t, b.start, b_ends ? t : t + 1);
+        w *= t_.plausibility(a.label, b.label, rel);
+      }
+    }
+    // Each ending stream's next label (or `end`), summed over its choices.
+    for (std::size_t i = 0; i < k && w > 0; ++i) {
+      if (!(m >> i & 1)) continue;
+      next_weights(candidates_[i], m, scratch_);
+      double sum = 0;
+      for (double x : scratch_) sum += x;
+      w *= sum;
+    }
+    return w;
+  }
+
+  static constexpr int meets_relation = 1;
+  const tables& t_;
+  std::vector<stream_state> state_;
+  std::vector<std::size_t> candidates_, chosen_;
+  std::vector<double> hazards_, subset_weights_, next_, scratch_;
+};
+
+}  // namespace
+
 sample_result sample_timeline(const tables& t, const sample_options& opts) {
   sample_result r;
   const std::int64_t T = opts.duration;
-  for (std::size_t s = 0; s < t.streams.size(); ++s) {
-    const auto& st = t.streams[s];
-    const std::size_t n = st.labels.size();
-    if (n == 0 || T <= 0) continue;
-    random_source rng(stream_seed(opts.seed, s));
-    std::size_t current = rng.discrete(st.initial);
-    std::int64_t time = 0;
-    while (time < T) {
-      const int label = st.labels[current];
-      const auto& d = t.labels[static_cast<std::size_t>(label)].duration;
-      const std::int64_t length = d.min + static_cast<std::int64_t>(rng.discrete(d.pmf));
-      // The last segment is kept whole (it may end after T): every duration stays in its support.
-      r.intervals.push_back({label, 0, static_cast<int>(s), time, time + length, {}});
-      time += length;
-      if (time >= T) break;
-      const std::size_t next =
-          rng.discrete(std::span<const double>(st.transitions).subspan(current * (n + 1), n + 1));
-      if (next == n) break;  // end: the stream stops
-      current = next;
+  if (T > 0 && !t.streams.empty()) {
+    random_source rng(opts.seed);
+    joint_chain chain(t);
+    bool done = false;
+    std::int64_t last_dead_end = -1;
+    for (std::uint64_t attempt = 0; attempt <= opts.max_rejections && !done; ++attempt) {
+      if (attempt > 0) ++r.rejections;
+      r.intervals.clear();
+      chain.start(rng);
+      bool too_many = false;
+      auto keep = [&](std::size_t s, int label, std::int64_t start, std::int64_t end) {
+        r.intervals.push_back({label, 0, static_cast<int>(s), start, end, {}});
+      };
+      bool alive = true;
+      for (std::int64_t time = 1; time < T && alive; ++time) {
+        alive = chain.step(time, rng, keep, too_many);
+        if (!alive) last_dead_end = time;
+      }
+      if (too_many) {
+        r.failure = fmt::format(
+            "more than {} streams may end a segment at the same sample; the sampler enumerates "
+            "2^k events and supports at most that many",
+            joint_chain::max_joint_endings);
+        r.intervals.clear();
+        return r;
+      }
+      if (!alive) continue;
+      // Beyond T: the segments open at T - 1 are continued by the same chain until each has
+      // ended, so that they are kept whole and their relations obey the rules; segments that start
+      // at T or later are not part of the timeline. A dead end here redraws only this extension.
+      const auto at_horizon = chain.state();
+      const std::size_t kept = r.intervals.size();
+      for (std::uint64_t ext = 0; ext <= opts.max_rejections && !done; ++ext) {
+        chain.restore(at_horizon);
+        r.intervals.resize(kept);
+        std::vector<bool> open(at_horizon.size());
+        std::size_t still_open = 0;
+        for (std::size_t s = 0; s < open.size(); ++s) still_open += open[s] = at_horizon[s].active;
+        auto keep_tail = [&](std::size_t s, int label, std::int64_t start, std::int64_t end) {
+          if (start >= T) return;
+          r.intervals.push_back({label, 0, static_cast<int>(s), start, end, {}});
+          open[s] = false;
+          --still_open;
+        };
+        bool ok = true;
+        for (std::int64_t time = T; still_open > 0 && ok; ++time) {
+          ok = chain.step(time, rng, keep_tail, too_many);
+          if (!ok) last_dead_end = time;
+        }
+        if (too_many) {
+          r.failure = fmt::format(
+              "more than {} streams may end a segment at the same sample; the sampler "
+              "enumerates 2^k events and supports at most that many",
+              joint_chain::max_joint_endings);
+          r.intervals.clear();
+          return r;
+        }
+        done = ok;
+      }
     }
+    if (!done) {
+      r.failure = fmt::format(
+          "every one of {} draws reached a dead end (last at sample {}): the hard rules leave no "
+          "way to continue some segment",
+          opts.max_rejections + 1, last_dead_end);
+      r.intervals.clear();
+      return r;
+    }
+    // Stream by stream in time order.
+    std::stable_sort(r.intervals.begin(), r.intervals.end(),
+                     [](const sampled_interval& a, const sampled_interval& b) {
+                       return std::tie(a.stream, a.start) < std::tie(b.stream, b.start);
+                     });
   }
   instance_search search(t, r.intervals, opts.search_budget);
   for (std::size_t h = 1; h < t.levels.size(); ++h) {

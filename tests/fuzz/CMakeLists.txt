@@ -2,9 +2,11 @@
 #   build/fuzz/tests/fuzz/fuzz_check -max_total_time=600 tests/fuzz/corpus/task
 #   build/fuzz/tests/fuzz/fuzz_tables_binary -max_total_time=600 tests/fuzz/corpus/tables_binary
 #   build/fuzz/tests/fuzz/fuzz_allen -max_total_time=600 tests/fuzz/corpus/csp
+#   build/fuzz/tests/fuzz/fuzz_evidence -max_total_time=600 tests/fuzz/corpus/evidence
 # (the binary seeds are `maherp compile --format binary` of tasks/reaching.task,
 # tests/lowering/levels.task and a two-label task; the CSP seeds are tests/allen/*.csp and
-# `maherp allen --generate` networks of 6 to 40 nodes)
+# `maherp allen --generate` networks of 6 to 40 nodes; the evidence seeds are hand-written CSV
+# files over the labels reach, grasp, look and the composite take)
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "the fuzz targets need clang (use the 'fuzz' preset)")
 endif()

@@ -1,5 +1,6 @@
-// Sampling timelines from compiled tables: level-0 segments from the semi-Markov chains of each
-// stream, then the composite instances (every level) that the drawn segments form.
+// Sampling timelines from compiled tables: level-0 segments from the joint prior of docs/filter.md
+// (the streams' semi-Markov chains reweighted by the Allen plausibility factor and renormalised at
+// every sample), then the composite instances (every level) that the drawn segments form.
 //
 // Everything is reproducible: a fixed, portable generator (xoshiro256** seeded by splitmix64) and
 // our own uniform and discrete draws, so the same seed gives the same timeline on every platform
@@ -46,6 +47,9 @@ struct sample_options {
   // composite, anchor interval and anchor slot; an instance that needs more is not found. Bounds
   // the cost of the search.
   std::uint64_t search_budget = 20000;
+  // Draws that reach a dead end (no event the hard rules allow) are redrawn at most this often;
+  // then sampling fails with sample_result::failure.
+  std::uint64_t max_rejections = 1000;
 };
 
 struct sampled_interval {
@@ -63,9 +67,13 @@ struct sample_result {
   std::vector<sampled_interval> intervals;
   std::uint64_t search_nodes = 0;      // over the whole composite search
   std::uint64_t budget_exhausted = 0;  // searches cut off by the budget
+  std::uint64_t rejections = 0;        // draws redrawn because they reached a dead end
+  // Set (and `intervals` empty) when no timeline could be drawn: why, in a sentence.
+  std::string failure;
 };
 
-// Draws one timeline. Tables must be valid (as load_tables or lowering returns them).
+// Draws one timeline. Tables must be valid (as load_tables or lowering returns them). Never
+// throws on a model without timelines: sets `failure` instead.
 sample_result sample_timeline(const tables& t, const sample_options& opts);
 
 // Whether intervals assigned to slots i and j of composite c (labels li, lj) may stand in basic
