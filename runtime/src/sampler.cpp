@@ -229,6 +229,16 @@ sample_result sample_timeline(const tables& t, const sample_options& opts) {
   return r;
 }
 
+void find_composite_instances(const tables& t, sample_result& r, std::uint64_t search_budget) {
+  instance_search search(t, r.intervals, search_budget);
+  for (std::size_t h = 1; h < t.levels.size(); ++h) {
+    std::vector<int> below;
+    for (std::size_t i = 0; i < r.intervals.size(); ++i)
+      if (r.intervals[i].level == static_cast<int>(h) - 1) below.push_back(static_cast<int>(i));
+    search.run(static_cast<int>(h), below, r);
+  }
+}
+
 intervals_file to_intervals_file(const tables& t, const sample_result& r, std::string track) {
   intervals_file f;
   f.task = t.task;

@@ -68,6 +68,10 @@ struct sample_result {
 // Draws one timeline. Tables must be valid (as load_tables or lowering returns them).
 sample_result sample_timeline(const tables& t, const sample_options& opts);
 
+// Appends to r.intervals the composite instances (every level) that its level-0 segments form,
+// by the search of docs/tables.md ("Composite instances"), and adds to r's search counters.
+void find_composite_instances(const tables& t, sample_result& r, std::uint64_t search_budget);
+
 // Whether intervals assigned to slots i and j of composite c (labels li, lj) may stand in basic
 // relation k: the composite's relation matrix, the hard admissible mask and the hard composition
 // rules of the composite's level all allow it.
