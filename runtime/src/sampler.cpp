@@ -424,13 +424,7 @@ sample_result sample_timeline(const tables& t, const sample_options& opts) {
                        return std::tie(a.stream, a.start) < std::tie(b.stream, b.start);
                      });
   }
-  instance_search search(t, r.intervals, opts.search_budget);
-  for (std::size_t h = 1; h < t.levels.size(); ++h) {
-    std::vector<int> below;
-    for (std::size_t i = 0; i < r.intervals.size(); ++i)
-      if (r.intervals[i].level == static_cast<int>(h) - 1) below.push_back(static_cast<int>(i));
-    search.run(static_cast<int>(h), below, r);
-  }
+  find_composite_instances(t, r, opts.search_budget);
   return r;
 }
 

@@ -11,21 +11,13 @@
 #include <string_view>
 #include <vector>
 
+#include "maherp/runtime/filter.hpp"
 #include "maherp/runtime/tables.hpp"
 
 namespace maherp::runtime {
 
 inline constexpr std::string_view evidence_format_name = "maherp.evidence";
 inline constexpr int evidence_format_version = 1;
-
-// Anything that produces per-sample label scores (a file, a neural predictor) implements this.
-class evidence_source {
- public:
-  virtual ~evidence_source() = default;
-  // Writes lambda_t(l) for every level-0 label into out (size tables.label_count(), composites'
-  // entries 0); false when there is no sample t.
-  virtual bool evidence_at(std::int64_t t, std::span<double> out) = 0;
-};
 
 // The reader stops collecting after this many problems (and says so in one last problem).
 inline constexpr std::size_t evidence_max_problems = 50;
