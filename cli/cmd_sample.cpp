@@ -1,4 +1,5 @@
-// `maherp sample TABLES.json --seed N --duration T -o INTERVALS.json`: draw a timeline.
+// `maherp sample TABLES.json --seed N --duration T -o INTERVALS.json [--evidence E.csv]`: draw a
+// timeline from the model's prior, and optionally synthetic evidence next to it.
 #include <fmt/format.h>
 
 #include <charconv>
@@ -6,6 +7,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "maherp/runtime/atomic_file.hpp"
+#include "maherp/runtime/evidence.hpp"
 #include "maherp/runtime/intervals.hpp"
 #include "maherp/runtime/sampler.hpp"
 #include "maherp/runtime/tables_json.hpp"
@@ -15,6 +17,7 @@ namespace {
 
 constexpr const char* help =
     R"(usage: maherp sample TABLES.json --seed N --duration T -o INTERVALS.json
+                     [--evidence E.csv [--evidence-noise margin=M,sd=S]]
 
 Draws one timeline from the prior of the model (docs/filter.md): the level-0 segments of all
 streams jointly, sample by sample, from the semi-Markov chains reweighted by the Allen
@@ -26,6 +29,12 @@ intervals file (maherp.intervals, version 1). The same tables and seed give the 
   --seed N           the random seed, 0 .. 2^64 - 1 (required)
   --duration T       how long to sample, with a unit: 30s, 500ms, 100samples (required)
   -o, --output FILE  where to write the intervals (required)
+  --evidence FILE    also write synthetic evidence (maherp.evidence) for samples 0 .. T-1 of
+                     the drawn timeline: per sample and stream, the true label (or `end` once
+                     the stream has ended) scores 0, every other label -M, each plus S times a
+                     standard normal draw; written relative to `end` (docs/filter.md)
+  --evidence-noise margin=M,sd=S
+                     the noise model (default margin=2,sd=1); M, S finite and >= 0
   -q                 print nothing on success
 
 Exit status: 0 written, 1 the tables are invalid or have no timeline of T samples, 2 bad usage or a file cannot be read or written.
@@ -33,7 +42,8 @@ Exit status: 0 written, 1 the tables are invalid or have no timeline of T sample
 
 int run_sample(std::span<const std::string_view> argv, io& io) {
   args a;
-  a.flag("help", "h").flag("quiet", "q").option("seed").option("duration").option("output", "o");
+  a.flag("help", "h").flag("quiet", "q").option("seed").option("duration").option("output", "o")
+      .option("evidence").option("evidence-noise");
   a.parse(argv);
   if (a.has("help")) {
     io.out << help;
@@ -47,6 +57,18 @@ int run_sample(std::span<const std::string_view> argv, io& io) {
   if (!duration_text) throw usage_error{"sample needs --duration T, e.g. --duration 30s"};
   if (!output || output->empty())
     throw usage_error{"sample needs an output file: -o INTERVALS.json"};
+  auto evidence_path = a.value("evidence");
+  auto noise_text = a.value("evidence-noise");
+  if (evidence_path && evidence_path->empty()) throw usage_error{"--evidence needs a file name"};
+  if (noise_text && !evidence_path)
+    throw usage_error{"--evidence-noise needs --evidence E.csv (where to write the evidence)"};
+  runtime::evidence_noise noise;
+  if (noise_text) {
+    std::string error;
+    auto n = runtime::parse_evidence_noise(*noise_text, error);
+    if (!n) throw usage_error{"--evidence-noise: " + error};
+    noise = *n;
+  }
   std::uint64_t seed = 0;
   {
     const std::string& s = *seed_text;
@@ -84,6 +106,14 @@ int run_sample(std::span<const std::string_view> argv, io& io) {
     io.err << "maherp: " << *err << "\n";
     return exit_usage;
   }
+  if (evidence_path) {
+    const auto e = runtime::synthetic_evidence(*loaded.value, result, *duration, noise, seed);
+    const std::string text = runtime::write_evidence(*loaded.value, e);
+    if (auto err = runtime::write_file_atomically(*evidence_path, text)) {
+      io.err << "maherp: " << *err << "\n";
+      return exit_usage;
+    }
+  }
   if (!a.has("quiet")) {
     std::size_t composites = 0;
     for (const auto& x : result.intervals) composites += x.level > 0 ? 1 : 0;
@@ -93,6 +123,9 @@ int run_sample(std::span<const std::string_view> argv, io& io) {
     if (result.rejections > 0)
       io.out << fmt::format("; {} draws redrawn after a dead end", result.rejections);
     io.out << ")\n";
+    if (evidence_path)
+      io.out << fmt::format("{}: wrote {} (synthetic evidence, margin={} sd={}, {} samples)\n",
+                            path, *evidence_path, noise.margin, noise.sd, *duration);
   }
   return exit_ok;
 }

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace maherp::runtime {
@@ -297,6 +298,79 @@ bool evidence_table_source::evidence_at(std::int64_t t, std::span<double> out) {
   const auto row = e_.row(t);
   std::copy(row.begin(), row.end(), out.begin());
   return true;
+}
+
+std::optional<evidence_noise> parse_evidence_noise(std::string_view spec, std::string& error) {
+  evidence_noise n;
+  std::set<std::string_view> given;
+  for (const auto& f : split(spec)) {
+    const auto eq = f.text.find('=');
+    const std::string_view key = f.text.substr(0, eq);
+    if (eq == std::string_view::npos || (key != "margin" && key != "sd")) {
+      error = fmt::format("'{}' is not margin=M or sd=S (e.g. margin=2,sd=1)", shown(f.text));
+      return std::nullopt;
+    }
+    if (!given.insert(key).second) {
+      error = fmt::format("'{}' is given twice", key);
+      return std::nullopt;
+    }
+    const std::string_view value = f.text.substr(eq + 1);
+    double v = 0;
+    const auto [ptr, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+    if (value.empty() || ec != std::errc() || ptr != value.data() + value.size() ||
+        !std::isfinite(v) || v < 0) {
+      error = fmt::format("{} '{}' is not a finite number >= 0", key, shown(value));
+      return std::nullopt;
+    }
+    (key == "margin" ? n.margin : n.sd) = v;
+  }
+  return n;
+}
+
+double standard_normal(random_source& rng) {
+  // 1 - u lies in (0, 1]: the logarithm is finite.
+  const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+
+evidence_table synthetic_evidence(const tables& t, const sample_result& truth,
+                                  std::int64_t samples, const evidence_noise& noise,
+                                  std::uint64_t seed) {
+  evidence_table e;
+  e.label_count = t.labels.size();
+  e.values.assign(static_cast<std::size_t>(std::max<std::int64_t>(samples, 0)) * e.label_count,
+                  0.0);
+  // The truth's level-0 segments per stream, in time order.
+  std::vector<std::vector<const sampled_interval*>> by_stream(t.streams.size());
+  for (const auto& x : truth.intervals)
+    if (x.level == 0 && x.stream >= 0 && static_cast<std::size_t>(x.stream) < by_stream.size())
+      by_stream[static_cast<std::size_t>(x.stream)].push_back(&x);
+  for (auto& v : by_stream)
+    std::sort(v.begin(), v.end(), [](auto* a, auto* b) { return a->start < b->start; });
+  // Its own generator: the noise does not change the timeline drawn with the same seed.
+  std::uint64_t st = seed ^ 0x65766964656e6365ull;  // "evidence"
+  random_source rng(splitmix64(st));
+  std::vector<std::size_t> cursor(t.streams.size(), 0);
+  std::vector<double> score;
+  for (std::int64_t time = 0; time < samples; ++time) {
+    auto row = e.row(time);
+    for (std::size_t s = 0; s < t.streams.size(); ++s) {
+      const auto& labels = t.streams[s].labels;
+      auto& segs = by_stream[s];
+      while (cursor[s] < segs.size() && segs[cursor[s]]->end <= time) ++cursor[s];
+      int truth_label = -1;  // -1: the stream has ended (or not started)
+      if (cursor[s] < segs.size() && segs[cursor[s]]->start <= time)
+        truth_label = segs[cursor[s]]->label;
+      score.assign(labels.size() + 1, 0.0);
+      for (std::size_t j = 0; j <= labels.size(); ++j) {
+        const bool is_true = j < labels.size() ? labels[j] == truth_label : truth_label < 0;
+        score[j] = (is_true ? 0.0 : -noise.margin) + noise.sd * standard_normal(rng);
+      }
+      for (std::size_t j = 0; j < labels.size(); ++j)
+        row[static_cast<std::size_t>(labels[j])] = score[j] - score[labels.size()];
+    }
+  }
+  return e;
 }
 
 }  // namespace maherp::runtime

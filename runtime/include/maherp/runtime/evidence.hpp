@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "maherp/runtime/filter.hpp"
+#include "maherp/runtime/sampler.hpp"
 #include "maherp/runtime/tables.hpp"
 
 namespace maherp::runtime {
@@ -84,5 +85,27 @@ class evidence_table_source final : public evidence_source {
  private:
   evidence_table e_;
 };
+
+// The noise model of synthetic evidence (docs/filter.md, "Synthetic evidence"). Per sample and
+// stream, each of the stream's labels and `end` gets a score: 0 for the true one (the label of
+// the truth's segment, or `end` once the stream has ended), -margin for the others, plus sd times
+// a standard normal draw; lambda_t(l) = score(l) - score(end), since an ended stream contributes 0
+// to the model's likelihood. Recognition degrades smoothly as margin / sd falls.
+struct evidence_noise {
+  double margin = 2.0;
+  double sd = 1.0;
+};
+
+// Reads "margin=M,sd=S" (either key may be left out; defaults above); M and S finite, >= 0.
+std::optional<evidence_noise> parse_evidence_noise(std::string_view spec, std::string& error);
+
+// Evidence for samples 0 .. samples-1 of a sampled truth (its level-0 segments), drawn with the
+// noise model from a generator seeded by `seed` (the same seed gives the same values).
+evidence_table synthetic_evidence(const tables& t, const sample_result& truth,
+                                  std::int64_t samples, const evidence_noise& noise,
+                                  std::uint64_t seed);
+
+// A standard normal draw by the Box-Muller transform from two uniforms of the generator.
+double standard_normal(random_source& rng);
 
 }  // namespace maherp::runtime
