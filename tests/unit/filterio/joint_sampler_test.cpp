@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <map>
 #include <optional>
@@ -20,7 +21,7 @@ namespace {
 
 // Relations, numbered as in the interfaces spec.
 constexpr int before = 0, meets = 1, overlaps = 2, starts = 3, during = 4, equals = 6;
-constexpr int after = 7, met_by = 8;
+constexpr int after = 7, met_by = 8, started_by = 10;
 
 // Two streams: hand (a1, a2) and eye (b1, b2), durations of 1 to 3 samples, `end` possible.
 rt::tables two_streams() {
@@ -40,6 +41,9 @@ rt::tables with_rules() {
   restrict(t, 1, 2, all & ~bit(during));          // a2 never during b1
   restrict(t, 0, 3, all & ~bit(equals));          // a1 never equals b2
   restrict(t, 1, 1, all & ~bit(meets) & ~bit(met_by));  // a2 never follows a2
+  // a1 and b1 never start together (whichever ends first, or both, breaks the rule): a draw where
+  // they do reaches a dead end, so the reference's conditioning on survival is exercised.
+  restrict(t, 0, 2, all & ~bit(starts) & ~bit(equals) & ~bit(started_by));
   soften(t, 0, 2, bit(overlaps) | bit(starts) | bit(during), 0.8);  // a1, b1: usually inside
   soften(t, 1, 3, bit(meets), 0.9);  // a2 meets b2, or else a tenth of the weight
   return t;
@@ -167,11 +171,34 @@ std::map<std::string, double> enumerate_prior(const rt::tables& t, std::int64_t 
     rec(0, 1.0);
     return succ;
   };
+  // Whether the chain can go on from p (at sample `time`) until every segment open now has
+  // ended: the sampler keeps those segments whole, so it draws the prior of T samples
+  // conditioned on that (docs/filter.md, "What maherp sample draws").
+  std::function<bool(const path_state&, std::int64_t, const std::vector<int>&)> completes =
+      [&](const path_state& p, std::int64_t time, const std::vector<int>& pending) {
+        bool all_ended = true;
+        for (int i : pending) all_ended = all_ended && p.segs[i].end >= 0;
+        if (all_ended) return true;
+        for (const auto& [q, w] : successors(p, time + 1))
+          if (completes(q, time + 1, pending)) return true;
+        return false;
+      };
+  // The future depends only on the open segments (earlier ones can no longer intersect or meet
+  // a new one), so the answer is kept per state.
+  std::map<std::string, bool> memo;
+  auto completable = [&](const path_state& p, std::int64_t time) {
+    const std::string key = key_of(t, {snapshot(p)});
+    if (auto it = memo.find(key); it != memo.end()) return it->second;
+    std::vector<int> pending;
+    for (int i : p.open)
+      if (i >= 0) pending.push_back(i);
+    return memo[key] = completes(p, time, pending);
+  };
   std::function<void(const path_state&, std::int64_t, double)> walk =
       [&](const path_state& p, std::int64_t time, double prob) {
         states.push_back(snapshot(p));
         if (time + 1 == T) {
-          out[key_of(t, states)] += prob;
+          if (completable(p, time)) out[key_of(t, states)] += prob;
         } else {
           auto succ = successors(p, time + 1);
           double W = 0;
@@ -291,9 +318,14 @@ TEST(joint_sampler, segmentation_frequencies_match_the_model_over_six_samples) {
   const auto p = enumerate_prior(t, T, true);
   std::uint64_t rejections = 0;
   const auto counts = sampled_frequencies(t, T, n, rejections);
+  EXPECT_GT(rejections, 1000u);  // dead ends happened and were redrawn
   const auto c = pearson(p, counts, n);
   EXPECT_GT(c.dof, 30);
   EXPECT_LT(c.statistic, chi_square_999(c.dof)) << "dof " << c.dof;
+  std::printf("chi-square %.1f, %d degrees of freedom, 0.1%% bound %.1f, %zu segmentations, "
+              "%llu rejections in %d draws\n",
+              c.statistic, c.dof, chi_square_999(c.dof), p.size(),
+              static_cast<unsigned long long>(rejections), n);
   // The same counts against the streams drawn independently (psi = 1): far off, so the test above
   // can tell the two models apart.
   const auto independent = enumerate_prior(t, T, false);
