@@ -9,6 +9,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
@@ -181,11 +182,15 @@ class reader {
     }
     if (const json* version = field(root, "", "version", true)) {
       if (!version->is_number_integer() ||
-          version->get<std::int64_t>() != intervals_format_version) {
-        sink_.add("/version", fmt::format("unsupported version {}: this maherp reads version {}",
-                                          show(*version), intervals_format_version));
+          (version->get<std::int64_t>() != intervals_format_version &&
+           version->get<std::int64_t>() != intervals_format_version_2)) {
+        sink_.add("/version",
+                  fmt::format("unsupported version {}: this maherp reads versions {} and {}",
+                              show(*version), intervals_format_version,
+                              intervals_format_version_2));
         return std::nullopt;
       }
+      version_ = static_cast<int>(version->get<std::int64_t>());
     } else {
       return std::nullopt;
     }
@@ -380,9 +385,18 @@ class reader {
 
   beliefs read_beliefs(const json& v, const std::string& at) {
     beliefs b;
-    known_fields(v, at, {"track", "stream", "labels", "start", "values"});
+    known_fields(v, at, {"track", "stream", "level", "labels", "start", "values"});
     if (const json* t = field(v, at, "track", true)) string_value(*t, child(at, "track"), b.track);
     optional_stream(v, at, b.stream);
+    if (const json* level = field(v, at, "level", false)) {
+      std::int64_t h = 0;
+      if (version_ < intervals_format_version_2) {
+        sink_.add(child(at, "level"), "a beliefs block with a level needs version 2");
+      } else if (integer_value(*level, child(at, "level"), 1000, h)) {
+        b.level = static_cast<int>(h);
+        if (b.stream) sink_.add(at, "a beliefs block has a stream or a level, not both");
+      }
+    }
     bool labels_ok = false;
     if (const json* labels = field(v, at, "labels", true)) {
       labels_ok = string_array(*labels, child(at, "labels"), b.labels);
@@ -428,6 +442,7 @@ class reader {
   }
 
   problem_sink& sink_;
+  int version_ = intervals_format_version;
 };
 
 void validate_into(const intervals_file& file, problem_sink& sink) {
@@ -488,7 +503,7 @@ void validate_into(const intervals_file& file, problem_sink& sink) {
     }
   }
 
-  std::set<std::pair<std::string, std::optional<std::string>>> belief_keys;
+  std::set<std::tuple<std::string, std::optional<std::string>, std::optional<int>>> belief_keys;
   for (std::size_t k = 0; k < file.belief_sets.size() && !sink.full(); ++k) {
     const beliefs& b = file.belief_sets[k];
     std::string at = file.belief_sets.size() == 1 ? std::string("/beliefs") : child("/beliefs", k);
@@ -499,10 +514,13 @@ void validate_into(const intervals_file& file, problem_sink& sink) {
     if (b.stream && b.stream->empty()) {
       sink.add(child(at, "stream"), "a stream name must not be empty (use null for none)");
     }
-    if (!belief_keys.emplace(b.track, b.stream).second) {
+    if (!belief_keys.emplace(b.track, b.stream, b.level).second) {
       sink.add(at, fmt::format("a second beliefs entry for track '{}'{}", b.track,
-                               b.stream ? " and stream '" + *b.stream + "'" : std::string()));
+                               b.stream  ? " and stream '" + *b.stream + "'"
+                               : b.level ? fmt::format(" and level {}", *b.level)
+                                         : std::string()));
     }
+    const std::string_view reserved = b.level ? beliefs_none_column : beliefs_ended_column;
     if (b.labels.empty()) sink.add(child(at, "labels"), "must name at least one label");
     std::unordered_map<std::string, std::size_t> columns;
     for (std::size_t c = 0; c < b.labels.size(); ++c) {
@@ -511,21 +529,22 @@ void validate_into(const intervals_file& file, problem_sink& sink) {
       if (!columns.emplace(b.labels[c], c).second) {
         sink.add(lat, fmt::format("label '{}' is listed twice", b.labels[c]));
       }
-      check_known_label(b.labels[c], lat);
+      if (b.labels[c] != reserved) check_known_label(b.labels[c], lat);
     }
-    // Every level-0 label that the track shows on the believed stream(s) needs a column.
+    // Every label that the track shows on the believed stream(s) (level 0) or level needs a
+    // column.
     if (tr != track_index.end()) {
       const track& t = file.tracks[tr->second];
       std::set<std::string> missing;
       for (const auto& iv : t.intervals) {
-        if (iv.level != 0) continue;
+        if (iv.level != b.level.value_or(0)) continue;
         if (b.stream && iv.stream != b.stream) continue;
         if (!iv.label.empty() && !columns.contains(iv.label)) missing.insert(iv.label);
       }
       for (const auto& m : missing) {
         sink.add(child(at, "labels"),
-                 fmt::format("level-0 label '{}' of track '{}' has no column in the beliefs", m,
-                             b.track));
+                 fmt::format("level-{} label '{}' of track '{}' has no column in the beliefs",
+                             b.level.value_or(0), m, b.track));
       }
     }
     if (b.start < 0 || b.start > intervals_max_sample) {
@@ -642,7 +661,10 @@ std::string write_intervals(const intervals_file& file) {
   std::string out;
   out += "{\n";
   out += fmt::format("  \"format\": {},\n", dump(json(intervals_format_name)));
-  out += fmt::format("  \"version\": {},\n", intervals_format_version);
+  bool blocks = file.belief_sets.size() > 1;
+  for (const auto& b : file.belief_sets) blocks = blocks || b.level.has_value();
+  out += fmt::format("  \"version\": {},\n",
+                     blocks ? intervals_format_version_2 : intervals_format_version);
   out += fmt::format("  \"task\": {},\n", dump(json(file.task)));
   out += fmt::format("  \"dt\": {},\n", dump(json(file.dt)));
   if (file.labels) out += fmt::format("  \"labels\": {},\n", dump(json(*file.labels)));
@@ -670,6 +692,7 @@ std::string write_intervals(const intervals_file& file) {
     out += first + "{\n";
     out += fmt::format("{}  \"track\": {},\n", indent, dump(json(b.track)));
     if (b.stream) out += fmt::format("{}  \"stream\": {},\n", indent, dump(json(*b.stream)));
+    if (b.level) out += fmt::format("{}  \"level\": {},\n", indent, *b.level);
     out += fmt::format("{}  \"labels\": {},\n", indent, dump(json(b.labels)));
     out += fmt::format("{}  \"start\": {},\n", indent, b.start);
     out += indent + "  \"values\": [";

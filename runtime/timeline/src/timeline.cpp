@@ -72,6 +72,7 @@ std::string lane_name(const lane_key& k) {
 }
 
 std::string belief_name(const runtime::beliefs& b) {
+  if (b.level) return fmt::format("belief level {}", *b.level);
   return b.stream ? fmt::format("belief {}", *b.stream) : std::string("belief");
 }
 
@@ -470,6 +471,9 @@ void draw_beliefs(cv::Mat& img, const plan& p, const runtime::beliefs& bel, cons
   for (std::size_t l = 0; l < n_labels; ++l) {
     auto it = p.label_index.find(bel.labels[l]);
     colours[l] = label_colour(it == p.label_index.end() ? L.labels.size() + l : it->second);
+    // The reserved "(ended)" and "(none)" columns are the absence of a label: light grey.
+    if (bel.labels[l] == runtime::beliefs_ended_column || bel.labels[l] == runtime::beliefs_none_column)
+      colours[l] = rgb{225, 225, 225};
   }
   const double px_per_s = row.plot.width / (row.t1 - row.t0);
   const double begin_s = static_cast<double>(bel.start) * L.dt;

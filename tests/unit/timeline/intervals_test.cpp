@@ -84,8 +84,8 @@ TEST(intervals_reader, rejects_another_format) {
 }
 
 TEST(intervals_reader, rejects_another_version) {
-  expect_problem(replaced(valid_text(), "\"version\": 1", "\"version\": 2"), "/version",
-                 "unsupported version 2");
+  expect_problem(replaced(valid_text(), "\"version\": 1", "\"version\": 3"), "/version",
+                 "unsupported version 3");
 }
 
 TEST(intervals_reader, rejects_a_missing_required_field) {

@@ -1,5 +1,5 @@
-// The intervals file (`maherp.intervals`, version 1): what `sample` and the filter write and
-// `render` draws. Structs, a validating JSON reader and a deterministic writer.
+// The intervals file (`maherp.intervals`, versions 1 and 2): what `sample` and the filter write
+// and `render` draws. Structs, a validating JSON reader and a deterministic writer.
 //
 // The format, every field and every rule the reader enforces, is documented in docs/intervals.md.
 #pragma once
@@ -15,6 +15,14 @@ namespace maherp::runtime {
 
 inline constexpr std::string_view intervals_format_name = "maherp.intervals";
 inline constexpr int intervals_format_version = 1;
+// Version 2: belief blocks, one per stream or per level (`beliefs::level`); the writer uses it
+// when a block has a level or there are several blocks, and the reader accepts both.
+inline constexpr int intervals_format_version_2 = 2;
+
+// Reserved belief columns (names no task label can have): a stream block's probability that the
+// stream has ended, and a level block's probability that no composite of the level is active.
+inline constexpr std::string_view beliefs_ended_column = "(ended)";
+inline constexpr std::string_view beliefs_none_column = "(none)";
 
 // Largest sample index the reader accepts for `start`/`end` (2^40: about 350 years at 1 kHz), so
 // that every sample index, difference and `index * dt` stays exact in int64 and double.
@@ -48,10 +56,11 @@ struct track {
 // distribution over `labels` at sample `start + r`.
 struct beliefs {
   std::string track;
-  std::optional<std::string> stream;  // extension: which stream the belief is over; none = all
+  std::optional<std::string> stream;  // which stream the belief is over; none = all
   std::vector<std::string> labels;
   std::int64_t start = 0;
   std::vector<double> values;  // row-major, rows() × labels.size()
+  std::optional<int> level;     // version 2: a block over the composites of this level
 
   std::size_t rows() const { return labels.empty() ? 0 : values.size() / labels.size(); }
   double at(std::size_t row, std::size_t column) const {
@@ -69,7 +78,8 @@ struct intervals_file {
   // colour index (see label_order) and every interval and belief label must be one of them.
   std::optional<std::vector<std::string>> labels;
   std::vector<track> tracks;
-  // The spec's single `beliefs` object; a file may also hold an array of them (one per stream).
+  // The spec's single `beliefs` object; a file may also hold an array of them (version 2: one
+  // per stream and one per level >= 1).
   std::vector<beliefs> belief_sets;
 
   friend bool operator==(const intervals_file&, const intervals_file&) = default;
