@@ -1,0 +1,110 @@
+// Internals of the filter shared by its sources: per-stream chain data, the product chain of
+// exact mode (a sparse, time-homogeneous transition matrix) and the filter's engine state.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "maherp/runtime/filter.hpp"
+
+namespace maherp::runtime::filter_detail {
+
+inline constexpr double neg_inf = -std::numeric_limits<double>::infinity();
+
+// One stream's explicit-duration chain: local states (label position i, run length r) for
+// r = 1..max_i, laid out label by label, then `ended` last.
+struct stream_model {
+  int stream = 0;
+  std::vector<int> labels;           // table label indices
+  std::vector<int> max_run;          // max_i
+  std::vector<std::size_t> offset;   // local index of (i, r = 1)
+  std::vector<double> hazard;        // per local state: h_i(r) (0 below min, 1 at max)
+  std::vector<double> initial;       // over labels
+  std::vector<double> transition;    // labels × (labels + 1), last column end
+  std::vector<int> state_label;      // per local state: label position, -1 for ended
+  std::vector<int> state_run;        // per local state: r, 0 for ended
+  std::size_t states = 0;            // sum_i max_i + 1
+  int max_duration = 1;              // max_i over labels
+  std::size_t ended() const { return states - 1; }
+  std::size_t label_count() const { return labels.size(); }
+};
+
+stream_model make_stream_model(const tables& t, int stream);
+
+// The chain of the model over the product of some streams' local states (all streams in exact
+// mode; one stream for per-stream recognition and prediction). Row x lists P(x -> y) for the
+// successors y with positive weight (w(e) / W(x)); a dead end has an empty row.
+struct product_chain {
+  std::vector<const stream_model*> streams;
+  std::vector<std::size_t> stride;  // x = sum_s j_s * stride_s
+  std::size_t states = 0;
+  std::vector<std::uint64_t> row;   // states + 1
+  std::vector<std::uint32_t> col;
+  std::vector<double> prob;
+  std::vector<double> initial;      // over states (t = 0)
+  bool has_dead_ends = false;
+  std::size_t local(std::size_t x, std::size_t s) const {
+    return (x / stride[s]) % streams[s]->states;
+  }
+};
+
+// Product states of these streams, saturating at SIZE_MAX.
+std::size_t product_size(const std::vector<const stream_model*>& streams);
+// Builds the chain; false (and `chain` untouched beyond reason) when it would exceed
+// max_entries transitions.
+bool build_product_chain(const tables& t, const std::vector<const stream_model*>& streams,
+                         std::size_t max_entries, product_chain& chain);
+
+// Per-stream evidence factor over local states: exp(lambda(l) - shift) for label states and
+// exp(0 - shift) for ended, shift chosen so the largest factor is 1 among states with mass.
+struct engine {
+  const tables* t = nullptr;
+  filter_options o;
+  filter_mode mode = filter_mode::exact;
+  bool product = false;  // exact mode on the product chain (else per-stream forwards)
+  std::vector<std::string> notes;
+  std::int64_t seen = 0;
+  std::vector<stream_model> streams;
+
+  // Product mode.
+  product_chain chain;
+  std::vector<double> alpha, next, z, znext;  // over chain.states
+  std::vector<std::vector<double>> local_evidence;  // per stream, over local states
+
+  // Per-stream mode (single stream exact, or factorised): alpha over local states, normalised.
+  std::vector<std::vector<double>> s_alpha, s_next, s_z, s_znext;
+  // Same-stream factors: c_i = sum_n p(n|i) psi(i, n, meets) + p(end|i) (x cross factors).
+  std::vector<std::vector<double>> s_g, s_q;  // single-stream kernel: (1 - h) / W, h / W
+  std::vector<std::vector<double>> s_psi_next;  // per stream: labels × (labels+1): p(n|i) psi
+  std::vector<std::vector<double>> s_cont, s_endw;  // per local state: cross factors (factorised)
+  std::vector<std::vector<double>> s_newf;          // per label: cross factor on new segments
+  std::vector<std::vector<double>> s_end_mass;      // per label: mass of ending segments
+  bool s_dead_ends = false;
+  // Factorised cross terms: prefix sums over r of continuing / ending mass per label.
+  std::vector<std::vector<double>> cross_c, cross_e;  // per stream: labels × (Dmax + 1)
+
+  // Beliefs after the last step (per stream, normalised).
+  std::vector<std::vector<double>> marg;          // per stream over local states
+  std::vector<std::vector<double>> label_post;    // per stream over labels
+  std::vector<std::vector<double>> run_post;      // per stream over r - 1
+  std::vector<double> end_now, ended;
+  bool beliefs_dirty = true;  // marginals are computed on first access after a step
+  std::vector<std::vector<double>> comp_active, comp_error;  // per level over its labels
+  std::vector<std::int64_t> comp_start;                      // per composite
+  std::vector<int> comp_exact;                               // per composite: 1 exact
+
+  double log_evidence = 0;   // sum of log normalisers (joint with survival)
+  double log_survival = 0;   // log Z_t
+  std::vector<std::int64_t> contradictions;
+  std::vector<double> history;  // recorded evidence, history_limit × label_count
+  std::int64_t recorded = 0;
+  bool history_note = false;
+  std::vector<double> scratch;  // label_count
+};
+
+// Uniform helpers for recognition and prediction.
+const product_chain& chain_for(const filter& f, std::vector<product_chain>& storage);
+
+}  // namespace maherp::runtime::filter_detail

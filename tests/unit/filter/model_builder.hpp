@@ -1,0 +1,118 @@
+// Random and hand-made tables for the filter tests (level-0 streams, admissible rules,
+// composites), built directly as runtime tables.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "maherp/runtime/tables.hpp"
+
+namespace filter_test {
+
+using namespace maherp::runtime;
+
+struct stream_spec {
+  int labels = 2;
+  int min_lo = 1, min_hi = 2;  // duration min drawn in [min_lo, min_hi]
+  int extra = 3;               // max = min + [0, extra]
+  double end_weight = 0;       // weight of `end` in each transition row (0: never ends)
+};
+
+inline std::vector<double> random_simplex(std::mt19937_64& rng, std::size_t n, double floor = 0.05) {
+  std::uniform_real_distribution<double> u(floor, 1.0);
+  std::vector<double> v(n);
+  double s = 0;
+  for (auto& x : v) s += (x = u(rng));
+  for (auto& x : v) x /= s;
+  return v;
+}
+
+// Streams of random semi-Markov chains; every relation admissible, no rules.
+inline tables random_tables(std::mt19937_64& rng, const std::vector<stream_spec>& specs,
+                            bool self_transitions = true) {
+  tables t;
+  t.task = "random";
+  t.dt = 0.01;
+  level_table l0;
+  l0.index = 0;
+  l0.name = "level0";
+  t.levels.push_back(l0);
+  for (std::size_t s = 0; s < specs.size(); ++s) {
+    stream_table st;
+    st.name = "s" + std::to_string(s);
+    const int L = specs[s].labels;
+    for (int i = 0; i < L; ++i) {
+      label_table lt;
+      lt.name = st.name + "_l" + std::to_string(i);
+      lt.level = 0;
+      lt.stream = static_cast<int>(s);
+      std::uniform_int_distribution<int> mn(specs[s].min_lo, specs[s].min_hi);
+      std::uniform_int_distribution<int> ex(0, specs[s].extra);
+      lt.duration.min = mn(rng);
+      lt.duration.max = lt.duration.min + ex(rng);
+      lt.duration.pmf = random_simplex(rng, static_cast<std::size_t>(lt.duration.max - lt.duration.min + 1));
+      derive_duration(lt.duration);
+      st.labels.push_back(static_cast<int>(t.labels.size()));
+      t.levels[0].labels.push_back(static_cast<int>(t.labels.size()));
+      t.labels.push_back(lt);
+    }
+    st.initial = random_simplex(rng, static_cast<std::size_t>(L));
+    for (int i = 0; i < L; ++i) {
+      auto row = random_simplex(rng, static_cast<std::size_t>(L));
+      if (!self_transitions && L > 1) {
+        row[static_cast<std::size_t>(i)] = 0;
+        double z = 0;
+        for (double x : row) z += x;
+        for (double& x : row) x /= z;
+      }
+      const double e = specs[s].end_weight;
+      for (double& x : row) x *= 1 - e;
+      row.push_back(e);
+      st.transitions.insert(st.transitions.end(), row.begin(), row.end());
+    }
+    t.streams.push_back(st);
+  }
+  const std::size_t n = t.labels.size();
+  t.admissible.masks.assign(n * n, all_relations);
+  for (std::size_t i = 0; i < n; ++i) t.admissible.masks[i * n + i] = all_relations;
+  return t;
+}
+
+// A hard rule: a -> b only within `allowed` (the converse entry kept consistent).
+inline void add_hard(tables& t, int a, int b, relation_mask allowed) {
+  const std::size_t n = t.labels.size();
+  t.admissible.masks[static_cast<std::size_t>(a) * n + static_cast<std::size_t>(b)] &= allowed;
+  t.admissible.masks[static_cast<std::size_t>(b) * n + static_cast<std::size_t>(a)] &=
+      converse_mask(allowed);
+}
+
+// A soft rule (a <= b after orientation) with confidence c; kept sorted by (a, b).
+inline void add_soft(tables& t, int a, int b, relation_mask allowed, double c) {
+  if (a > b) {
+    std::swap(a, b);
+    allowed = converse_mask(allowed);
+  }
+  t.admissible.soft.push_back({a, b, allowed, c});
+  std::sort(t.admissible.soft.begin(), t.admissible.soft.end(),
+            [](const pair_rule& x, const pair_rule& y) {
+              return std::pair{x.a, x.b} < std::pair{y.a, y.b};
+            });
+}
+
+inline relation_mask bit(int k) { return static_cast<relation_mask>(1u << k); }
+
+// Random evidence: T rows of label_count() natural-log likelihoods.
+inline std::vector<std::vector<double>> random_evidence(std::mt19937_64& rng, const tables& t,
+                                                        int T, double spread = 2.0) {
+  std::normal_distribution<double> g(0.0, spread);
+  std::vector<std::vector<double>> ev(static_cast<std::size_t>(T),
+                                      std::vector<double>(t.label_count()));
+  for (auto& row : ev)
+    for (auto& x : row) x = g(rng) - 3.0;
+  return ev;
+}
+
+}  // namespace filter_test
