@@ -102,9 +102,10 @@ struct engine {
   std::int64_t recorded = 0;
   bool history_note = false;
   std::vector<double> scratch;  // label_count
+  // Per-stream chains for recognition and prediction outside product mode (built on first use).
+  mutable std::vector<product_chain> stream_chains;
 };
 
-// Uniform helpers for recognition and prediction.
-const product_chain& chain_for(const filter& f, std::vector<product_chain>& storage);
+const engine& engine_of(const filter& f);
 
 }  // namespace maherp::runtime::filter_detail

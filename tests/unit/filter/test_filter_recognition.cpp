@@ -7,3 +7,263 @@
 #include "model_builder.hpp"
 
 using namespace filter_test;
+
+#include <map>
+
+#include "maherp/runtime/sampler.hpp"
+
+namespace {
+
+std::vector<bf_segment> level0_of(const std::vector<recognised_interval>& r) {
+  std::vector<bf_segment> out;
+  for (const auto& x : r)
+    if (x.level == 0) out.push_back({x.stream, x.label, x.start, x.end});
+  std::sort(out.begin(), out.end(), [](const bf_segment& a, const bf_segment& b) {
+    return std::tie(a.stream, a.start) < std::tie(b.stream, b.start);
+  });
+  return out;
+}
+
+void expect_same_segments(std::vector<bf_segment> a, std::vector<bf_segment> b) {
+  std::sort(a.begin(), a.end(), [](const bf_segment& x, const bf_segment& y) {
+    return std::tie(x.stream, x.start) < std::tie(y.stream, y.start);
+  });
+  std::sort(b.begin(), b.end(), [](const bf_segment& x, const bf_segment& y) {
+    return std::tie(x.stream, x.start) < std::tie(y.stream, y.start);
+  });
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].stream, b[k].stream);
+    EXPECT_EQ(a[k].label, b[k].label);
+    EXPECT_EQ(a[k].start, b[k].start);
+    EXPECT_EQ(a[k].end, b[k].end);
+  }
+}
+
+}  // namespace
+
+TEST(FilterRecognition, ViterbiEqualsBruteForceArgmax) {
+  std::mt19937_64 rng(71);
+  for (int trial = 0; trial < 6; ++trial) {
+    stream_spec sp;
+    sp.labels = 3;
+    sp.min_hi = 2;
+    sp.extra = 3;
+    sp.end_weight = trial % 3 == 2 ? 0.2 : 0.0;
+    std::vector<stream_spec> specs{sp};
+    if (trial >= 3) {
+      sp.labels = 2;
+      specs = {sp, sp};
+    }
+    auto t = random_tables(rng, specs);
+    if (trial >= 3) {
+      add_hard(t, t.streams[0].labels[0], t.streams[1].labels[0],
+               static_cast<relation_mask>(all_relations & ~(bit(2) | bit(9))));
+      add_soft(t, t.streams[0].labels[1], t.streams[1].labels[1], bit(4) | bit(11), 0.8);
+    } else {
+      add_soft(t, t.streams[0].labels[0], t.streams[0].labels[1], bit(1), 0.9);
+    }
+    auto ev = random_evidence(rng, t, trial >= 3 ? 7 : 9, 2.0);
+    const auto bf = brute_force(t, ev);
+    filter f(t);
+    ASSERT_EQ(f.mode(), filter_mode::exact);
+    for (const auto& row : ev) f.step(row);
+    SCOPED_TRACE(trial);
+    expect_same_segments(level0_of(map_segmentation(f)), bf.map_segments);
+    // Fixed lag 0 at the end: the MAP labels at the last sample.
+    const auto fl = fixed_lag_labels(f);
+    for (const auto& sg : bf.map_segments)
+      if (sg.end == static_cast<std::int64_t>(ev.size())) EXPECT_EQ(fl[static_cast<std::size_t>(sg.stream)], sg.label);
+  }
+}
+
+TEST(FilterRecognition, SmoothedMarginalsEqualBruteForcePosterior) {
+  std::mt19937_64 rng(72);
+  stream_spec sp;
+  sp.labels = 2;
+  sp.min_hi = 2;
+  sp.extra = 2;
+  auto t = random_tables(rng, {sp, sp});
+  add_hard(t, t.streams[0].labels[0], t.streams[1].labels[1],
+           static_cast<relation_mask>(all_relations & ~(bit(3) | bit(10) | bit(6))));
+  auto ev = random_evidence(rng, t, 7, 1.5);
+  const auto bf = brute_force(t, ev, true);
+  filter f(t);
+  for (const auto& row : ev) f.step(row);
+  const auto sm = smooth(f);
+  ASSERT_EQ(sm.samples, 7);
+  // Reference: label frequencies over the weighted complete paths.
+  double total = 0;
+  for (const auto& p : bf.paths) total += p.second;
+  for (int s = 0; s < 2; ++s)
+    for (int u = 0; u < 7; ++u)
+      for (std::size_t i = 0; i < 2; ++i) {
+        double ref = 0;
+        for (const auto& [segs, w] : bf.paths)
+          for (const auto& sg : segs)
+            if (sg.stream == s && sg.start <= u && u < sg.end && sg.label == t.streams[static_cast<std::size_t>(s)].labels[i]) ref += w;
+        EXPECT_NEAR(sm.streams[static_cast<std::size_t>(s)][static_cast<std::size_t>(u) * 3 + i], ref / total, 1e-9);
+      }
+}
+
+namespace {
+
+// Rolls the single-stream chain out from (label position i, run r) until the segment ends;
+// returns (remaining k, next label position or L for end), or k = -1 on a dead end.
+std::pair<int, int> rollout(const tables& t, std::mt19937_64& rng, int i, int r) {
+  const auto& st = t.streams[0];
+  const std::size_t L = st.labels.size();
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int k = 0;; ++k) {
+    const int label = st.labels[static_cast<std::size_t>(i)];
+    const double h = bf_hazard(t, label, r + k);
+    std::vector<double> w{1 - h};
+    for (std::size_t n = 0; n <= L; ++n) {
+      double x = h * st.transition(static_cast<std::size_t>(i), n);
+      if (n < L) x *= t.plausibility(label, st.labels[n], 1);
+      w.push_back(x);
+    }
+    double W = 0;
+    for (double x : w) W += x;
+    if (!(W > 0)) return {-1, 0};
+    double v = u(rng) * W;
+    std::size_t e = 0;
+    for (; e + 1 < w.size(); ++e) {
+      if (v < w[e]) break;
+      v -= w[e];
+    }
+    while (!(w[e] > 0)) --e;
+    if (e > 0) return {k, static_cast<int>(e - 1)};
+  }
+}
+
+}  // namespace
+
+TEST(FilterPrediction, MatchesMonteCarloRolloutsFromTheFilteredState) {
+  std::mt19937_64 rng(73);
+  stream_spec sp;
+  sp.labels = 3;
+  sp.min_hi = 2;
+  sp.extra = 4;
+  sp.end_weight = 0.1;
+  auto t = random_tables(rng, {sp});
+  add_soft(t, t.streams[0].labels[0], t.streams[0].labels[2], bit(1), 0.85);
+  auto ev = random_evidence(rng, t, 8, 1.5);
+  // An ended stream scores log-likelihood 0: lift the labels' scores so the stream stays active.
+  for (auto& row : ev)
+    for (double& x : row) x += 3.5;
+  const auto bf = brute_force(t, ev, true);
+  filter f(t);
+  for (const auto& row : ev) f.step(row);
+  const auto pr = predict(f, 20);
+  ASSERT_EQ(pr.streams.size(), 1u);
+  // The filtered joint over (label, run) from the brute-force paths: sample, then roll out.
+  std::vector<double> w;
+  for (const auto& p : bf.paths) w.push_back(p.second);
+  std::discrete_distribution<std::size_t> pick(w.begin(), w.end());
+  const int N = 40000;
+  std::map<int, double> rem;
+  std::vector<double> next(4, 0.0);
+  int active = 0;
+  for (int n = 0; n < N; ++n) {
+    const auto& segs = bf.paths[pick(rng)].first;
+    const auto& last = segs.back();
+    if (last.end < static_cast<std::int64_t>(ev.size())) continue;  // the stream has ended
+    const auto& L = t.streams[0].labels;
+    const int i = static_cast<int>(std::find(L.begin(), L.end(), last.label) - L.begin());
+    const auto [k, nx] = rollout(t, rng, i, static_cast<int>(ev.size() - last.start));
+    if (k < 0) continue;
+    ++active;
+    rem[k] += 1;
+    next[static_cast<std::size_t>(nx)] += 1;
+  }
+  ASSERT_GT(active, N / 2) << bf.paths.size() << " paths";
+  for (std::size_t k = 0; k < pr.streams[0].remaining.size(); ++k) {
+    const double p = pr.streams[0].remaining[k];
+    const double mc = rem.count(static_cast<int>(k)) ? rem[static_cast<int>(k)] / active : 0.0;
+    const double se = std::sqrt(std::max(p * (1 - p), 1.0 / active) / active);
+    EXPECT_NEAR(mc, p, 4 * se) << "k " << k;
+  }
+  for (std::size_t n = 0; n < 4; ++n) {
+    const double p = pr.streams[0].next_label[n];
+    const double se = std::sqrt(std::max(p * (1 - p), 1.0 / active) / active);
+    EXPECT_NEAR(next[n] / active, p, 4 * se) << "n " << n;
+  }
+  EXPECT_FALSE(pr.intervals.empty()) << f.label_posterior(0)[0] << " " << f.label_posterior(0)[1] << " " << f.label_posterior(0)[2] << " ended " << f.stream_ended_probability(0);
+  for (const auto& iv : pr.intervals) {
+    EXPECT_GE(iv.start, 8);
+    EXPECT_LE(iv.end, 8 + 20);
+    EXPECT_LT(iv.start, iv.end);
+  }
+}
+
+TEST(FilterComposites, SingleSlotBeliefMatchesPosteriorSampleFrequencies) {
+  std::mt19937_64 rng(74);
+  stream_spec sp;
+  sp.labels = 3;
+  sp.min_hi = 2;
+  sp.extra = 4;
+  auto t = random_tables(rng, {sp});
+  // Level 1: composite `busy` with one slot over labels 0 and 1, hull within [3, 5] samples.
+  level_table l1;
+  l1.index = 1;
+  l1.name = "level1";
+  label_table cl;
+  cl.name = "busy";
+  cl.level = 1;
+  cl.composite = 0;
+  cl.duration.min = 3;
+  cl.duration.max = 5;
+  cl.duration.pmf = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+  derive_duration(cl.duration);
+  l1.labels.push_back(static_cast<int>(t.labels.size()));
+  composite_table c;
+  c.name = "busy";
+  c.level = 1;
+  c.label = static_cast<int>(t.labels.size());
+  c.slots.push_back({"x", {t.streams[0].labels[0], t.streams[0].labels[1]}});
+  c.relations = {equals_mask};
+  c.duration_min = 3;
+  c.duration_max = 5;
+  t.labels.push_back(cl);
+  t.levels.push_back(l1);
+  t.composites.push_back(c);
+  const std::size_t n = t.labels.size();
+  std::vector<relation_mask> masks(n * n, all_relations);
+  for (std::size_t a = 0; a + 1 < n; ++a)
+    for (std::size_t b = 0; b + 1 < n; ++b) masks[a * n + b] = t.admissible.masks[a * (n - 1) + b];
+  t.admissible.masks = masks;
+  auto ev = random_evidence(rng, t, 9, 1.0);
+  const auto bf = brute_force(t, ev, true);
+  filter f(t);
+  for (const auto& row : ev) f.step(row);
+  const double belief = f.composite_active(1)[0];
+  EXPECT_EQ(f.composite_active_error(1)[0], 0.0);
+  // Posterior samples: is sample T - 1 inside the hull of an instance the search finds?
+  std::vector<double> w;
+  for (const auto& p : bf.paths) w.push_back(p.second);
+  std::discrete_distribution<std::size_t> pick(w.begin(), w.end());
+  const int N = 20000;
+  int hits = 0;
+  std::map<std::int64_t, int> starts;
+  for (int k = 0; k < N; ++k) {
+    const auto& segs = bf.paths[pick(rng)].first;
+    sample_result r;
+    for (const auto& sg : segs) r.intervals.push_back({sg.label, 0, sg.stream, sg.start, sg.end, {}});
+    find_composite_instances(t, r, 20000);
+    for (const auto& x : r.intervals)
+      if (x.level == 1 && x.start <= 8 && 8 < x.end) {
+        ++hits;
+        ++starts[x.start];
+        break;
+      }
+  }
+  const double p = static_cast<double>(hits) / N;
+  const double se = std::sqrt(std::max(belief * (1 - belief), 1.0 / N) / N);
+  EXPECT_NEAR(p, belief, 4 * se);
+  if (!starts.empty()) {
+    auto best = std::max_element(starts.begin(), starts.end(),
+                                 [](auto& a, auto& b) { return a.second < b.second; });
+    EXPECT_EQ(f.composite_start(0), best->first);
+  }
+}

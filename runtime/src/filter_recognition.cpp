@@ -1,0 +1,488 @@
+// Recognition and prediction over the filter's chain: semi-Markov Viterbi in log space (the MAP
+// path of the (label, run length) chain is the MAP segmentation), forward-backward smoothing, and
+// the remaining-duration / next-label prediction from the filtered state (docs/filter.md).
+#include <algorithm>
+#include <cmath>
+
+#include "filter_detail.hpp"
+#include "maherp/runtime/sampler.hpp"
+
+namespace maherp::runtime {
+
+using filter_detail::engine;
+using filter_detail::neg_inf;
+using filter_detail::product_chain;
+using filter_detail::stream_model;
+
+namespace {
+
+constexpr std::uint32_t restart_mark = std::numeric_limits<std::uint32_t>::max();
+
+// The chains recognition runs on: the product chain in exact mode, else one chain per stream
+// (factorised mode: each stream's own chain, without the cross-stream factor).
+std::vector<const product_chain*> chains_of(const engine& e) {
+  if (e.product) return {&e.chain};
+  if (e.stream_chains.size() != e.streams.size()) {
+    e.stream_chains.assign(e.streams.size(), {});
+    for (std::size_t s = 0; s < e.streams.size(); ++s)
+      filter_detail::build_product_chain(*e.t, {&e.streams[s]}, std::numeric_limits<std::size_t>::max(),
+                                         e.stream_chains[s]);
+  }
+  std::vector<const product_chain*> out;
+  for (const auto& c : e.stream_chains) out.push_back(&c);
+  return out;
+}
+
+// The current filtered belief over a chain's states.
+std::vector<double> belief_on(const engine& e, const product_chain& c, std::size_t k) {
+  if (e.product) return e.alpha;
+  const auto& a = e.s_alpha[k];
+  return std::vector<double>(a.begin(), a.end());
+  (void)c;
+}
+
+// log-likelihood of every chain state at recorded sample t.
+void state_loglik(const engine& e, const product_chain& c, std::int64_t t, std::vector<double>& out) {
+  const std::size_t L = e.t->label_count();
+  const double* ll = e.history.data() + static_cast<std::size_t>(t) * L;
+  out.assign(c.states, 0.0);
+  for (std::size_t s = 0; s < c.streams.size(); ++s) {
+    const stream_model& m = *c.streams[s];
+    for (std::size_t x = 0; x < c.states; ++x) {
+      const int i = m.state_label[c.local(x, s)];
+      if (i >= 0) out[x] += ll[static_cast<std::size_t>(m.labels[static_cast<std::size_t>(i)])];
+    }
+  }
+}
+
+// Restart distribution after a contradiction: every stream starts afresh (ended streams stay).
+void restart_log(const product_chain& c, const std::vector<double>& prev_log, std::vector<double>& out) {
+  out.assign(c.states, neg_inf);
+  for (std::size_t x = 0; x < c.states; ++x) {
+    double w = 0;
+    bool ok = true;
+    for (std::size_t s = 0; s < c.streams.size() && ok; ++s) {
+      const stream_model& m = *c.streams[s];
+      const std::size_t j = c.local(x, s);
+      if (j == m.ended()) continue;
+      if (m.state_run[j] != 1) {
+        ok = false;
+        continue;
+      }
+      const double p = m.initial[static_cast<std::size_t>(m.state_label[j])];
+      if (!(p > 0)) ok = false;
+      w += std::log(p);
+    }
+    if (ok) out[x] = w;
+  }
+  (void)prev_log;
+}
+
+// MAP state path over samples 0 .. T-1 (log space); restart_mark where a contradiction broke it.
+std::vector<std::uint32_t> viterbi(const engine& e, const product_chain& c, std::int64_t T,
+                                   std::vector<bool>& restarted) {
+  const std::size_t N = c.states;
+  std::vector<double> delta(N), next(N), ll, rs;
+  std::vector<std::uint32_t> bp(static_cast<std::size_t>(T) * N, restart_mark);
+  std::vector<double> logp(c.prob.size());
+  for (std::size_t k = 0; k < c.prob.size(); ++k) logp[k] = std::log(c.prob[k]);
+  restarted.assign(static_cast<std::size_t>(T), false);
+  for (std::int64_t t = 0; t < T; ++t) {
+    state_loglik(e, c, t, ll);
+    if (t == 0) {
+      for (std::size_t x = 0; x < N; ++x)
+        next[x] = c.initial[x] > 0 ? std::log(c.initial[x]) : neg_inf;
+    } else {
+      std::fill(next.begin(), next.end(), neg_inf);
+      std::uint32_t* b = bp.data() + static_cast<std::size_t>(t) * N;
+      for (std::size_t x = 0; x < N; ++x) {
+        const double d = delta[x];
+        if (d == neg_inf) continue;
+        for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k) {
+          const double v = d + logp[k];
+          if (v > next[c.col[k]]) {
+            next[c.col[k]] = v;
+            b[c.col[k]] = static_cast<std::uint32_t>(x);
+          }
+        }
+      }
+    }
+    double best = neg_inf;
+    for (std::size_t x = 0; x < N; ++x) {
+      next[x] += ll[x];
+      if (std::isnan(next[x])) next[x] = neg_inf;
+      best = std::max(best, next[x]);
+    }
+    if (best == neg_inf && t > 0) {
+      // Contradiction: restart from the initial distribution (the filter's recovery).
+      restarted[static_cast<std::size_t>(t)] = true;
+      restart_log(c, delta, rs);
+      std::uint32_t* b = bp.data() + static_cast<std::size_t>(t) * N;
+      for (std::size_t x = 0; x < N; ++x) {
+        b[x] = restart_mark;
+        next[x] = rs[x] + ll[x];
+        if (std::isnan(next[x])) next[x] = neg_inf;
+        best = std::max(best, next[x]);
+      }
+      if (best == neg_inf) next = rs;  // the evidence at t is ignored, as in the filter
+    } else if (best == neg_inf) {
+      for (std::size_t x = 0; x < N; ++x)
+        next[x] = c.initial[x] > 0 ? std::log(c.initial[x]) : neg_inf;
+    }
+    std::swap(delta, next);
+  }
+  std::vector<std::uint32_t> path(static_cast<std::size_t>(T), 0);
+  if (T == 0) return path;
+  std::size_t x = static_cast<std::size_t>(std::max_element(delta.begin(), delta.end()) - delta.begin());
+  for (std::int64_t t = T - 1; t >= 0; --t) {
+    path[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(x);
+    if (t == 0) break;
+    const std::uint32_t p = bp[static_cast<std::size_t>(t) * N + x];
+    if (p == restart_mark) {
+      // Best predecessor at t - 1 on its own.
+      restarted[static_cast<std::size_t>(t)] = true;
+      // delta at t - 1 is no longer stored: rerun is costly; take the previous path's own best
+      // by re-running Viterbi on the prefix.
+      std::vector<bool> r2;
+      auto prefix = viterbi(e, c, t, r2);
+      for (std::int64_t u = 0; u < t; ++u) {
+        path[static_cast<std::size_t>(u)] = prefix[static_cast<std::size_t>(u)];
+        if (r2[static_cast<std::size_t>(u)]) restarted[static_cast<std::size_t>(u)] = true;
+      }
+      break;
+    }
+    x = p;
+  }
+  return path;
+}
+
+// Forward-backward over samples 0 .. T-1: per sample the posterior over chain states, row-major.
+std::vector<double> forward_backward(const engine& e, const product_chain& c, std::int64_t T) {
+  const std::size_t N = c.states;
+  std::vector<double> fwd(static_cast<std::size_t>(T) * N, 0.0), ll, scale_ll(N);
+  std::vector<bool> cut(static_cast<std::size_t>(T), false);
+  std::vector<double> pred(N);
+  std::vector<std::vector<double>> factors(static_cast<std::size_t>(T));
+  for (std::int64_t t = 0; t < T; ++t) {
+    state_loglik(e, c, t, ll);
+    double shift = neg_inf;
+    for (double v : ll) shift = std::max(shift, v);
+    if (shift == neg_inf) shift = 0;
+    auto& f = factors[static_cast<std::size_t>(t)];
+    f.resize(N);
+    for (std::size_t x = 0; x < N; ++x) f[x] = std::exp(ll[x] - shift);
+    if (t == 0) {
+      pred = c.initial;
+    } else {
+      std::fill(pred.begin(), pred.end(), 0.0);
+      const double* a = fwd.data() + static_cast<std::size_t>(t - 1) * N;
+      for (std::size_t x = 0; x < N; ++x)
+        if (a[x] != 0)
+          for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k) pred[c.col[k]] += a[x] * c.prob[k];
+    }
+    double* a = fwd.data() + static_cast<std::size_t>(t) * N;
+    double total = 0;
+    for (std::size_t x = 0; x < N; ++x) total += (a[x] = pred[x] * f[x]);
+    if (!(total > 0)) {
+      cut[static_cast<std::size_t>(t)] = true;
+      std::vector<double> rs;
+      restart_log(c, {}, rs);
+      total = 0;
+      for (std::size_t x = 0; x < N; ++x) total += (a[x] = std::exp(rs[x]) * f[x]);
+      if (!(total > 0)) {
+        std::fill(f.begin(), f.end(), 1.0);
+        for (std::size_t x = 0; x < N; ++x) total += (a[x] = std::exp(rs[x]));
+      }
+    }
+    for (std::size_t x = 0; x < N; ++x) a[x] /= total;
+  }
+  // Backward: beta_{t-1}(x) = sum_y P(x -> y) f_t(y) beta_t(y), normalised; cut at restarts.
+  std::vector<double> beta(N, 1.0), nb(N);
+  for (std::int64_t t = T - 1; t >= 0; --t) {
+    double* a = fwd.data() + static_cast<std::size_t>(t) * N;
+    double z = 0;
+    for (std::size_t x = 0; x < N; ++x) z += (a[x] *= beta[x]);
+    if (z > 0)
+      for (std::size_t x = 0; x < N; ++x) a[x] /= z;
+    if (t == 0) break;
+    if (cut[static_cast<std::size_t>(t)]) {
+      std::fill(beta.begin(), beta.end(), 1.0);
+      continue;
+    }
+    const auto& f = factors[static_cast<std::size_t>(t)];
+    double m = 0;
+    for (std::size_t x = 0; x < N; ++x) {
+      double v = 0;
+      for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k) v += c.prob[k] * f[c.col[k]] * beta[c.col[k]];
+      nb[x] = v;
+      m = std::max(m, v);
+    }
+    if (m > 0)
+      for (double& v : nb) v /= m;
+    std::swap(beta, nb);
+  }
+  return fwd;
+}
+
+// Smoothed per-stream marginals (labels + ended) from chain posteriors.
+void add_stream_marginals(const product_chain& c, const std::vector<double>& post, std::int64_t T,
+                          const std::vector<int>& table_streams, smoothed_marginals& out) {
+  const std::size_t N = c.states;
+  for (std::size_t s = 0; s < c.streams.size(); ++s) {
+    const stream_model& m = *c.streams[s];
+    const std::size_t W = m.label_count() + 1;
+    auto& rows = out.streams[static_cast<std::size_t>(table_streams[s])];
+    rows.assign(static_cast<std::size_t>(T) * W, 0.0);
+    for (std::int64_t t = 0; t < T; ++t) {
+      const double* p = post.data() + static_cast<std::size_t>(t) * N;
+      double* r = rows.data() + static_cast<std::size_t>(t) * W;
+      for (std::size_t x = 0; x < N; ++x) {
+        if (p[x] == 0) continue;
+        const int i = m.state_label[c.local(x, s)];
+        r[i < 0 ? W - 1 : static_cast<std::size_t>(i)] += p[x];
+      }
+    }
+  }
+}
+
+// Memory guard for the offline passes (T x N entries).
+constexpr double max_offline_entries = 2.0e8;
+
+std::vector<int> streams_of(const engine& e, std::size_t chain_index) {
+  if (e.product) {
+    std::vector<int> all;
+    for (std::size_t s = 0; s < e.streams.size(); ++s) all.push_back(static_cast<int>(s));
+    return all;
+  }
+  return {static_cast<int>(chain_index)};
+}
+
+}  // namespace
+
+smoothed_marginals smooth(const filter& f) {
+  const engine& e = filter_detail::engine_of(f);
+  smoothed_marginals out;
+  out.samples = e.recorded;
+  out.streams.assign(e.streams.size(), {});
+  const auto chains = chains_of(e);
+  for (std::size_t k = 0; k < chains.size(); ++k) {
+    if (static_cast<double>(chains[k]->states) * static_cast<double>(e.recorded) > max_offline_entries)
+      continue;  // too large to smooth in memory: left empty
+    const auto post = forward_backward(e, *chains[k], e.recorded);
+    add_stream_marginals(*chains[k], post, e.recorded, streams_of(e, k), out);
+  }
+  return out;
+}
+
+namespace {
+
+std::vector<recognised_interval> segments_of_path(const engine& e, const product_chain& c,
+                                                  const std::vector<std::uint32_t>& path,
+                                                  const std::vector<bool>& restarted,
+                                                  const std::vector<int>& table_streams) {
+  std::vector<recognised_interval> out;
+  const std::int64_t T = static_cast<std::int64_t>(path.size());
+  for (std::size_t s = 0; s < c.streams.size(); ++s) {
+    const stream_model& m = *c.streams[s];
+    std::int64_t start = -1;
+    int label = -1;
+    for (std::int64_t t = 0; t <= T; ++t) {
+      int li = -1;
+      int run = 0;
+      if (t < T) {
+        const std::size_t j = c.local(path[static_cast<std::size_t>(t)], s);
+        li = m.state_label[j];
+        run = m.state_run[j];
+      }
+      const bool boundary = t == T || li < 0 || run == 1 || restarted[static_cast<std::size_t>(t)];
+      if (boundary && label >= 0) {
+        out.push_back({label, 0, table_streams[s], start, t, 0.0});
+        label = -1;
+      }
+      if (t < T && li >= 0 && (boundary || label < 0)) {
+        label = m.labels[static_cast<std::size_t>(li)];
+        start = t;
+      }
+    }
+  }
+  (void)e;
+  return out;
+}
+
+}  // namespace
+
+std::vector<recognised_interval> map_segmentation(const filter& f) {
+  const engine& e = filter_detail::engine_of(f);
+  const tables& t = *e.t;
+  std::vector<recognised_interval> level0;
+  const auto chains = chains_of(e);
+  smoothed_marginals sm;
+  sm.streams.assign(e.streams.size(), {});
+  for (std::size_t k = 0; k < chains.size(); ++k) {
+    const product_chain& c = *chains[k];
+    if (static_cast<double>(c.states) * static_cast<double>(e.recorded) > max_offline_entries)
+      continue;
+    std::vector<bool> restarted;
+    const auto path = viterbi(e, c, e.recorded, restarted);
+    auto segs = segments_of_path(e, c, path, restarted, streams_of(e, k));
+    const auto post = forward_backward(e, c, e.recorded);
+    add_stream_marginals(c, post, e.recorded, streams_of(e, k), sm);
+    level0.insert(level0.end(), segs.begin(), segs.end());
+  }
+  // Confidence of a segment: the mean smoothed probability of its label over its samples.
+  for (auto& r : level0) {
+    const stream_model& m = e.streams[static_cast<std::size_t>(r.stream)];
+    const std::size_t W = m.label_count() + 1;
+    const auto pos = static_cast<std::size_t>(
+        std::find(m.labels.begin(), m.labels.end(), r.label) - m.labels.begin());
+    const auto& rows = sm.streams[static_cast<std::size_t>(r.stream)];
+    double sum = 0;
+    for (std::int64_t u = r.start; u < r.end; ++u) sum += rows[static_cast<std::size_t>(u) * W + pos];
+    r.confidence = sum / static_cast<double>(r.end - r.start);
+  }
+  // Composite instances: the sampler's search on the MAP timeline; confidence = the smallest
+  // confidence among the instance's level-0 descendants.
+  sample_result sr;
+  std::vector<double> conf;
+  for (const auto& r : level0) {
+    sr.intervals.push_back({r.label, 0, r.stream, r.start, r.end, {}});
+    conf.push_back(r.confidence);
+  }
+  find_composite_instances(t, sr, sample_options{}.search_budget);
+  std::vector<recognised_interval> out = level0;
+  for (std::size_t i = level0.size(); i < sr.intervals.size(); ++i) {
+    const auto& x = sr.intervals[i];
+    double c = 1;
+    for (int ch : x.children) c = std::min(c, conf[static_cast<std::size_t>(ch)]);
+    conf.push_back(c);
+    out.push_back({x.label, x.level, -1, x.start, x.end, c});
+  }
+  return out;
+}
+
+std::vector<int> fixed_lag_labels(const filter& f) {
+  const engine& e = filter_detail::engine_of(f);
+  std::vector<int> out(e.streams.size(), -1);
+  const std::int64_t at = e.recorded - 1 - std::max(f.options().lag, 0);
+  if (at < 0) return out;
+  const auto chains = chains_of(e);
+  for (std::size_t k = 0; k < chains.size(); ++k) {
+    const product_chain& c = *chains[k];
+    if (static_cast<double>(c.states) * static_cast<double>(e.recorded) > max_offline_entries)
+      continue;
+    std::vector<bool> restarted;
+    const auto path = viterbi(e, c, e.recorded, restarted);
+    const auto ts = streams_of(e, k);
+    for (std::size_t s = 0; s < c.streams.size(); ++s) {
+      const stream_model& m = *c.streams[s];
+      const int i = m.state_label[c.local(path[static_cast<std::size_t>(at)], s)];
+      out[static_cast<std::size_t>(ts[s])] = i < 0 ? -1 : m.labels[static_cast<std::size_t>(i)];
+    }
+  }
+  return out;
+}
+
+prediction predict(const filter& f, std::int64_t horizon) {
+  const engine& e = filter_detail::engine_of(f);
+  const tables& t = *e.t;
+  prediction out;
+  out.streams.resize(e.streams.size());
+  if (e.seen == 0) return out;
+  const auto chains = chains_of(e);
+  for (std::size_t k = 0; k < chains.size(); ++k) {
+    const product_chain& c = *chains[k];
+    const auto ts = streams_of(e, k);
+    const std::vector<double> belief = belief_on(e, c, k);
+    for (std::size_t s = 0; s < c.streams.size(); ++s) {
+      const stream_model& m = *c.streams[s];
+      auto& sp = out.streams[static_cast<std::size_t>(ts[s])];
+      sp.remaining.assign(static_cast<std::size_t>(m.max_duration), 0.0);
+      sp.next_label.assign(m.label_count() + 1, 0.0);
+      // Propagate the mass whose current segment of stream s is still open; what flows through
+      // an event ending it goes to remaining[k] and to the next label.
+      std::vector<double> v = belief, nv(c.states);
+      for (std::size_t x = 0; x < c.states; ++x)
+        if (m.state_label[c.local(x, s)] < 0) v[x] = 0;
+      for (int step = 0; step < m.max_duration; ++step) {
+        std::fill(nv.begin(), nv.end(), 0.0);
+        double alive = 0;
+        for (std::size_t x = 0; x < c.states; ++x) {
+          const double a = v[x];
+          if (a == 0) continue;
+          const std::size_t jx = c.local(x, s);
+          for (std::uint64_t q = c.row[x]; q < c.row[x + 1]; ++q) {
+            const std::size_t y = c.col[q];
+            const std::size_t jy = c.local(y, s);
+            const double p = a * c.prob[q];
+            if (jy == jx + 1 && m.state_label[jy] == m.state_label[jx]) {
+              nv[y] += p;
+              alive += p;
+            } else {
+              sp.remaining[static_cast<std::size_t>(step)] += p;
+              const int n = m.state_label[jy];
+              sp.next_label[n < 0 ? m.label_count() : static_cast<std::size_t>(n)] += p;
+            }
+          }
+        }
+        std::swap(v, nv);
+        if (!(alive > 0)) break;
+      }
+      // Conditioned on the stream being active (and on the chain not reaching a dead end).
+      double z = 0;
+      for (double p : sp.remaining) z += p;
+      if (z > 0) {
+        for (double& p : sp.remaining) p /= z;
+        for (double& p : sp.next_label) p /= z;
+      }
+    }
+  }
+  // Most probable intervals over (t, t + horizon]: per stream, the current segment to the mode of
+  // its remaining duration, then the most probable next label with its most probable duration,
+  // and so on (greedy); confidence is the product of the probabilities chosen.
+  const std::int64_t now = e.seen - 1;
+  for (std::size_t s = 0; s < e.streams.size(); ++s) {
+    const stream_model& m = e.streams[s];
+    const auto& sp = out.streams[s];
+    const auto lp = f.label_posterior(static_cast<int>(s));
+    if (lp.empty()) continue;
+    const auto cur = static_cast<std::size_t>(std::max_element(lp.begin(), lp.end()) - lp.begin());
+    // Nothing to predict for a stream that has more likely ended than not.
+    if (!(f.stream_ended_probability(static_cast<int>(s)) < 0.5)) continue;
+    const auto kr = static_cast<std::size_t>(
+        std::max_element(sp.remaining.begin(), sp.remaining.end()) - sp.remaining.begin());
+    double conf = lp[cur] * sp.remaining[kr];
+    std::int64_t end = now + 1 + static_cast<std::int64_t>(kr);
+    if (kr > 0) out.intervals.push_back({m.labels[cur], 0, static_cast<int>(s), now + 1, std::min(end, now + 1 + horizon), conf});
+    auto nl = static_cast<std::size_t>(
+        std::max_element(sp.next_label.begin(), sp.next_label.end()) - sp.next_label.begin());
+    double pn = sp.next_label[nl];
+    while (end < now + 1 + horizon && nl < m.label_count()) {
+      conf *= pn;
+      const auto& d = t.labels[static_cast<std::size_t>(m.labels[nl])].duration;
+      const auto kd = static_cast<std::size_t>(std::max_element(d.pmf.begin(), d.pmf.end()) - d.pmf.begin());
+      conf *= d.pmf[kd];
+      const std::int64_t len = d.min + static_cast<std::int64_t>(kd);
+      out.intervals.push_back({m.labels[nl], 0, static_cast<int>(s), end, std::min(end + len, now + 1 + horizon), conf});
+      end += len;
+      // The next label after nl: the transition row weighted by psi(nl, n, meets).
+      const std::size_t L = m.label_count();
+      double best = -1;
+      std::size_t bn = L;
+      double row = 0;
+      for (std::size_t n = 0; n <= L; ++n) {
+        double w = m.transition[nl * (L + 1) + n];
+        if (n < L) w *= t.plausibility(m.labels[nl], m.labels[n], 1);
+        row += w;
+        if (w > best) {
+          best = w;
+          bn = n;
+        }
+      }
+      pn = row > 0 ? best / row : 0;
+      nl = bn;
+    }
+  }
+  return out;
+}
+
+}  // namespace maherp::runtime
