@@ -99,6 +99,10 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
     e.s_psi_next.resize(S);
     e.s_g.resize(S);
     e.s_q.resize(S);
+    e.s_inv_c.resize(S);
+    e.s_f.resize(S);
+    e.s_scale.assign(S, 1.0);
+    e.s_can_end.assign(S, 0);
     e.s_cont.resize(S);
     e.s_endw.resize(S);
     e.s_newf.resize(S);
@@ -127,10 +131,14 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
       e.cross_e[s].assign(L * (static_cast<std::size_t>(m.max_duration) + 2), 0.0);
       e.s_g[s].assign(m.states, 0.0);
       e.s_q[s].assign(m.states, 0.0);
+      e.s_inv_c[s].assign(L, 0.0);
+      e.s_f[s].assign(L, 0.0);
       for (std::size_t i = 0; i < L; ++i) {
         double c = 0;
         for (std::size_t n = 0; n <= L; ++n) c += e.s_psi_next[s][i * (L + 1) + n];
         if (!(c > 0)) e.s_dead_ends = true;
+        if (c > 0) e.s_inv_c[s][i] = 1 / c;
+        if (e.s_psi_next[s][i * (L + 1) + L] > 0) e.s_can_end[s] = 1;
         for (int r = 1; r <= m.max_run[i]; ++r) {
           const std::size_t j = m.offset[i] + static_cast<std::size_t>(r - 1);
           const double h = m.hazard[j], W = (1 - h) + h * c;
@@ -502,6 +510,66 @@ void fast_step(const stream_model& m, const std::vector<double>& psi_next, const
   out[m.ended()] = a[m.ended()] + to_end;
 }
 
+// The single-stream step fused with the evidence: from the unnormalised belief `a` (times
+// `scale` it is normalised) to the unnormalised posterior `out`, in one pass over (label, run
+// length). The mass ending from (i, r) is a q = a (1 - g) / c_i, since (1 - h) / W + h c_i / W = 1,
+// so only g is read: per element two multiplications and two additions. Returns the total.
+double fused_step(const stream_model& m, const std::vector<double>& psi_next, const double* g,
+                  const double* inv_c, const double* f, double f_end, double scale,
+                  const double* a, double* out, double* end_mass) {
+  const std::size_t L = m.label_count();
+  double total = 0, to_end = 0;
+  for (std::size_t i = 0; i < L; ++i) {
+    const std::size_t off = m.offset[i];
+    const std::size_t M = static_cast<std::size_t>(m.max_run[i]);
+    const double* __restrict ai = a + off;
+    const double* __restrict gi = g + off;
+    double* __restrict oi = out + off + 1;
+    const double cf = f[i] * scale;
+    double A0 = 0, A1 = 0, A2 = 0, A3 = 0, G0 = 0, G1 = 0, G2 = 0, G3 = 0;
+    std::size_t k = 0;
+    // r = max (k = M - 1) has g = 0: it only contributes to A.
+    for (; k + 4 < M; k += 4) {
+      const double x0 = ai[k] * gi[k], x1 = ai[k + 1] * gi[k + 1];
+      const double x2 = ai[k + 2] * gi[k + 2], x3 = ai[k + 3] * gi[k + 3];
+      oi[k] = x0 * cf;
+      oi[k + 1] = x1 * cf;
+      oi[k + 2] = x2 * cf;
+      oi[k + 3] = x3 * cf;
+      A0 += ai[k];
+      A1 += ai[k + 1];
+      A2 += ai[k + 2];
+      A3 += ai[k + 3];
+      G0 += x0;
+      G1 += x1;
+      G2 += x2;
+      G3 += x3;
+    }
+    for (; k + 1 < M; ++k) {
+      const double x = ai[k] * gi[k];
+      oi[k] = x * cf;
+      A0 += ai[k];
+      G0 += x;
+    }
+    A0 += ai[M - 1];
+    const double A = (A0 + A1) + (A2 + A3), G = (G0 + G1) + (G2 + G3);
+    total += G * cf;
+    const double ending = std::max(A - G, 0.0) * inv_c[i] * scale;
+    end_mass[i] = ending;
+    to_end += ending * psi_next[i * (L + 1) + L];
+  }
+  for (std::size_t n = 0; n < L; ++n) {
+    double in = 0;
+    for (std::size_t i = 0; i < L; ++i) in += end_mass[i] * psi_next[i * (L + 1) + n];
+    const double v = in * f[n];
+    out[m.offset[n]] = v;
+    total += v;
+  }
+  const double e = (a[m.ended()] * scale + to_end) * f_end;
+  out[m.ended()] = e;
+  return total + e;
+}
+
 // Multiplies one stream's predictive distribution by the evidence; returns log of the
 // normaliser (shift included) and normalises, or -inf when nothing has mass.
 double stream_update(const stream_model& m, std::span<const double> ll, std::vector<double>& a) {
@@ -556,6 +624,8 @@ void normalise(std::vector<double>& v, double& log_acc) {
   }
 }
 
+void compute_beliefs(engine& e);
+
 bool engine_step(engine& e, std::span<const double> ll) {
   const std::size_t S = e.streams.size();
   const std::int64_t t = e.seen;
@@ -587,12 +657,57 @@ bool engine_step(engine& e, std::span<const double> ll) {
     }
     e.log_evidence += lg;
   } else {
-    if (t > 0 && S > 1) cross_factors(e);
+    if (t > 0 && S > 1) {
+      compute_beliefs(e);  // the other streams' beliefs at t - 1
+      cross_factors(e);
+    }
     for (std::size_t s = 0; s < S; ++s) {
       const stream_model& m = e.streams[s];
       auto& a = e.s_alpha[s];
+      if (t > 0 && S == 1) {
+        // The fused kernel: evidence and normalisation folded into the one pass.
+        const bool ended_possible = a[m.ended()] > 0 || e.s_can_end[s];
+        const double shift = evidence_shift(m, ll, ended_possible);
+        double total = 0;
+        if (shift != neg_inf) {
+          auto& f = e.s_f[s];
+          for (std::size_t i = 0; i < m.label_count(); ++i)
+            f[i] = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift);
+          total = fused_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_inv_c[s].data(), f.data(),
+                             std::exp(-shift), e.s_scale[s], a.data(), e.s_next[s].data(),
+                             e.s_end_mass[s].data());
+        }
+        if (e.s_dead_ends) {
+          fast_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_q[s].data(), e.s_z[s].data(),
+                    e.s_znext[s].data(), e.s_end_mass[s].data());
+          std::swap(e.s_z[s], e.s_znext[s]);
+          normalise(e.s_z[s], e.log_survival);
+        }
+        if (total > 0 && std::isfinite(total)) {
+          std::swap(a, e.s_next[s]);
+          e.s_scale[s] = 1 / total;
+          e.log_evidence += std::log(total) + shift;
+          continue;
+        }
+        // Contradiction: rebuild the predictive belief (its `ended` mass survives the restart).
+        consistent = false;
+        fast_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_q[s].data(), a.data(),
+                  e.s_next[s].data(), e.s_end_mass[s].data());
+        std::swap(a, e.s_next[s]);
+        stream_restart(m, a);
+        e.s_scale[s] = 1;
+        double lg = stream_update(m, ll, a);
+        if (lg == neg_inf) {
+          double ignored = 0;
+          normalise(a, ignored);
+          lg = 0;
+        }
+        e.log_evidence += lg;
+        continue;
+      }
       if (t == 0) {
         stream_initial(m, a);
+        e.s_scale[s] = 1;
         if (e.s_dead_ends) stream_initial(m, e.s_z[s]);
       } else {
         if (S == 1)
@@ -662,7 +777,8 @@ void compute_beliefs(engine& e) {
     }
   } else {
     for (std::size_t s = 0; s < S; ++s) {
-      std::copy(e.s_alpha[s].begin(), e.s_alpha[s].end(), e.marg[s].begin());
+      const double sc = e.s_scale[s];
+      for (std::size_t j = 0; j < e.s_alpha[s].size(); ++j) e.marg[s][j] = e.s_alpha[s][j] * sc;
       const stream_model& m = e.streams[s];
       const std::size_t L = m.label_count();
       // Under the stream's own chain: sum over (i, r) of alpha h c_i / W = alpha q c_i.

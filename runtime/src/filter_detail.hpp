@@ -77,6 +77,10 @@ struct engine {
   std::vector<std::vector<double>> s_alpha, s_next, s_z, s_znext;
   // Same-stream factors: c_i = sum_n p(n|i) psi(i, n, meets) + p(end|i) (x cross factors).
   std::vector<std::vector<double>> s_g, s_q;  // single-stream kernel: (1 - h) / W, h / W
+  std::vector<std::vector<double>> s_inv_c;   // per label 1 / c_i (0 where c_i = 0)
+  std::vector<std::vector<double>> s_f;       // per label evidence factor of the current step
+  std::vector<double> s_scale;  // s_alpha[s] * s_scale[s] is the normalised belief
+  std::vector<char> s_can_end;  // the stream has a positive `end` transition
   std::vector<std::vector<double>> s_psi_next;  // per stream: labels × (labels+1): p(n|i) psi
   std::vector<std::vector<double>> s_cont, s_endw;  // per local state: cross factors (factorised)
   std::vector<std::vector<double>> s_newf;          // per label: cross factor on new segments

@@ -34,11 +34,10 @@ std::vector<const product_chain*> chains_of(const engine& e) {
 }
 
 // The current filtered belief over a chain's states.
-std::vector<double> belief_on(const engine& e, const product_chain& c, std::size_t k) {
+// (The caller has made the beliefs current, e.g. through label_posterior.)
+std::vector<double> belief_on(const engine& e, std::size_t k) {
   if (e.product) return e.alpha;
-  const auto& a = e.s_alpha[k];
-  return std::vector<double>(a.begin(), a.end());
-  (void)c;
+  return e.marg[k];
 }
 
 // log-likelihood of every chain state at recorded sample t.
@@ -392,7 +391,8 @@ prediction predict(const filter& f, std::int64_t horizon) {
   for (std::size_t k = 0; k < chains.size(); ++k) {
     const product_chain& c = *chains[k];
     const auto ts = streams_of(e, k);
-    const std::vector<double> belief = belief_on(e, c, k);
+    (void)f.label_posterior(0);  // makes the beliefs current
+    const std::vector<double> belief = belief_on(e, k);
     for (std::size_t s = 0; s < c.streams.size(); ++s) {
       const stream_model& m = *c.streams[s];
       auto& sp = out.streams[static_cast<std::size_t>(ts[s])];
