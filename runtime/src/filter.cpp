@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "filter_detail.hpp"
 
@@ -102,6 +103,8 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
     e.s_inv_c.resize(S);
     e.s_f.resize(S);
     e.s_scale.assign(S, 1.0);
+    e.s_label_mass.resize(S);
+    e.s_f_saved.resize(S);
     e.s_can_end.assign(S, 0);
     e.s_cont.resize(S);
     e.s_endw.resize(S);
@@ -133,6 +136,8 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
       e.s_q[s].assign(m.states, 0.0);
       e.s_inv_c[s].assign(L, 0.0);
       e.s_f[s].assign(L, 0.0);
+      e.s_label_mass[s].assign(L, 0.0);
+      e.s_f_saved[s].assign(L, 0.0);
       for (std::size_t i = 0; i < L; ++i) {
         double c = 0;
         for (std::size_t n = 0; n <= L; ++n) c += e.s_psi_next[s][i * (L + 1) + n];
@@ -514,9 +519,19 @@ void fast_step(const stream_model& m, const std::vector<double>& psi_next, const
 // `scale` it is normalised) to the unnormalised posterior `out`, in one pass over (label, run
 // length). The mass ending from (i, r) is a q = a (1 - g) / c_i, since (1 - h) / W + h c_i / W = 1,
 // so only g is read: per element two multiplications and two additions. Returns the total.
+// Two doubles per operation (SSE2, the baseline of x86-64; GCC and Clang vector extension).
+using v2d = double __attribute__((vector_size(16)));
+
+inline v2d load2(const double* p) {
+  v2d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store2(double* p, v2d v) { std::memcpy(p, &v, sizeof v); }
+
 double fused_step(const stream_model& m, const std::vector<double>& psi_next, const double* g,
                   const double* inv_c, const double* f, double f_end, double scale,
-                  const double* a, double* out, double* end_mass) {
+                  const double* a, double* out, double* end_mass, double* label_mass) {
   const std::size_t L = m.label_count();
   double total = 0, to_end = 0;
   for (std::size_t i = 0; i < L; ++i) {
@@ -526,33 +541,33 @@ double fused_step(const stream_model& m, const std::vector<double>& psi_next, co
     const double* __restrict gi = g + off;
     double* __restrict oi = out + off + 1;
     const double cf = f[i] * scale;
-    double A0 = 0, A1 = 0, A2 = 0, A3 = 0, G0 = 0, G1 = 0, G2 = 0, G3 = 0;
+    const v2d cfv = {cf, cf};
+    v2d G0 = {0, 0}, G1 = {0, 0}, G2 = {0, 0}, G3 = {0, 0};
     std::size_t k = 0;
-    // r = max (k = M - 1) has g = 0: it only contributes to A.
-    for (; k + 4 < M; k += 4) {
-      const double x0 = ai[k] * gi[k], x1 = ai[k + 1] * gi[k + 1];
-      const double x2 = ai[k + 2] * gi[k + 2], x3 = ai[k + 3] * gi[k + 3];
-      oi[k] = x0 * cf;
-      oi[k + 1] = x1 * cf;
-      oi[k + 2] = x2 * cf;
-      oi[k + 3] = x3 * cf;
-      A0 += ai[k];
-      A1 += ai[k + 1];
-      A2 += ai[k + 2];
-      A3 += ai[k + 3];
+    // r = max (k = M - 1) has g = 0: all of its mass ends.
+    for (; k + 8 < M; k += 8) {
+      const v2d x0 = load2(ai + k) * load2(gi + k), x1 = load2(ai + k + 2) * load2(gi + k + 2);
+      const v2d x2 = load2(ai + k + 4) * load2(gi + k + 4),
+                x3 = load2(ai + k + 6) * load2(gi + k + 6);
+      store2(oi + k, x0 * cfv);
+      store2(oi + k + 2, x1 * cfv);
+      store2(oi + k + 4, x2 * cfv);
+      store2(oi + k + 6, x3 * cfv);
       G0 += x0;
       G1 += x1;
       G2 += x2;
       G3 += x3;
     }
+    const v2d Gv = (G0 + G1) + (G2 + G3);
+    double G = Gv[0] + Gv[1];
     for (; k + 1 < M; ++k) {
       const double x = ai[k] * gi[k];
       oi[k] = x * cf;
-      A0 += ai[k];
-      G0 += x;
+      G += x;
     }
-    A0 += ai[M - 1];
-    const double A = (A0 + A1) + (A2 + A3), G = (G0 + G1) + (G2 + G3);
+    // The label's mass A (kept from the previous step) minus what continues is what ends.
+    const double A = label_mass[i];
+    label_mass[i] = G * cf;
     total += G * cf;
     const double ending = std::max(A - G, 0.0) * inv_c[i] * scale;
     end_mass[i] = ending;
@@ -563,11 +578,21 @@ double fused_step(const stream_model& m, const std::vector<double>& psi_next, co
     for (std::size_t i = 0; i < L; ++i) in += end_mass[i] * psi_next[i * (L + 1) + n];
     const double v = in * f[n];
     out[m.offset[n]] = v;
+    label_mass[n] += v;
     total += v;
   }
   const double e = (a[m.ended()] * scale + to_end) * f_end;
   out[m.ended()] = e;
   return total + e;
+}
+
+// The mass of each label's block of a (after a step that did not keep it up to date).
+void refresh_label_mass(const stream_model& m, const std::vector<double>& a, double* label_mass) {
+  for (std::size_t i = 0; i < m.label_count(); ++i) {
+    double sum = 0;
+    for (int r = 0; r < m.max_run[i]; ++r) sum += a[m.offset[i] + static_cast<std::size_t>(r)];
+    label_mass[i] = sum;
+  }
 }
 
 // Multiplies one stream's predictive distribution by the evidence; returns log of the
@@ -675,7 +700,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
             f[i] = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift);
           total = fused_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_inv_c[s].data(), f.data(),
                              std::exp(-shift), e.s_scale[s], a.data(), e.s_next[s].data(),
-                             e.s_end_mass[s].data());
+                             e.s_end_mass[s].data(), e.s_label_mass[s].data());
         }
         if (e.s_dead_ends) {
           fast_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_q[s].data(), e.s_z[s].data(),
@@ -703,6 +728,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
           lg = 0;
         }
         e.log_evidence += lg;
+        refresh_label_mass(m, a, e.s_label_mass[s].data());
         continue;
       }
       if (t == 0) {
@@ -736,6 +762,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
         }
       }
       e.log_evidence += lg;
+      if (S == 1) refresh_label_mass(m, a, e.s_label_mass[s].data());
     }
   }
   if (!consistent && e.contradictions.size() < e.contradictions.capacity())

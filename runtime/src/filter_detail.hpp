@@ -79,6 +79,7 @@ struct engine {
   std::vector<std::vector<double>> s_g, s_q;  // single-stream kernel: (1 - h) / W, h / W
   std::vector<std::vector<double>> s_inv_c;   // per label 1 / c_i (0 where c_i = 0)
   std::vector<std::vector<double>> s_f;       // per label evidence factor of the current step
+  std::vector<std::vector<double>> s_label_mass, s_f_saved;  // per label mass of s_alpha
   std::vector<double> s_scale;  // s_alpha[s] * s_scale[s] is the normalised belief
   std::vector<char> s_can_end;  // the stream has a positive `end` transition
   std::vector<std::vector<double>> s_psi_next;  // per stream: labels × (labels+1): p(n|i) psi
