@@ -1,0 +1,158 @@
+// The filter over an evidence table, gathered into an intervals file (see recognition_file.hpp).
+#include "maherp/runtime/recognition_file.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace maherp::runtime {
+namespace {
+
+double probability(double x) { return std::isfinite(x) ? std::clamp(x, 0.0, 1.0) : 0.0; }
+
+interval to_interval(const tables& t, const recognised_interval& r) {
+  interval iv;
+  iv.label = t.labels[static_cast<std::size_t>(r.label)].name;
+  iv.level = r.level;
+  if (r.stream >= 0) iv.stream = t.streams[static_cast<std::size_t>(r.stream)].name;
+  iv.start = r.start;
+  iv.end = r.end;
+  iv.confidence = probability(r.confidence);
+  return iv;
+}
+
+// Rows that sum to 1 within rounding: tiny negative values and drift removed.
+void normalise_row(std::span<double> row) {
+  double sum = 0;
+  for (double& x : row) {
+    x = probability(x);
+    sum += x;
+  }
+  if (sum > 0)
+    for (double& x : row) x /= sum;
+  else
+    row.back() = 1.0;  // nothing believed: all mass on the reserved column
+}
+
+}  // namespace
+
+recognition_result run_recognition(const tables& t, const evidence_table& e,
+                                   const recognition_options& o) {
+  recognition_result out;
+  const std::int64_t T = e.samples();
+  filter_options fo = o.filter;
+  fo.history = std::max<std::int64_t>(fo.history, T);
+  filter f(t, fo);
+  out.mode = f.mode();
+
+  intervals_file& file = out.file;
+  file.task = t.task;
+  file.dt = t.dt;
+  std::vector<std::string> names;
+  for (const auto& l : t.labels) names.push_back(l.name);
+  file.labels = names;
+
+  // Blocks: streams first, then levels >= 1.
+  const std::size_t S = t.streams.size();
+  std::vector<beliefs> stream_blocks(S);
+  for (std::size_t s = 0; s < S; ++s) {
+    auto& b = stream_blocks[s];
+    b.track = "inferred";
+    b.stream = t.streams[s].name;
+    for (int l : t.streams[s].labels) b.labels.push_back(names[static_cast<std::size_t>(l)]);
+    b.labels.emplace_back(beliefs_ended_column);
+    b.values.reserve(static_cast<std::size_t>(T) * b.labels.size());
+  }
+  std::vector<beliefs> level_blocks;
+  std::vector<bool> level_ok;
+  for (std::size_t h = 1; h < t.levels.size(); ++h) {
+    beliefs b;
+    b.track = "inferred";
+    b.level = static_cast<int>(h);
+    for (int l : t.levels[h].labels) b.labels.push_back(names[static_cast<std::size_t>(l)]);
+    if (b.labels.empty()) continue;
+    b.labels.emplace_back(beliefs_none_column);
+    b.values.reserve(static_cast<std::size_t>(T) * b.labels.size());
+    level_blocks.push_back(std::move(b));
+    level_ok.push_back(true);
+  }
+
+  for (std::int64_t time = 0; time < T; ++time) {
+    f.step(e.row(time));
+    for (std::size_t s = 0; s < S; ++s) {
+      auto& b = stream_blocks[s];
+      const auto post = f.label_posterior(static_cast<int>(s));
+      const std::size_t at = b.values.size();
+      for (std::size_t j = 0; j + 1 < b.labels.size(); ++j)
+        b.values.push_back(j < post.size() ? post[j] : 0.0);
+      b.values.push_back(f.stream_ended_probability(static_cast<int>(s)));
+      normalise_row(std::span<double>(b.values).subspan(at, b.labels.size()));
+    }
+    for (std::size_t k = 0; k < level_blocks.size(); ++k) {
+      if (!level_ok[k]) continue;
+      auto& b = level_blocks[k];
+      const auto active = f.composite_active(*b.level);
+      const std::size_t n = b.labels.size() - 1;
+      double sum = 0;
+      bool finite = active.size() == n;
+      for (std::size_t j = 0; j < n && finite; ++j) {
+        finite = std::isfinite(active[j]);
+        sum += finite ? probability(active[j]) : 0.0;
+      }
+      if (!finite) {
+        level_ok[k] = false;
+        continue;
+      }
+      const double scale = sum > 1 ? 1.0 / sum : 1.0;
+      for (std::size_t j = 0; j < n; ++j) b.values.push_back(probability(active[j]) * scale);
+      b.values.push_back(std::max(0.0, 1.0 - sum * scale));
+    }
+  }
+  out.log_evidence = f.log_evidence();
+  for (auto c : f.contradictions()) out.contradictions.push_back(c);
+  out.notes = f.notes();
+
+  if (o.smooth && T > 0) {
+    const auto sm = smooth(f);
+    for (std::size_t s = 0; s < S && s < sm.streams.size(); ++s) {
+      auto& b = stream_blocks[s];
+      if (sm.samples != T || sm.streams[s].size() != static_cast<std::size_t>(T) * b.labels.size()) {
+        out.notes.push_back(fmt::format("smoothed beliefs of stream '{}' are not available: "
+                                        "filtered ones written",
+                                        t.streams[s].name));
+        continue;
+      }
+      b.values = sm.streams[s];
+      for (std::int64_t time = 0; time < T; ++time)
+        normalise_row(std::span<double>(b.values).subspan(
+            static_cast<std::size_t>(time) * b.labels.size(), b.labels.size()));
+    }
+  }
+
+  track inferred{"inferred", {}};
+  for (const auto& r : map_segmentation(f)) inferred.intervals.push_back(to_interval(t, r));
+  track predicted{"predicted", {}};
+  if (o.horizon > 0 && T > 0)
+    for (const auto& r : predict(f, o.horizon).intervals)
+      if (r.end > r.start) predicted.intervals.push_back(to_interval(t, r));
+  out.inferred_count = inferred.intervals.size();
+  out.predicted_count = predicted.intervals.size();
+  file.tracks.push_back(std::move(inferred));
+  file.tracks.push_back(std::move(predicted));
+
+  if (T > 0) {
+    for (auto& b : stream_blocks) file.belief_sets.push_back(std::move(b));
+    for (std::size_t k = 0; k < level_blocks.size(); ++k) {
+      if (level_ok[k])
+        file.belief_sets.push_back(std::move(level_blocks[k]));
+      else
+        out.notes.push_back(fmt::format(
+            "composite beliefs of level {} are not available (not finite): no belief strip",
+            *level_blocks[k].level));
+    }
+  }
+  return out;
+}
+
+}  // namespace maherp::runtime
