@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job: builds maherp, checks and compiles every bundled task, samples 30 s of each and
-# renders its timeline, and draws the witness scenario of every composite. Results go to out/.
+# The main job: builds maherp, checks and compiles every bundled task, samples 30 s of each with
+# synthetic evidence, runs the filter on that evidence and renders truth, inferred, predicted and
+# beliefs in one chart, and draws the witness scenario of every composite. Results go to out/.
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -26,6 +27,14 @@ for task in tasks/*.task; do
   echo "  sample     out/$name.intervals.json (30 s, seed 1)"
   "$maherp" render "out/$name.intervals.json" -o "out/$name.png"
   echo "  timeline   out/$name.png"
+  "$maherp" sample "out/$name.tables.json" --seed 1 --duration 30s -o "out/$name.truth.json" \
+    --evidence "out/$name.evidence.csv" --evidence-noise margin=1,sd=1 -q
+  echo "  evidence   out/$name.evidence.csv (synthetic: margin=1, sd=1, seed 1)"
+  "$maherp" filter "out/$name.tables.json" --evidence "out/$name.evidence.csv" \
+    --truth "out/$name.truth.json" -o "out/$name.filter.json" --horizon 2s | sed 's/^/    /'
+  "$maherp" render "out/$name.filter.json" -o "out/$name.filter.png" \
+    --title "$name: truth, inferred, predicted, beliefs"
+  echo "  filter     out/$name.filter.json, chart out/$name.filter.png"
   "$maherp" explain "$task" --png-dir "out/$name.witness" -q >"out/$name.explain.txt"
   echo "  witnesses  out/$name.witness/*.png (explanation in out/$name.explain.txt)"
 done
