@@ -379,10 +379,12 @@ sample_result sample_timeline(const tables& t, const sample_options& opts) {
       if (!alive) continue;
       // Beyond T: the segments open at T - 1 are continued by the same chain until each has
       // ended, so that they are kept whole and their relations obey the rules; segments that start
-      // at T or later are not part of the timeline. A dead end here redraws only this extension.
+      // at T or later are not part of the timeline. A dead end here redraws only this extension
+      // (at most 100 times, then the whole draw).
       const auto at_horizon = chain.state();
       const std::size_t kept = r.intervals.size();
-      for (std::uint64_t ext = 0; ext <= opts.max_rejections && !done; ++ext) {
+      const std::uint64_t extension_tries = std::min<std::uint64_t>(opts.max_rejections, 100);
+      for (std::uint64_t ext = 0; ext <= extension_tries && !done; ++ext) {
         chain.restore(at_horizon);
         r.intervals.resize(kept);
         std::vector<bool> open(at_horizon.size());
