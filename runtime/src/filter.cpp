@@ -191,6 +191,7 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
                        t.label_count(),
                    0.0);
   e.scratch.assign(t.label_count(), 0.0);
+  filter_detail::setup_composite_monte_carlo(e);
   e.contradictions.reserve(4096);  // recorded without allocating; later ones are counted only
 }
 
@@ -199,6 +200,7 @@ void reset_engine(engine& e) {
   e.log_evidence = 0;
   e.log_survival = 0;
   e.recorded = 0;
+  e.last_cut = 0;
   e.contradictions.clear();
 }
 
@@ -774,6 +776,8 @@ bool engine_step(engine& e, std::span<const double> ll) {
     e.recorded = t + 1;
   }
   e.seen = t + 1;
+  if (!consistent) e.last_cut = t;
+  filter_detail::record_composite_history(e);
   e.beliefs_dirty = true;
   return consistent;
 }
@@ -847,6 +851,7 @@ void compute_beliefs(engine& e) {
         std::find(lv.labels.begin(), lv.labels.end(), c.label) - lv.labels.begin());
     e.comp_start[ci] = -1;
     if (!e.comp_exact[ci]) {
+      // Estimated below by forward filtering, backward sampling (NaN when that is off).
       e.comp_active[static_cast<std::size_t>(c.level)][pos] = std::nan("");
       continue;
     }
@@ -870,6 +875,7 @@ void compute_beliefs(engine& e) {
     }
     e.comp_active[static_cast<std::size_t>(c.level)][pos] = active;
   }
+  filter_detail::composite_monte_carlo(e);
 }
 
 }  // namespace

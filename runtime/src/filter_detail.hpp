@@ -109,8 +109,28 @@ struct engine {
   std::vector<double> scratch;  // label_count
   // Per-stream chains for recognition and prediction outside product mode (built on first use).
   mutable std::vector<product_chain> stream_chains;
+
+  // Composite beliefs by forward filtering, backward sampling over the last `mc_window` samples.
+  bool mc_on = false;
+  std::int64_t mc_window = 0;
+  std::int64_t last_cut = 0;  // the last contradiction: backward sampling stops there
+  std::vector<std::vector<double>> mc_ring;  // per chain: mc_window x states, slot t % window
+  std::vector<std::vector<std::uint64_t>> mc_pred_row;  // per chain: predecessors (transpose)
+  std::vector<std::vector<std::uint32_t>> mc_pred_col;
+  std::vector<std::vector<double>> mc_pred_prob;
 };
 
 const engine& engine_of(const filter& f);
+
+// The chains recognition, prediction and the composite Monte Carlo run on: the product chain in
+// exact mode, else one chain per stream (built on first use).
+std::vector<const product_chain*> chains_of(const engine& e);
+// Sets up the composite Monte Carlo (ring of forward beliefs, transposed chains) when some
+// composite has no exact belief; a note when it would need too much memory.
+void setup_composite_monte_carlo(engine& e);
+// After a step: stores the current beliefs in the ring.
+void record_composite_history(engine& e);
+// Fills comp_active / comp_error / comp_start for the composites without an exact form.
+void composite_monte_carlo(engine& e);
 
 }  // namespace maherp::runtime::filter_detail

@@ -18,9 +18,10 @@ namespace {
 
 constexpr std::uint32_t restart_mark = std::numeric_limits<std::uint32_t>::max();
 
-// The chains recognition runs on: the product chain in exact mode, else one chain per stream
-// (factorised mode: each stream's own chain, without the cross-stream factor).
-std::vector<const product_chain*> chains_of(const engine& e) {
+}  // namespace
+
+// Factorised mode: each stream's own chain, without the cross-stream factor.
+std::vector<const product_chain*> filter_detail::chains_of(const engine& e) {
   if (e.product) return {&e.chain};
   if (e.stream_chains.size() != e.streams.size()) {
     e.stream_chains.assign(e.streams.size(), {});
@@ -32,6 +33,9 @@ std::vector<const product_chain*> chains_of(const engine& e) {
   for (const auto& c : e.stream_chains) out.push_back(&c);
   return out;
 }
+
+namespace {
+using filter_detail::chains_of;
 
 // The current filtered belief over a chain's states.
 // (The caller has made the beliefs current, e.g. through label_posterior.)

@@ -104,6 +104,45 @@ inline void add_soft(tables& t, int a, int b, relation_mask allowed, double c) {
 
 inline relation_mask bit(int k) { return static_cast<relation_mask>(1u << k); }
 
+// Adds a level-1 composite with the given slots (label alternatives of level 0) and relations
+// (row-major slots x slots; the diagonal must be equals), hull within [dmin, dmax] samples.
+inline int add_composite(tables& t, const std::string& name, const std::vector<std::vector<int>>& slots,
+                         const std::vector<relation_mask>& relations, int dmin, int dmax) {
+  if (t.levels.size() < 2) {
+    level_table l1;
+    l1.index = 1;
+    l1.name = "level1";
+    t.levels.push_back(l1);
+  }
+  const std::size_t old_n = t.labels.size();
+  label_table cl;
+  cl.name = name;
+  cl.level = 1;
+  cl.composite = static_cast<int>(t.composites.size());
+  cl.duration.min = dmin;
+  cl.duration.max = dmax;
+  cl.duration.pmf.assign(static_cast<std::size_t>(dmax - dmin + 1), 1.0 / (dmax - dmin + 1));
+  derive_duration(cl.duration);
+  composite_table c;
+  c.name = name;
+  c.level = 1;
+  c.label = static_cast<int>(old_n);
+  for (std::size_t k = 0; k < slots.size(); ++k) c.slots.push_back({"s" + std::to_string(k), slots[k]});
+  c.relations = relations;
+  c.closed = true;
+  c.duration_min = dmin;
+  c.duration_max = dmax;
+  t.labels.push_back(cl);
+  t.levels[1].labels.push_back(c.label);
+  t.composites.push_back(c);
+  const std::size_t n = t.labels.size();
+  std::vector<relation_mask> masks(n * n, all_relations);
+  for (std::size_t a = 0; a < old_n; ++a)
+    for (std::size_t b = 0; b < old_n; ++b) masks[a * n + b] = t.admissible.masks[a * old_n + b];
+  t.admissible.masks = masks;
+  return c.label;
+}
+
 // Random evidence: T rows of label_count() natural-log likelihoods.
 inline std::vector<std::vector<double>> random_evidence(std::mt19937_64& rng, const tables& t,
                                                         int T, double spread = 2.0) {

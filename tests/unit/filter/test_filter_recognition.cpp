@@ -267,3 +267,64 @@ TEST(FilterComposites, SingleSlotBeliefMatchesPosteriorSampleFrequencies) {
     EXPECT_EQ(f.composite_start(0), best->first);
   }
 }
+
+namespace {
+
+// P(sample T - 1 lies in the hull of an instance of composite c) over the brute-force posterior.
+double posterior_active(const tables& t, const brute_force_result& bf, int composite, std::int64_t now) {
+  double hit = 0, total = 0;
+  for (const auto& [segs, w] : bf.paths) {
+    sample_result r;
+    for (const auto& sg : segs) r.intervals.push_back({sg.label, 0, sg.stream, sg.start, sg.end, {}});
+    find_composite_instances(t, r, 20000);
+    total += w;
+    for (const auto& x : r.intervals)
+      if (x.level == 1 && t.labels[static_cast<std::size_t>(x.label)].composite == composite &&
+          x.start <= now && now < x.end) {
+        hit += w;
+        break;
+      }
+  }
+  return hit / total;
+}
+
+}  // namespace
+
+TEST(FilterComposites, MultiSlotBeliefsByBackwardSamplingMatchThePosterior) {
+  std::mt19937_64 rng(75);
+  for (int variant = 0; variant < 2; ++variant) {
+    stream_spec sp;
+    sp.labels = variant == 0 ? 3 : 2;
+    sp.min_hi = 2;
+    sp.extra = 2;
+    std::vector<stream_spec> specs{sp};
+    if (variant == 1) specs.push_back(sp);
+    auto t = random_tables(rng, specs);
+    const relation_mask eq = equals_mask;
+    if (variant == 0) {
+      // Same-stream chain: x meets y.
+      add_composite(t, "pair", {{t.streams[0].labels[0]}, {t.streams[0].labels[1]}},
+                    {eq, bit(1), bit(8), eq}, 2, 9);
+    } else {
+      // Across streams: stream 1's first label during (or equal to / starting) stream 0's first.
+      const relation_mask inside = static_cast<relation_mask>(bit(11) | bit(6) | bit(10) | bit(12));
+      add_composite(t, "cover", {{t.streams[0].labels[0]}, {t.streams[1].labels[0]}},
+                    {eq, inside, converse_mask(inside), eq}, 1, 9);
+    }
+    auto ev = random_evidence(rng, t, variant == 0 ? 8 : 7, 1.0);
+    const auto bf = brute_force(t, ev, true);
+    filter_options o;
+    o.composite_samples = 4000;
+    o.seed = 5;
+    filter f(t, o);
+    ASSERT_EQ(f.mode(), filter_mode::exact);
+    for (const auto& row : ev) f.step(row);
+    const double p = f.composite_active(1)[0];
+    const double se = f.composite_active_error(1)[0];
+    const double ref = posterior_active(t, bf, 0, static_cast<std::int64_t>(ev.size()) - 1);
+    SCOPED_TRACE(variant);
+    EXPECT_NEAR(p, ref, 4 * std::max(se, 1.0 / o.composite_samples));
+    EXPECT_GT(ref, 0.0);  // the case is not trivial
+    EXPECT_GT(se, 0.0);
+  }
+}
