@@ -61,13 +61,12 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
     // One stream: the per-stream forward is the exact forward, at O(L D + L^2) a step.
     e.mode = filter_mode::exact;
   } else if (o.mode == filter_mode::exact || size <= o.exact_state_limit) {
-    if (o.mode == filter_mode::automatic || size <= std::max<std::size_t>(o.exact_state_limit, 1) ||
-        size <= std::numeric_limits<std::uint32_t>::max()) {
-      e.product = size <= std::numeric_limits<std::uint32_t>::max() &&
-                  filter_detail::build_product_chain(t, all, max_chain_entries, e.chain);
-    }
+    // Forced exact runs whatever the state count, unless the chain would not fit in memory.
+    e.product = size <= std::numeric_limits<std::uint32_t>::max() &&
+                filter_detail::build_product_chain(t, all, max_chain_entries, e.chain);
     if (!e.product) {
       e.mode = filter_mode::factorised;
+      e.chain = {};
       e.notes.push_back(fmt::format(
           "exact mode needs {} product states and too many transitions for memory: running "
           "factorised",

@@ -224,3 +224,71 @@ TEST(FilterForward, ImpossibleLabelGetsNoMass) {
     EXPECT_EQ(f.label_posterior(0)[1], 0.0);
   }
 }
+
+namespace {
+struct vector_source : maherp::runtime::evidence_source {
+  const std::vector<std::vector<double>>& rows;
+  explicit vector_source(const std::vector<std::vector<double>>& r) : rows(r) {}
+  bool evidence_at(std::int64_t t, std::span<double> out) override {
+    if (t < 0 || t >= static_cast<std::int64_t>(rows.size())) return false;
+    std::copy(rows[static_cast<std::size_t>(t)].begin(), rows[static_cast<std::size_t>(t)].end(), out.begin());
+    return true;
+  }
+};
+}  // namespace
+
+TEST(FilterForward, EvidenceSourceStepsLikeRows) {
+  std::mt19937_64 rng(13);
+  stream_spec sp;
+  sp.labels = 3;
+  auto t = random_tables(rng, {sp, sp});
+  const auto ev = random_evidence(rng, t, 15);
+  filter a(t), b(t);
+  vector_source src(ev);
+  int n = 0;
+  while (b.step(src)) ++n;
+  EXPECT_EQ(n, 15);
+  for (const auto& row : ev) a.step(row);
+  EXPECT_EQ(b.samples_seen(), 15);
+  EXPECT_DOUBLE_EQ(a.log_evidence(), b.log_evidence());
+  for (int s = 0; s < 2; ++s)
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(a.label_posterior(s)[i], b.label_posterior(s)[i]);
+}
+
+TEST(FilterForward, ModeChoiceAndFallback) {
+  std::mt19937_64 rng(17);
+  stream_spec sp;
+  sp.labels = 3;
+  sp.extra = 6;
+  auto t = random_tables(rng, {sp, sp});
+  filter_options o;
+  o.exact_state_limit = 10;  // far below the product state count
+  filter small(t, o);
+  EXPECT_GT(small.product_state_count(), 10u);
+  EXPECT_EQ(small.mode(), filter_mode::factorised);
+  ASSERT_FALSE(small.notes().empty());
+  EXPECT_NE(small.notes()[0].find("factorised"), std::string::npos);
+  o.mode = filter_mode::exact;  // forced: runs exact although above the limit
+  filter forced(t, o);
+  EXPECT_EQ(forced.mode(), filter_mode::exact);
+  filter automatic(t);
+  EXPECT_EQ(automatic.mode(), filter_mode::exact);
+  EXPECT_EQ(automatic.product_state_count(), forced.product_state_count());
+  // Three streams of 2000-sample supports: about 2e11 product states. Forced exact falls back.
+  stream_spec big;
+  big.labels = 3;
+  big.min_lo = 1000;
+  big.min_hi = 1000;
+  big.extra = 1000;
+  auto huge = random_tables(rng, {big, big, big});
+  filter_options fx;
+  fx.mode = filter_mode::exact;
+  fx.history = 10;
+  filter fallback(huge, fx);
+  EXPECT_EQ(fallback.mode(), filter_mode::factorised);
+  ASSERT_FALSE(fallback.notes().empty());
+  EXPECT_NE(fallback.notes()[0].find("memory"), std::string::npos);
+  std::vector<double> row(huge.label_count(), -1.0);
+  EXPECT_TRUE(fallback.step(row));
+  EXPECT_NEAR(fallback.label_posterior(0)[0] + fallback.label_posterior(0)[1] + fallback.label_posterior(0)[2], 1.0, 1e-12);
+}
