@@ -31,16 +31,7 @@ namespace {
 // Transitions in exact mode allowed before it is declared too large for memory (16 bytes each).
 constexpr std::size_t max_chain_entries = std::size_t{1} << 26;
 
-// The pairs psi decides between stream s's segment a (run r) and stream u's segment l' (run r'):
-// the six relations of an ending/continuing combination, cached per label pair.
-struct cross_pair {
-  // Continuing a, ending l': l' -> a is overlaps (r' > r), starts (=), during (r' < r).
-  double c_over, c_starts, c_during;
-  // Ending a: with l' going on: a overlaps (r > r'), starts (=), during (r < r') l'; with l'
-  // ending too: finished_by, equals, finishes, times m (a meets l''s successor).
-  double e_over, e_starts, e_during, e_fby, e_equals, e_fin, m;
-  bool trivial;
-};
+using filter_detail::cross_pair;
 
 void init_engine(engine& e, const tables& t, const filter_options& o) {
   e.t = &t;
@@ -154,6 +145,39 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
       }
     }
     if (S > 1) e.s_dead_ends = false;  // factorised: dead-end mass is not corrected for
+    e.cross_pairs.assign(S * S, {});
+    for (std::size_t s = 0; s < S && S > 1; ++s)
+      for (std::size_t u = 0; u < S; ++u) {
+        if (u == s) continue;
+        const stream_model& m = e.streams[s];
+        const stream_model& o = e.streams[u];
+        const std::size_t Lo = o.label_count();
+        auto& v = e.cross_pairs[s * S + u];
+        for (std::size_t a = 0; a < m.label_count(); ++a)
+          for (std::size_t l = 0; l < Lo; ++l) {
+            const int la = m.labels[a], lb = o.labels[l];
+            cross_pair cp{};
+            cp.c_over = t.plausibility(lb, la, 2);
+            cp.c_starts = t.plausibility(lb, la, 3);
+            cp.c_during = t.plausibility(lb, la, 4);
+            cp.e_over = t.plausibility(la, lb, 2);
+            cp.e_starts = t.plausibility(la, lb, 3);
+            cp.e_during = t.plausibility(la, lb, 4);
+            cp.e_fby = t.plausibility(la, lb, 12);
+            cp.e_equals = t.plausibility(la, lb, 6);
+            cp.e_fin = t.plausibility(la, lb, 5);
+            cp.meets_new = t.plausibility(lb, la, 1);
+            double mm = o.transition[l * (Lo + 1) + Lo];
+            for (std::size_t n = 0; n < Lo; ++n)
+              mm += o.transition[l * (Lo + 1) + n] * t.plausibility(la, o.labels[n], 1);
+            cp.m = mm;
+            cp.trivial = cp.c_over == 1 && cp.c_starts == 1 && cp.c_during == 1 &&
+                         cp.e_over == 1 && cp.e_starts == 1 && cp.e_during == 1 &&
+                         cp.e_fby == 1 && cp.e_equals == 1 && cp.e_fin == 1 &&
+                         std::abs(mm - 1) < 1e-15;
+            v.push_back(cp);
+          }
+      }
     if (e.s_dead_ends)
       for (std::size_t s = 0; s < S; ++s) {
         e.s_z[s].assign(e.streams[s].states, 0.0);
@@ -356,34 +380,16 @@ void cross_factors(engine& e) {
       const auto& pc = e.cross_c[u];
       const auto& pe = e.cross_e[u];
       const std::size_t Lo = o.label_count();
+      const auto& pairs = e.cross_pairs[s * S + u];
       for (std::size_t n = 0; n < m.label_count(); ++n) {
         double loss = 0;
         for (std::size_t l = 0; l < Lo; ++l)
-          loss += pe[l * W + W - 1] * (1 - t.plausibility(o.labels[l], m.labels[n], 1));
+          loss += pe[l * W + W - 1] * (1 - pairs[n * Lo + l].meets_new);
         y[n] *= std::max(0.0, 1 - loss);
       }
       for (std::size_t a = 0; a < m.label_count(); ++a) {
-        const int la = m.labels[a];
         for (std::size_t l = 0; l < Lo; ++l) {
-          const int lb = o.labels[l];
-          cross_pair cp{};
-          cp.c_over = t.plausibility(lb, la, 2);
-          cp.c_starts = t.plausibility(lb, la, 3);
-          cp.c_during = t.plausibility(lb, la, 4);
-          cp.e_over = t.plausibility(la, lb, 2);
-          cp.e_starts = t.plausibility(la, lb, 3);
-          cp.e_during = t.plausibility(la, lb, 4);
-          cp.e_fby = t.plausibility(la, lb, 12);
-          cp.e_equals = t.plausibility(la, lb, 6);
-          cp.e_fin = t.plausibility(la, lb, 5);
-          const std::size_t L2 = Lo;
-          double mm = o.transition[l * (L2 + 1) + L2];
-          for (std::size_t n = 0; n < L2; ++n)
-            mm += o.transition[l * (L2 + 1) + n] * t.plausibility(la, o.labels[n], 1);
-          cp.m = mm;
-          cp.trivial = cp.c_over == 1 && cp.c_starts == 1 && cp.c_during == 1 && cp.e_over == 1 &&
-                       cp.e_starts == 1 && cp.e_during == 1 && cp.e_fby == 1 &&
-                       cp.e_equals == 1 && cp.e_fin == 1 && std::abs(mm - 1) < 1e-15;
+          const cross_pair& cp = pairs[a * Lo + l];
           if (cp.trivial) continue;
           const double ctot = pc[l * W + W - 1], etot = pe[l * W + W - 1];
           for (int r = 1; r <= m.max_run[a]; ++r) {

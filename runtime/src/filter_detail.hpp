@@ -57,6 +57,18 @@ std::size_t product_size(const std::vector<const stream_model*>& streams);
 bool build_product_chain(const tables& t, const std::vector<const stream_model*>& streams,
                          std::size_t max_entries, product_chain& chain);
 
+// The pairs psi decides between stream s's segment a (run r) and stream u's segment l' (run r'):
+// the relations of each ending/continuing combination, per label pair (factorised mode).
+struct cross_pair {
+  // Continuing a, ending l': l' -> a is overlaps (r' > r), starts (=), during (r' < r).
+  double c_over, c_starts, c_during;
+  // Ending a: with l' going on: a overlaps (r > r'), starts (=), during (r < r') l'; with l'
+  // ending too: finished_by, equals, finishes, times m (a meets l''s successor).
+  double e_over, e_starts, e_during, e_fby, e_equals, e_fin, m;
+  double meets_new;  // psi(l', a, meets): l' ending now and a new segment of label a
+  bool trivial;
+};
+
 // Per-stream evidence factor over local states: exp(lambda(l) - shift) for label states and
 // exp(0 - shift) for ended, shift chosen so the largest factor is 1 among states with mass.
 struct engine {
@@ -89,6 +101,7 @@ struct engine {
   bool s_dead_ends = false;
   // Factorised cross terms: prefix sums over r of continuing / ending mass per label.
   std::vector<std::vector<double>> cross_c, cross_e;  // per stream: labels × (Dmax + 1)
+  std::vector<std::vector<cross_pair>> cross_pairs;   // [s * S + u]: L_s × L_u
 
   // Beliefs after the last step (per stream, normalised).
   std::vector<std::vector<double>> marg;          // per stream over local states
