@@ -57,6 +57,18 @@ std::size_t product_size(const std::vector<const stream_model*>& streams);
 bool build_product_chain(const tables& t, const std::vector<const stream_model*>& streams,
                          std::size_t max_entries, product_chain& chain);
 
+// The pairs psi decides between stream s's segment a (run r) and stream u's segment l' (run r'):
+// the relations of each ending/continuing combination, per label pair (factorised mode).
+struct cross_pair {
+  // Continuing a, ending l': l' -> a is overlaps (r' > r), starts (=), during (r' < r).
+  double c_over, c_starts, c_during;
+  // Ending a: with l' going on: a overlaps (r > r'), starts (=), during (r < r') l'; with l'
+  // ending too: finished_by, equals, finishes, times m (a meets l''s successor).
+  double e_over, e_starts, e_during, e_fby, e_equals, e_fin, m;
+  double meets_new;  // psi(l', a, meets): l' ending now and a new segment of label a
+  bool trivial;
+};
+
 // Per-stream evidence factor over local states: exp(lambda(l) - shift) for label states and
 // exp(0 - shift) for ended, shift chosen so the largest factor is 1 among states with mass.
 struct engine {
@@ -89,6 +101,7 @@ struct engine {
   bool s_dead_ends = false;
   // Factorised cross terms: prefix sums over r of continuing / ending mass per label.
   std::vector<std::vector<double>> cross_c, cross_e;  // per stream: labels × (Dmax + 1)
+  std::vector<std::vector<cross_pair>> cross_pairs;   // [s * S + u]: L_s × L_u
 
   // Beliefs after the last step (per stream, normalised).
   std::vector<std::vector<double>> marg;          // per stream over local states
@@ -109,8 +122,28 @@ struct engine {
   std::vector<double> scratch;  // label_count
   // Per-stream chains for recognition and prediction outside product mode (built on first use).
   mutable std::vector<product_chain> stream_chains;
+
+  // Composite beliefs by forward filtering, backward sampling over the last `mc_window` samples.
+  bool mc_on = false;
+  std::int64_t mc_window = 0;
+  std::int64_t last_cut = 0;  // the last contradiction: backward sampling stops there
+  std::vector<std::vector<double>> mc_ring;  // per chain: mc_window x states, slot t % window
+  std::vector<std::vector<std::uint64_t>> mc_pred_row;  // per chain: predecessors (transpose)
+  std::vector<std::vector<std::uint32_t>> mc_pred_col;
+  std::vector<std::vector<double>> mc_pred_prob;
 };
 
 const engine& engine_of(const filter& f);
+
+// The chains recognition, prediction and the composite Monte Carlo run on: the product chain in
+// exact mode, else one chain per stream (built on first use).
+std::vector<const product_chain*> chains_of(const engine& e);
+// Sets up the composite Monte Carlo (ring of forward beliefs, transposed chains) when some
+// composite has no exact belief; a note when it would need too much memory.
+void setup_composite_monte_carlo(engine& e);
+// After a step: stores the current beliefs in the ring.
+void record_composite_history(engine& e);
+// Fills comp_active / comp_error / comp_start for the composites without an exact form.
+void composite_monte_carlo(engine& e);
 
 }  // namespace maherp::runtime::filter_detail
