@@ -39,6 +39,10 @@ mode ran (exact or factorised) and why.
                        (default 1s)
   --mode MODE          exact, factorised or auto (default auto: exact when the product state
                        is small enough)
+  --composite-samples N
+                       posterior samples per step for composite beliefs that have no exact
+                       form (default 200; 0 leaves those belief strips out, which is much
+                       faster)
   -q                   print nothing but errors
 
 Exit status: 0 written, 1 the tables, evidence or truth have errors (each printed with its
@@ -68,7 +72,8 @@ int run_filter(std::span<const std::string_view> argv, io& io) {
       .option("truth")
       .option("lag")
       .option("horizon")
-      .option("mode");
+      .option("mode")
+      .option("composite-samples");
   a.parse(argv);
   if (a.has("help")) {
     io.out << help;
@@ -92,6 +97,8 @@ int run_filter(std::span<const std::string_view> argv, io& io) {
       throw usage_error{fmt::format("--mode '{}': use exact, factorised or auto", *m)};
   }
   opts.lag = static_cast<int>(whole_option(a, "lag", 0));
+  opts.composite_samples =
+      static_cast<int>(whole_option(a, "composite-samples", opts.composite_samples));
 
   const std::string& path = a.positional().front();
   auto loaded = runtime::load_tables_file(path);
