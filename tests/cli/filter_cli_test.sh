@@ -79,5 +79,25 @@ expect_rc 2 "no evidence" "$maherp" filter "$tmp/c.json" -o "$tmp/bad.json"
 expect_rc 2 "unreadable evidence" "$maherp" filter "$tmp/c.json" --evidence "$tmp/none.csv" -o "$tmp/bad.json"
 expect_absent "$tmp/bad.json" "bad usage"
 
+# Recognition improves as the noise falls (level-0 frame accuracy, fixed seeds, 10 s).
+for task in handover reaching; do
+  "$maherp" compile -q "$src/tasks/$task.task" -o "$tmp/$task.json"
+  accs=()
+  for margin in 0 0.5 2; do
+    "$maherp" sample -q "$tmp/$task.json" --seed 2 --duration 10s -o "$tmp/nt.json" \
+      --evidence "$tmp/ne.csv" --evidence-noise "margin=$margin,sd=1"
+    "$maherp" filter "$tmp/$task.json" --evidence "$tmp/ne.csv" --truth "$tmp/nt.json" \
+      -o "$tmp/nf.json" --composite-samples 0 >"$tmp/scores.txt"
+    accs+=("$(awk '$1 == 0 && NF == 8 {print $2}' "$tmp/scores.txt")")
+  done
+  echo "  $task: level-0 frame accuracy at margin 0, 0.5, 2: ${accs[*]}"
+  if awk -v a="${accs[0]}" -v b="${accs[1]}" -v c="${accs[2]}" 'BEGIN {exit !(a < b && b <= c && a != "")}'; then
+    passes=$((passes + 1))
+  else
+    echo "FAIL: $task: frame accuracy at margins 0, 0.5, 2 is ${accs[*]}, not rising"
+    failures=$((failures + 1))
+  fi
+done
+
 echo "filter cli: $passes passed, $failures failed"
 ((failures == 0))
