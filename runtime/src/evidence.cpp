@@ -195,14 +195,6 @@ evidence_read_result parse_evidence(std::string_view csv, const tables& t) {
       continue;
     }
     const auto fields = split(lines[i]);
-    if (fields.size() != header.size()) {
-      const int column = fields.size() > header.size()
-                             ? fields[header.size()].column
-                             : static_cast<int>(lines[i].size()) + 1;
-      sink.add(line_no, column,
-               fmt::format("{} fields, but the header has {}", fields.size(), header.size()));
-      continue;
-    }
     std::int64_t tv = 0;
     const field& tf = fields.front();
     const auto [ptr, ec] = std::from_chars(tf.text.data(), tf.text.data() + tf.text.size(), tv);
@@ -228,6 +220,15 @@ evidence_read_result parse_evidence(std::string_view csv, const tables& t) {
                                    tv - 1, tv));
       }
       previous = tv;
+    }
+    // After t, so that a short row does not also make the next row's t look missing.
+    if (fields.size() != header.size()) {
+      const int column = fields.size() > header.size()
+                             ? fields[header.size()].column
+                             : static_cast<int>(lines[i].size()) + 1;
+      sink.add(line_no, column,
+               fmt::format("{} fields, but the header has {}", fields.size(), header.size()));
+      continue;
     }
     std::fill(row.begin(), row.end(), 0.0);
     for (std::size_t c = 1; c < fields.size(); ++c) {

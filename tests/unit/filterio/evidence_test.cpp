@@ -118,6 +118,8 @@ TEST(evidence, rejects_wrong_field_counts_and_empty_lines) {
   expect_problem(h + "0,0,0\n", 2, 6, "3 fields, but the header has 4");
   expect_problem(h + "0,0,0,0,0\n", 2, 9, "5 fields");
   expect_problem(h + "0,0,0,0\n\n1,0,0,0\n", 3, 1, "empty line");
+  // A short row still counts as its sample: the next row's t is not reported missing.
+  expect_problem(h + "0,0,0,0\n1,0,0\n2,0,0,0\n", 3, 6, "3 fields");
 }
 
 TEST(evidence, collects_every_problem_with_its_location) {
