@@ -32,7 +32,8 @@ mode ran (exact or factorised) and why.
   --truth FILE         an intervals file with the true timeline (e.g. from `maherp sample`): its
                        first track is copied into the output as `truth`, and frame accuracy,
                        segmental edit score and F1@{10,25,50} are printed per level
-  --lag N              fixed lag, in samples, of the on-line recognition (default 0)
+  --lag N              fixed lag, in samples, of the on-line recognition (filter_options::lag,
+                       default 0); the written `inferred` track is the MAP over all samples
   --smooth             beliefs of the streams smoothed over all samples (forward-backward)
                        instead of filtered
   --horizon T          how far `predicted` reaches, with a unit: 2s, 500ms, 100samples
