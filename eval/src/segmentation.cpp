@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <optional>
+#include <tuple>
 
 namespace maherp::eval {
 
@@ -56,8 +57,11 @@ namespace {
 
 std::vector<segment> by_start(std::span<const segment> s) {
   std::vector<segment> out(s.begin(), s.end());
-  std::stable_sort(out.begin(), out.end(),
-                   [](const segment& a, const segment& b) { return a.start < b.start; });
+  // Ties broken by end and label, so that instances starting together (composites of one level)
+  // have the same order in the truth and the prediction whatever order the files list them in.
+  std::stable_sort(out.begin(), out.end(), [](const segment& a, const segment& b) {
+    return std::tie(a.start, a.end, a.label) < std::tie(b.start, b.end, b.label);
+  });
   return out;
 }
 

@@ -37,6 +37,9 @@ TEST(segmentation_scores, levenshtein_and_edit) {
   EXPECT_DOUBLE_EQ(ev::edit_score(ev::segments_of(truth_frames), ev::segments_of(predicted_frames)),
                    0.6);
   EXPECT_EQ(ev::edit_score({}, {}), 1.0);
+  // Segments that start together are ordered by end and label, not by their order in the input.
+  const std::vector<ev::segment> a{{4, 0, 5}, {3, 0, 5}, {1, 5, 6}}, b{{3, 0, 5}, {4, 0, 5}, {1, 5, 6}};
+  EXPECT_EQ(ev::edit_score(a, b), 1.0);
 }
 
 TEST(segmentation_scores, f1_at_overlap_thresholds) {

@@ -39,7 +39,7 @@ double frame_accuracy(std::span<const int> truth, std::span<const int> predicted
 std::size_t levenshtein(std::span<const int> a, std::span<const int> b);
 
 // Segmental edit score (Lea et al. 2016, as computed by MS-TCN): 1 - lev(P, Y) / max(|P|, |Y|)
-// over the label sequences of the segments in start order; 1 when both are empty.
+// over the label sequences of the segments in (start, end, label) order; 1 when both are empty.
 double edit_score(std::span<const segment> truth, std::span<const segment> predicted);
 
 struct match_counts {
