@@ -626,6 +626,9 @@ result<std::string> render_timeline(const intervals_file& file, const render_opt
       const auto reference = spans_of(0);
       span_list all;
       for (std::size_t t = 1; t < n_tracks; ++t) {
+        // `predicted` (the filter's) covers the time after the last filtered sample: comparing
+        // it with the truth over the whole chart would mark everything before it.
+        if (file.tracks[L.tracks[t]].name == "predicted") continue;
         auto d = disagreements(reference, spans_of(t), L.labels.size());
         all.insert(all.end(), d.begin(), d.end());
       }
