@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include "filter_detail.hpp"
 
@@ -214,6 +215,7 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
                        t.label_count(),
                    0.0);
   e.scratch.assign(t.label_count(), 0.0);
+  e.neutral.assign(t.label_count(), 0.0);
   filter_detail::setup_composite_monte_carlo(e);
   e.contradictions.reserve(4096);  // recorded without allocating; later ones are counted only
 }
@@ -288,17 +290,20 @@ double product_update(engine& e, std::span<const double> ll) {
   double total = 0;
   for (std::size_t x = 0; x < c.states; ++x) {
     double a = e.alpha[x];
-    if (a == 0) continue;
-    std::size_t rest = x;
-    for (std::size_t s = 0; s < S; ++s) {
-      const std::size_t n = c.streams[s]->states;
-      a *= e.local_evidence[s][rest % n];
-      rest /= n;
+    if (a != 0) {
+      std::size_t rest = x;
+      for (std::size_t s = 0; s < S; ++s) {
+        const std::size_t n = c.streams[s]->states;
+        a *= e.local_evidence[s][rest % n];
+        rest /= n;
+      }
     }
-    e.alpha[x] = a;
+    e.next[x] = a;
     total += a;
   }
+  // A contradiction leaves the predictive belief in alpha for the restart.
   if (!(total > 0) || !std::isfinite(total)) return neg_inf;
+  std::swap(e.alpha, e.next);
   const double inv = 1 / total;
   for (double& a : e.alpha) a *= inv;
   return std::log(total) + shift_sum;
@@ -608,23 +613,23 @@ double stream_update(const stream_model& m, std::span<const double> ll, std::vec
   const bool ended_possible = a[m.ended()] > 0;
   const double shift = evidence_shift(m, ll, ended_possible);
   if (shift == neg_inf) return neg_inf;
-  double total = 0;
+  // The total first, so that a contradiction leaves the predictive belief untouched.
+  double total = a[m.ended()] * std::exp(-shift);
   for (std::size_t i = 0; i < m.label_count(); ++i) {
     const double f = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift);
-    double* ai = a.data() + m.offset[i];
-    const std::size_t M = static_cast<std::size_t>(m.max_run[i]);
+    const double* ai = a.data() + m.offset[i];
     double sum = 0;
-    for (std::size_t k = 0; k < M; ++k) {
-      ai[k] *= f;
-      sum += ai[k];
-    }
-    total += sum;
+    for (int k = 0; k < m.max_run[i]; ++k) sum += ai[k];
+    total += sum * f;
   }
-  a[m.ended()] *= std::exp(-shift);
-  total += a[m.ended()];
   if (!(total > 0) || !std::isfinite(total)) return neg_inf;
   const double inv = 1 / total;
-  for (double& v : a) v *= inv;
+  for (std::size_t i = 0; i < m.label_count(); ++i) {
+    const double f = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift) * inv;
+    double* ai = a.data() + m.offset[i];
+    for (int k = 0; k < m.max_run[i]; ++k) ai[k] *= f;
+  }
+  a[m.ended()] *= std::exp(-shift) * inv;
   return std::log(total) + shift;
 }
 
@@ -662,6 +667,14 @@ bool engine_step(engine& e, std::span<const double> ll) {
   const std::size_t S = e.streams.size();
   const std::int64_t t = e.seen;
   bool consistent = true;
+  // NaN or +inf is no likelihood: the sample counts as a contradiction and its evidence is
+  // replaced by "no information" (0 for every label).
+  for (double v : ll)
+    if (std::isnan(v) || v == std::numeric_limits<double>::infinity()) {
+      consistent = false;
+      ll = e.neutral;
+      break;
+    }
   if (e.product) {
     if (t == 0) {
       std::copy(e.chain.initial.begin(), e.chain.initial.end(), e.alpha.begin());
@@ -909,6 +922,10 @@ const tables& filter::model() const { return *engine_->t; }
 const filter_options& filter::options() const { return engine_->o; }
 void filter::reset() { reset_engine(*engine_); }
 bool filter::step(std::span<const double> log_likelihoods) {
+  if (log_likelihoods.size() != engine_->t->label_count())
+    throw std::invalid_argument(fmt::format(
+        "filter::step: {} log-likelihoods given, the tables have {} labels",
+        log_likelihoods.size(), engine_->t->label_count()));
   return engine_step(*engine_, log_likelihoods);
 }
 bool filter::step(evidence_source& source) {

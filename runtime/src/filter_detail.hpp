@@ -120,6 +120,7 @@ struct engine {
   std::int64_t recorded = 0;
   bool history_note = false;
   std::vector<double> scratch;  // label_count
+  std::vector<double> neutral;  // label_count zeros: the evidence of a malformed row
   // Per-stream chains for recognition and prediction outside product mode (built on first use).
   mutable std::vector<product_chain> stream_chains;
 

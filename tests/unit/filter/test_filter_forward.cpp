@@ -292,3 +292,20 @@ TEST(FilterForward, ModeChoiceAndFallback) {
   EXPECT_TRUE(fallback.step(row));
   EXPECT_NEAR(fallback.label_posterior(0)[0] + fallback.label_posterior(0)[1] + fallback.label_posterior(0)[2], 1.0, 1e-12);
 }
+
+TEST(FilterForward, WrongRowSizeIsRejectedAndNaNNeverEscapes) {
+  std::mt19937_64 rng(19);
+  stream_spec sp;
+  sp.labels = 2;
+  auto t = random_tables(rng, {sp});
+  filter f(t);
+  std::vector<double> short_row(1, 0.0);
+  EXPECT_THROW(f.step(short_row), std::invalid_argument);
+  std::vector<double> bad{std::nan(""), std::numeric_limits<double>::infinity()};
+  EXPECT_FALSE(f.step(bad));
+  for (double p : f.label_posterior(0)) EXPECT_FALSE(std::isnan(p));
+  EXPECT_FALSE(std::isnan(f.log_evidence()));
+  std::vector<double> good{-1.0, -2.0};
+  EXPECT_TRUE(f.step(good));
+  EXPECT_NEAR(f.label_posterior(0)[0] + f.label_posterior(0)[1], 1.0, 1e-12);
+}

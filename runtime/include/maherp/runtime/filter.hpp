@@ -71,7 +71,9 @@ class filter {
   void reset();
   // Consumes sample t = samples_seen(); returns false when the evidence contradicted the model at
   // this sample (the documented recovery ran); never throws on -inf; allocation-free.
-  // log_likelihoods has tables.label_count() entries (composite entries ignored).
+  // log_likelihoods has tables.label_count() entries (composite entries ignored); another size
+  // throws std::invalid_argument. a row with NaN or +inf is a
+  // contradiction whose evidence is ignored (every label scored 0).
   bool step(std::span<const double> log_likelihoods);
   // Pulls sample samples_seen() from the source and steps; false when the source has no sample.
   bool step(evidence_source& source);
