@@ -59,7 +59,8 @@ r::tables random_stream(int L, int D, std::uint64_t seed) {
 std::vector<std::vector<double>> random_evidence(const r::tables& t, int T, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> g(-2.0, 1.5);
-  std::vector<std::vector<double>> ev(static_cast<std::size_t>(T), std::vector<double>(t.label_count()));
+  std::vector<std::vector<double>> ev(static_cast<std::size_t>(T),
+                                      std::vector<double>(t.label_count()));
   for (auto& row : ev)
     for (double& x : row) x = g(rng);
   return ev;
@@ -91,7 +92,8 @@ void bm_step_naive(benchmark::State& state) {
   for (int i = 0; i < L; ++i) {
     const auto& d = t.labels[static_cast<std::size_t>(i)].duration;
     for (int rr = 1; rr <= D; ++rr)
-      hz[static_cast<std::size_t>(i * D + rr - 1)] = rr < d.min ? 0.0 : d.hazard[static_cast<std::size_t>(rr - d.min)];
+      hz[static_cast<std::size_t>(i * D + rr - 1)] =
+          rr < d.min ? 0.0 : d.hazard[static_cast<std::size_t>(rr - d.min)];
     a[static_cast<std::size_t>(i * D)] = st.initial[static_cast<std::size_t>(i)];
   }
   double ended = 0, logz = 0;
@@ -104,7 +106,9 @@ void bm_step_naive(benchmark::State& state) {
         const double m = a[static_cast<std::size_t>(i * D + rr)];
         const double h = hz[static_cast<std::size_t>(i * D + rr)];
         if (rr + 1 < D) b[static_cast<std::size_t>(i * D + rr + 1)] += m * (1 - h);
-        for (int n = 0; n < L; ++n) b[static_cast<std::size_t>(n * D)] += m * h * st.transition(static_cast<std::size_t>(i), static_cast<std::size_t>(n));
+        for (int n = 0; n < L; ++n)
+          b[static_cast<std::size_t>(n * D)] +=
+              m * h * st.transition(static_cast<std::size_t>(i), static_cast<std::size_t>(n));
         nb_ended += m * h * st.end_probability(static_cast<std::size_t>(i));
       }
     const auto& row = ev[k++ & 4095];
@@ -159,9 +163,13 @@ void bm_task(benchmark::State& state, const std::string& name, r::filter_mode mo
   }
   state.counters["product_states"] = static_cast<double>(f.product_state_count());
 }
-BENCHMARK_CAPTURE(bm_task, coffee_factorised, "coffee", r::filter_mode::factorised)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(bm_task, assembly_factorised, "assembly", r::filter_mode::factorised)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(bm_task, coffee_exact, "coffee", r::filter_mode::exact)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(bm_task, assembly_exact, "assembly", r::filter_mode::exact)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(bm_task, coffee_factorised, "coffee", r::filter_mode::factorised)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_task, assembly_factorised, "assembly", r::filter_mode::factorised)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_task, coffee_exact, "coffee", r::filter_mode::exact)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(bm_task, assembly_exact, "assembly", r::filter_mode::exact)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -20,9 +20,12 @@ using filter_detail::stream_model;
 
 std::string_view filter_mode_name(filter_mode m) {
   switch (m) {
-    case filter_mode::automatic: return "automatic";
-    case filter_mode::exact: return "exact";
-    case filter_mode::factorised: return "factorised";
+    case filter_mode::automatic:
+      return "automatic";
+    case filter_mode::exact:
+      return "exact";
+    case filter_mode::factorised:
+      return "factorised";
   }
   return "?";
 }
@@ -66,9 +69,9 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
     }
   } else {
     e.mode = filter_mode::factorised;
-    e.notes.push_back(fmt::format(
-        "exact mode would need {} product states (limit {}): running factorised", size,
-        o.exact_state_limit));
+    e.notes.push_back(
+        fmt::format("exact mode would need {} product states (limit {}): running factorised", size,
+                    o.exact_state_limit));
   }
   if (e.mode == filter_mode::factorised && S == 1)
     e.notes.push_back("one stream: factorised mode is exact");
@@ -151,12 +154,12 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
       for (std::size_t u = 0; u < S; ++u) {
         if (u == s) continue;
         const stream_model& m = e.streams[s];
-        const stream_model& o = e.streams[u];
-        const std::size_t Lo = o.label_count();
+        const stream_model& other = e.streams[u];
+        const std::size_t Lo = other.label_count();
         auto& v = e.cross_pairs[s * S + u];
         for (std::size_t a = 0; a < m.label_count(); ++a)
           for (std::size_t l = 0; l < Lo; ++l) {
-            const int la = m.labels[a], lb = o.labels[l];
+            const int la = m.labels[a], lb = other.labels[l];
             cross_pair cp{};
             cp.c_over = t.plausibility(lb, la, 2);
             cp.c_starts = t.plausibility(lb, la, 3);
@@ -168,14 +171,13 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
             cp.e_equals = t.plausibility(la, lb, 6);
             cp.e_fin = t.plausibility(la, lb, 5);
             cp.meets_new = t.plausibility(lb, la, 1);
-            double mm = o.transition[l * (Lo + 1) + Lo];
+            double mm = other.transition[l * (Lo + 1) + Lo];
             for (std::size_t n = 0; n < Lo; ++n)
-              mm += o.transition[l * (Lo + 1) + n] * t.plausibility(la, o.labels[n], 1);
+              mm += other.transition[l * (Lo + 1) + n] * t.plausibility(la, other.labels[n], 1);
             cp.m = mm;
-            cp.trivial = cp.c_over == 1 && cp.c_starts == 1 && cp.c_during == 1 &&
-                         cp.e_over == 1 && cp.e_starts == 1 && cp.e_during == 1 &&
-                         cp.e_fby == 1 && cp.e_equals == 1 && cp.e_fin == 1 &&
-                         std::abs(mm - 1) < 1e-15;
+            cp.trivial = cp.c_over == 1 && cp.c_starts == 1 && cp.c_during == 1 && cp.e_over == 1 &&
+                         cp.e_starts == 1 && cp.e_during == 1 && cp.e_fby == 1 &&
+                         cp.e_equals == 1 && cp.e_fin == 1 && std::abs(mm - 1) < 1e-15;
             v.push_back(cp);
           }
       }
@@ -211,8 +213,7 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
         level0 = level0 && t.labels[static_cast<std::size_t>(l)].level == 0;
     e.comp_exact[c] = level0 ? 1 : 0;
   }
-  e.history.assign(static_cast<std::size_t>(std::max<std::int64_t>(o.history, 0)) *
-                       t.label_count(),
+  e.history.assign(static_cast<std::size_t>(std::max<std::int64_t>(o.history, 0)) * t.label_count(),
                    0.0);
   e.scratch.assign(t.label_count(), 0.0);
   e.neutral.assign(t.label_count(), 0.0);
@@ -283,7 +284,8 @@ double product_update(engine& e, std::span<const double> ll) {
     auto& f = e.local_evidence[s];
     for (std::size_t j = 0; j < m.states; ++j) {
       const int i = m.state_label[j];
-      const double lam = i < 0 ? 0.0 : ll[static_cast<std::size_t>(m.labels[static_cast<std::size_t>(i)])];
+      const double lam =
+          i < 0 ? 0.0 : ll[static_cast<std::size_t>(m.labels[static_cast<std::size_t>(i)])];
       f[j] = std::exp(lam - shift);
     }
   }
@@ -343,7 +345,6 @@ void product_restart(engine& e) {
 // Mean-field cross-stream factors of every stream from the other streams' beliefs at t - 1
 // (docs/filter.md, "Factorised mode"): Xc, Xe per local state, Y per label of new segments.
 void cross_factors(engine& e) {
-  const tables& t = *e.t;
   const std::size_t S = e.streams.size();
   // Prefix sums of continuing (beta (1 - h)) and ending (beta h) mass per label and run length.
   for (std::size_t u = 0; u < S; ++u) {
@@ -407,11 +408,10 @@ void cross_factors(engine& e) {
             const double c_eq = c_le - c_lt, e_eq = e_le - e_lt;
             const double c_gt = ctot - c_le, e_gt = etot - e_le;
             // Loss against psi = 1 everywhere (the other stream's mass sums to 1).
-            const double lc = e_gt * (1 - cp.c_over) + e_eq * (1 - cp.c_starts) +
-                              e_lt * (1 - cp.c_during);
+            const double lc =
+                e_gt * (1 - cp.c_over) + e_eq * (1 - cp.c_starts) + e_lt * (1 - cp.c_during);
             const double le = c_lt * (1 - cp.e_over) + c_eq * (1 - cp.e_starts) +
-                              c_gt * (1 - cp.e_during) +
-                              (e_lt + e_eq + e_gt) -
+                              c_gt * (1 - cp.e_during) + (e_lt + e_eq + e_gt) -
                               cp.m * (e_lt * cp.e_fby + e_eq * cp.e_equals + e_gt * cp.e_fin);
             xc[j] -= lc;
             xe[j] -= le;
@@ -485,7 +485,6 @@ void stream_predict(const stream_model& m, const std::vector<double>& psi_next,
 
 }  // namespace
 
-
 namespace {
 
 // --- the fast single-stream kernel ---------------------------------------------------------
@@ -539,11 +538,13 @@ inline v2d load2(const double* p) {
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-inline void store2(double* p, v2d v) { std::memcpy(p, &v, sizeof v); }
+inline void store2(double* p, v2d v) {
+  std::memcpy(p, &v, sizeof v);
+}
 
 double fused_step(const stream_model& m, const std::vector<double>& psi_next, const double* g,
-                  const double* inv_c, const double* f, double f_end, double scale,
-                  const double* a, double* out, double* end_mass, double* label_mass) {
+                  const double* inv_c, const double* f, double f_end, double scale, const double* a,
+                  double* out, double* end_mass, double* label_mass) {
   const std::size_t L = m.label_count();
   double total = 0, to_end = 0;
   for (std::size_t i = 0; i < L; ++i) {
@@ -760,8 +761,8 @@ bool engine_step(engine& e, std::span<const double> ll) {
           fast_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_q[s].data(), a.data(),
                     e.s_next[s].data(), e.s_end_mass[s].data());
         else
-          stream_predict(m, e.s_psi_next[s], e.s_cont[s], e.s_endw[s], e.s_newf[s], true,
-                         a.data(), e.s_next[s].data(), e.s_end_mass[s].data());
+          stream_predict(m, e.s_psi_next[s], e.s_cont[s], e.s_endw[s], e.s_newf[s], true, a.data(),
+                         e.s_next[s].data(), e.s_end_mass[s].data());
         std::swap(a, e.s_next[s]);
         if (e.s_dead_ends) {
           fast_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_q[s].data(), e.s_z[s].data(),
@@ -789,8 +790,9 @@ bool engine_step(engine& e, std::span<const double> ll) {
     e.contradictions.push_back(t);
   if (t < static_cast<std::int64_t>(e.history.size() / std::max<std::size_t>(ll.size(), 1)) &&
       !ll.empty()) {
-    std::copy(ll.begin(), ll.end(),
-              e.history.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(t) * ll.size()));
+    std::copy(
+        ll.begin(), ll.end(),
+        e.history.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(t) * ll.size()));
     e.recorded = t + 1;
   }
   e.seen = t + 1;
@@ -907,7 +909,9 @@ filter::~filter() = default;
 filter::filter(filter&&) noexcept = default;
 filter& filter::operator=(filter&&) noexcept = default;
 
-filter_mode filter::mode() const { return engine_->mode; }
+filter_mode filter::mode() const {
+  return engine_->mode;
+}
 std::vector<std::string> filter::notes() const {
   auto n = engine_->notes;
   if (engine_->seen > static_cast<std::int64_t>(engine_->recorded) && engine_->recorded >= 0 &&
@@ -918,14 +922,20 @@ std::vector<std::string> filter::notes() const {
     n.push_back("factorised mode: log p(X_1:t) is approximate and not corrected for dead ends");
   return n;
 }
-const tables& filter::model() const { return *engine_->t; }
-const filter_options& filter::options() const { return engine_->o; }
-void filter::reset() { reset_engine(*engine_); }
+const tables& filter::model() const {
+  return *engine_->t;
+}
+const filter_options& filter::options() const {
+  return engine_->o;
+}
+void filter::reset() {
+  reset_engine(*engine_);
+}
 bool filter::step(std::span<const double> log_likelihoods) {
   if (log_likelihoods.size() != engine_->t->label_count())
-    throw std::invalid_argument(fmt::format(
-        "filter::step: {} log-likelihoods given, the tables have {} labels",
-        log_likelihoods.size(), engine_->t->label_count()));
+    throw std::invalid_argument(
+        fmt::format("filter::step: {} log-likelihoods given, the tables have {} labels",
+                    log_likelihoods.size(), engine_->t->label_count()));
   return engine_step(*engine_, log_likelihoods);
 }
 bool filter::step(evidence_source& source) {
@@ -934,7 +944,9 @@ bool filter::step(evidence_source& source) {
   engine_step(*engine_, sc);
   return true;
 }
-std::int64_t filter::samples_seen() const { return engine_->seen; }
+std::int64_t filter::samples_seen() const {
+  return engine_->seen;
+}
 std::span<const double> filter::label_posterior(int stream) const {
   compute_beliefs(*engine_);
   return engine_->label_post.at(static_cast<std::size_t>(stream));
@@ -963,21 +975,29 @@ std::int64_t filter::composite_start(int composite) const {
   compute_beliefs(*engine_);
   return engine_->comp_start.at(static_cast<std::size_t>(composite));
 }
-double filter::log_evidence() const { return engine_->log_evidence - engine_->log_survival; }
-std::span<const std::int64_t> filter::contradictions() const { return engine_->contradictions; }
+double filter::log_evidence() const {
+  return engine_->log_evidence - engine_->log_survival;
+}
+std::span<const std::int64_t> filter::contradictions() const {
+  return engine_->contradictions;
+}
 std::size_t filter::product_state_count() const {
   std::vector<const stream_model*> all;
   for (const auto& m : engine_->streams) all.push_back(&m);
   return filter_detail::product_size(all);
 }
-std::int64_t filter::recorded() const { return engine_->recorded; }
+std::int64_t filter::recorded() const {
+  return engine_->recorded;
+}
 std::span<const double> filter::recorded_evidence(std::int64_t t) const {
   const std::size_t L = engine_->t->label_count();
   return std::span<const double>(engine_->history).subspan(static_cast<std::size_t>(t) * L, L);
 }
 
 namespace filter_detail {
-const engine& engine_of(const filter& f) { return f.detail(); }
+const engine& engine_of(const filter& f) {
+  return f.detail();
+}
 }  // namespace filter_detail
 
 }  // namespace maherp::runtime

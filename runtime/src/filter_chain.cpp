@@ -78,8 +78,7 @@ struct builder {
         const option& ou = options[u][static_cast<std::size_t>(chosen[u])];
         // Meets: the segment ending now and a segment starting now (this stream or another).
         if (ou.next >= 0)
-          w *= t.plausibility(label[s], c.streams[u]->labels[static_cast<std::size_t>(ou.next)],
-                              1);
+          w *= t.plausibility(label[s], c.streams[u]->labels[static_cast<std::size_t>(ou.next)], 1);
         if (u == s || label[u] < 0) continue;
         if (ou.next == -2) {
           // s ends, u goes on: compare starts (a larger run started earlier).
@@ -120,8 +119,13 @@ bool build_product_chain(const tables& t, const std::vector<const stream_model*>
   for (std::size_t s = 1; s < S; ++s) c.stride[s] = c.stride[s - 1] * streams[s - 1]->states;
   c.states = product_size(streams);
   if (c.states > std::numeric_limits<std::uint32_t>::max()) return false;
-  builder b{t, c, std::vector<std::vector<option>>(S), std::vector<int>(S), std::vector<int>(S),
-            std::vector<int>(S), {}};
+  builder b{t,
+            c,
+            std::vector<std::vector<option>>(S),
+            std::vector<int>(S),
+            std::vector<int>(S),
+            std::vector<int>(S),
+            {}};
   c.row.assign(c.states + 1, 0);
   c.col.clear();
   c.prob.clear();

@@ -1,9 +1,9 @@
 // Composite beliefs without an exact form: forward filtering, backward sampling of the level-0
 // past over a window of the longest composite hull, the sampler's instance search on each sample,
 // and the frequency with which the current sample lies in an instance's hull (docs/filter.md).
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
 #include "filter_detail.hpp"
 #include "maherp/runtime/sampler.hpp"
@@ -24,7 +24,8 @@ void setup_composite_monte_carlo(engine& e) {
   window += 1;
   const auto chains = chains_of(e);
   double entries = 0;
-  for (const auto* c : chains) entries += static_cast<double>(c->states) * static_cast<double>(window);
+  for (const auto* c : chains)
+    entries += static_cast<double>(c->states) * static_cast<double>(window);
   if (entries > max_ring_entries || e.o.composite_samples <= 0) {
     e.notes.push_back(fmt::format(
         "composite beliefs of multi-slot composites would keep {:.0f} MiB of forward history: "
@@ -123,7 +124,8 @@ void composite_monte_carlo(engine& e) {
         for (auto q = b; q < end; ++q) w[q - b] = a[e.mc_pred_col[k][q]] * e.mc_pred_prob[k][q];
         const std::size_t pick = draw(rng, w.data(), w.size());
         path[static_cast<std::size_t>(u - first)] =
-            pick < w.size() ? e.mc_pred_col[k][b + pick] : path[static_cast<std::size_t>(u + 1 - first)];
+            pick < w.size() ? e.mc_pred_col[k][b + pick]
+                            : path[static_cast<std::size_t>(u + 1 - first)];
       }
       // Segments of each stream of this chain; the first starts r - 1 samples before `first`.
       for (std::size_t s = 0; s < c.streams.size(); ++s) {
@@ -155,7 +157,9 @@ void composite_monte_carlo(engine& e) {
     for (const auto& x : r.intervals) {
       if (x.level == 0 || !(x.start <= now && now < x.end)) continue;
       const int ci = t.labels[static_cast<std::size_t>(x.label)].composite;
-      if (ci < 0 || e.comp_exact[static_cast<std::size_t>(ci)] || seen[static_cast<std::size_t>(ci)]) continue;
+      if (ci < 0 || e.comp_exact[static_cast<std::size_t>(ci)] ||
+          seen[static_cast<std::size_t>(ci)])
+        continue;
       seen[static_cast<std::size_t>(ci)] = 1;
       ++hits[static_cast<std::size_t>(ci)];
       starts[static_cast<std::size_t>(ci)].push_back(x.start);

@@ -17,16 +17,16 @@ inline constexpr double neg_inf = -std::numeric_limits<double>::infinity();
 // r = 1..max_i, laid out label by label, then `ended` last.
 struct stream_model {
   int stream = 0;
-  std::vector<int> labels;           // table label indices
-  std::vector<int> max_run;          // max_i
-  std::vector<std::size_t> offset;   // local index of (i, r = 1)
-  std::vector<double> hazard;        // per local state: h_i(r) (0 below min, 1 at max)
-  std::vector<double> initial;       // over labels
-  std::vector<double> transition;    // labels × (labels + 1), last column end
-  std::vector<int> state_label;      // per local state: label position, -1 for ended
-  std::vector<int> state_run;        // per local state: r, 0 for ended
-  std::size_t states = 0;            // sum_i max_i + 1
-  int max_duration = 1;              // max_i over labels
+  std::vector<int> labels;          // table label indices
+  std::vector<int> max_run;         // max_i
+  std::vector<std::size_t> offset;  // local index of (i, r = 1)
+  std::vector<double> hazard;       // per local state: h_i(r) (0 below min, 1 at max)
+  std::vector<double> initial;      // over labels
+  std::vector<double> transition;   // labels × (labels + 1), last column end
+  std::vector<int> state_label;     // per local state: label position, -1 for ended
+  std::vector<int> state_run;       // per local state: r, 0 for ended
+  std::size_t states = 0;           // sum_i max_i + 1
+  int max_duration = 1;             // max_i over labels
   std::size_t ended() const { return states - 1; }
   std::size_t label_count() const { return labels.size(); }
 };
@@ -40,10 +40,10 @@ struct product_chain {
   std::vector<const stream_model*> streams;
   std::vector<std::size_t> stride;  // x = sum_s j_s * stride_s
   std::size_t states = 0;
-  std::vector<std::uint64_t> row;   // states + 1
+  std::vector<std::uint64_t> row;  // states + 1
   std::vector<std::uint32_t> col;
   std::vector<double> prob;
-  std::vector<double> initial;      // over states (t = 0)
+  std::vector<double> initial;  // over states (t = 0)
   bool has_dead_ends = false;
   std::size_t local(std::size_t x, std::size_t s) const {
     return (x / stride[s]) % streams[s]->states;
@@ -82,7 +82,7 @@ struct engine {
 
   // Product mode.
   product_chain chain;
-  std::vector<double> alpha, next, z, znext;  // over chain.states
+  std::vector<double> alpha, next, z, znext;        // over chain.states
   std::vector<std::vector<double>> local_evidence;  // per stream, over local states
 
   // Per-stream mode (single stream exact, or factorised): alpha over local states, normalised.
@@ -92,8 +92,8 @@ struct engine {
   std::vector<std::vector<double>> s_inv_c;   // per label 1 / c_i (0 where c_i = 0)
   std::vector<std::vector<double>> s_f;       // per label evidence factor of the current step
   std::vector<std::vector<double>> s_label_mass, s_f_saved;  // per label mass of s_alpha
-  std::vector<double> s_scale;  // s_alpha[s] * s_scale[s] is the normalised belief
-  std::vector<char> s_can_end;  // the stream has a positive `end` transition
+  std::vector<double> s_scale;                  // s_alpha[s] * s_scale[s] is the normalised belief
+  std::vector<char> s_can_end;                  // the stream has a positive `end` transition
   std::vector<std::vector<double>> s_psi_next;  // per stream: labels × (labels+1): p(n|i) psi
   std::vector<std::vector<double>> s_cont, s_endw;  // per local state: cross factors (factorised)
   std::vector<std::vector<double>> s_newf;          // per label: cross factor on new segments
@@ -104,17 +104,17 @@ struct engine {
   std::vector<std::vector<cross_pair>> cross_pairs;   // [s * S + u]: L_s × L_u
 
   // Beliefs after the last step (per stream, normalised).
-  std::vector<std::vector<double>> marg;          // per stream over local states
-  std::vector<std::vector<double>> label_post;    // per stream over labels
-  std::vector<std::vector<double>> run_post;      // per stream over r - 1
+  std::vector<std::vector<double>> marg;        // per stream over local states
+  std::vector<std::vector<double>> label_post;  // per stream over labels
+  std::vector<std::vector<double>> run_post;    // per stream over r - 1
   std::vector<double> end_now, ended;
   bool beliefs_dirty = true;  // marginals are computed on first access after a step
   std::vector<std::vector<double>> comp_active, comp_error;  // per level over its labels
   std::vector<std::int64_t> comp_start;                      // per composite
   std::vector<int> comp_exact;                               // per composite: 1 exact
 
-  double log_evidence = 0;   // sum of log normalisers (joint with survival)
-  double log_survival = 0;   // log Z_t
+  double log_evidence = 0;  // sum of log normalisers (joint with survival)
+  double log_survival = 0;  // log Z_t
   std::vector<std::int64_t> contradictions;
   std::vector<double> history;  // recorded evidence, history_limit × label_count
   std::int64_t recorded = 0;

@@ -26,8 +26,8 @@ std::vector<const product_chain*> filter_detail::chains_of(const engine& e) {
   if (e.stream_chains.size() != e.streams.size()) {
     e.stream_chains.assign(e.streams.size(), {});
     for (std::size_t s = 0; s < e.streams.size(); ++s)
-      filter_detail::build_product_chain(*e.t, {&e.streams[s]}, std::numeric_limits<std::size_t>::max(),
-                                         e.stream_chains[s]);
+      filter_detail::build_product_chain(
+          *e.t, {&e.streams[s]}, std::numeric_limits<std::size_t>::max(), e.stream_chains[s]);
   }
   std::vector<const product_chain*> out;
   for (const auto& c : e.stream_chains) out.push_back(&c);
@@ -45,7 +45,8 @@ std::vector<double> belief_on(const engine& e, std::size_t k) {
 }
 
 // log-likelihood of every chain state at recorded sample t.
-void state_loglik(const engine& e, const product_chain& c, std::int64_t t, std::vector<double>& out) {
+void state_loglik(const engine& e, const product_chain& c, std::int64_t t,
+                  std::vector<double>& out) {
   const std::size_t L = e.t->label_count();
   const double* ll = e.history.data() + static_cast<std::size_t>(t) * L;
   out.assign(c.states, 0.0);
@@ -59,7 +60,8 @@ void state_loglik(const engine& e, const product_chain& c, std::int64_t t, std::
 }
 
 // Restart distribution after a contradiction: every stream starts afresh (ended streams stay).
-void restart_log(const product_chain& c, const std::vector<double>& prev_log, std::vector<double>& out) {
+void restart_log(const product_chain& c, const std::vector<double>& prev_log,
+                 std::vector<double>& out) {
   out.assign(c.states, neg_inf);
   for (std::size_t x = 0; x < c.states; ++x) {
     double w = 0;
@@ -136,7 +138,8 @@ std::vector<std::uint32_t> viterbi(const engine& e, const product_chain& c, std:
   }
   std::vector<std::uint32_t> path(static_cast<std::size_t>(T), 0);
   if (T == 0) return path;
-  std::size_t x = static_cast<std::size_t>(std::max_element(delta.begin(), delta.end()) - delta.begin());
+  std::size_t x =
+      static_cast<std::size_t>(std::max_element(delta.begin(), delta.end()) - delta.begin());
   for (std::int64_t t = T - 1; t >= 0; --t) {
     path[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(x);
     if (t == 0) break;
@@ -181,7 +184,8 @@ std::vector<double> forward_backward(const engine& e, const product_chain& c, st
       const double* a = fwd.data() + static_cast<std::size_t>(t - 1) * N;
       for (std::size_t x = 0; x < N; ++x)
         if (a[x] != 0)
-          for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k) pred[c.col[k]] += a[x] * c.prob[k];
+          for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k)
+            pred[c.col[k]] += a[x] * c.prob[k];
     }
     double* a = fwd.data() + static_cast<std::size_t>(t) * N;
     double total = 0;
@@ -216,7 +220,8 @@ std::vector<double> forward_backward(const engine& e, const product_chain& c, st
     double m = 0;
     for (std::size_t x = 0; x < N; ++x) {
       double v = 0;
-      for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k) v += c.prob[k] * f[c.col[k]] * beta[c.col[k]];
+      for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k)
+        v += c.prob[k] * f[c.col[k]] * beta[c.col[k]];
       nb[x] = v;
       m = std::max(m, v);
     }
@@ -269,7 +274,8 @@ smoothed_marginals smooth(const filter& f) {
   out.streams.assign(e.streams.size(), {});
   const auto chains = chains_of(e);
   for (std::size_t k = 0; k < chains.size(); ++k) {
-    if (static_cast<double>(chains[k]->states) * static_cast<double>(e.recorded) > max_offline_entries)
+    if (static_cast<double>(chains[k]->states) * static_cast<double>(e.recorded) >
+        max_offline_entries)
       continue;  // too large to smooth in memory: left empty
     const auto post = forward_backward(e, *chains[k], e.recorded);
     add_stream_marginals(*chains[k], post, e.recorded, streams_of(e, k), out);
@@ -336,11 +342,12 @@ std::vector<recognised_interval> map_segmentation(const filter& f) {
   for (auto& r : level0) {
     const stream_model& m = e.streams[static_cast<std::size_t>(r.stream)];
     const std::size_t W = m.label_count() + 1;
-    const auto pos = static_cast<std::size_t>(
-        std::find(m.labels.begin(), m.labels.end(), r.label) - m.labels.begin());
+    const auto pos = static_cast<std::size_t>(std::find(m.labels.begin(), m.labels.end(), r.label) -
+                                              m.labels.begin());
     const auto& rows = sm.streams[static_cast<std::size_t>(r.stream)];
     double sum = 0;
-    for (std::int64_t u = r.start; u < r.end; ++u) sum += rows[static_cast<std::size_t>(u) * W + pos];
+    for (std::int64_t u = r.start; u < r.end; ++u)
+      sum += rows[static_cast<std::size_t>(u) * W + pos];
     r.confidence = sum / static_cast<double>(r.end - r.start);
   }
   // Composite instances: the sampler's search on the MAP timeline; confidence = the smallest
@@ -456,17 +463,21 @@ prediction predict(const filter& f, std::int64_t horizon) {
         std::max_element(sp.remaining.begin(), sp.remaining.end()) - sp.remaining.begin());
     double conf = lp[cur] * sp.remaining[kr];
     std::int64_t end = now + 1 + static_cast<std::int64_t>(kr);
-    if (kr > 0) out.intervals.push_back({m.labels[cur], 0, static_cast<int>(s), now + 1, std::min(end, now + 1 + horizon), conf});
+    if (kr > 0)
+      out.intervals.push_back(
+          {m.labels[cur], 0, static_cast<int>(s), now + 1, std::min(end, now + 1 + horizon), conf});
     auto nl = static_cast<std::size_t>(
         std::max_element(sp.next_label.begin(), sp.next_label.end()) - sp.next_label.begin());
     double pn = sp.next_label[nl];
     while (end < now + 1 + horizon && nl < m.label_count()) {
       conf *= pn;
       const auto& d = t.labels[static_cast<std::size_t>(m.labels[nl])].duration;
-      const auto kd = static_cast<std::size_t>(std::max_element(d.pmf.begin(), d.pmf.end()) - d.pmf.begin());
+      const auto kd =
+          static_cast<std::size_t>(std::max_element(d.pmf.begin(), d.pmf.end()) - d.pmf.begin());
       conf *= d.pmf[kd];
       const std::int64_t len = d.min + static_cast<std::int64_t>(kd);
-      out.intervals.push_back({m.labels[nl], 0, static_cast<int>(s), end, std::min(end + len, now + 1 + horizon), conf});
+      out.intervals.push_back({m.labels[nl], 0, static_cast<int>(s), end,
+                               std::min(end + len, now + 1 + horizon), conf});
       end += len;
       // The next label after nl: the transition row weighted by psi(nl, n, meets).
       const std::size_t L = m.label_count();

@@ -15,7 +15,7 @@ namespace filter_test {
 using namespace maherp::runtime;
 
 struct bf_segment {
-  int stream, label;  // table label
+  int stream, label;        // table label
   std::int64_t start, end;  // end = -1 while open
 };
 
@@ -48,13 +48,16 @@ inline brute_force_result brute_force(const tables& t, const std::vector<std::ve
   brute_force_result out;
   out.marginal.assign(static_cast<std::size_t>(T), {});
   out.run.assign(static_cast<std::size_t>(T), {});
-  std::vector<double> joint(static_cast<std::size_t>(T), 0.0), surv(static_cast<std::size_t>(T), 0.0);
+  std::vector<double> joint(static_cast<std::size_t>(T), 0.0),
+      surv(static_cast<std::size_t>(T), 0.0);
   int maxd = 1;
   for (const auto& l : t.labels) maxd = std::max(maxd, l.duration.max);
   for (int k = 0; k < T; ++k) {
     for (int s = 0; s < S; ++s) {
-      out.marginal[static_cast<std::size_t>(k)].push_back(std::vector<double>(t.streams[static_cast<std::size_t>(s)].labels.size() + 1, 0.0));
-      out.run[static_cast<std::size_t>(k)].push_back(std::vector<double>(static_cast<std::size_t>(maxd), 0.0));
+      out.marginal[static_cast<std::size_t>(k)].push_back(
+          std::vector<double>(t.streams[static_cast<std::size_t>(s)].labels.size() + 1, 0.0));
+      out.run[static_cast<std::size_t>(k)].push_back(
+          std::vector<double>(static_cast<std::size_t>(maxd), 0.0));
     }
   }
   // Current open segment per stream: index into segs, -1 when ended.
@@ -70,7 +73,8 @@ inline brute_force_result brute_force(const tables& t, const std::vector<std::ve
     double ll = loglik;
     for (int s = 0; s < S; ++s)
       if (open[static_cast<std::size_t>(s)] >= 0)
-        ll += ev[static_cast<std::size_t>(time)][static_cast<std::size_t>(segs[static_cast<std::size_t>(open[static_cast<std::size_t>(s)])].label)];
+        ll += ev[static_cast<std::size_t>(time)][static_cast<std::size_t>(
+            segs[static_cast<std::size_t>(open[static_cast<std::size_t>(s)])].label)];
     const double w = prior * std::exp(ll);
     surv[static_cast<std::size_t>(time)] += prior;
     joint[static_cast<std::size_t>(time)] += w;
@@ -82,7 +86,8 @@ inline brute_force_result brute_force(const tables& t, const std::vector<std::ve
       } else {
         const auto& sg = segs[static_cast<std::size_t>(o)];
         m[static_cast<std::size_t>(pos_of(s, sg.label))] += w;
-        out.run[static_cast<std::size_t>(time)][static_cast<std::size_t>(s)][static_cast<std::size_t>(time - sg.start)] += w;
+        out.run[static_cast<std::size_t>(time)][static_cast<std::size_t>(s)]
+               [static_cast<std::size_t>(time - sg.start)] += w;
       }
     }
     if (time == T - 1) {
@@ -117,7 +122,8 @@ inline brute_force_result brute_force(const tables& t, const std::vector<std::ve
       const std::size_t from = static_cast<std::size_t>(pos_of(s, sg.label));
       for (std::size_t n = 0; n <= L; ++n) {
         const double p = h * st.transition(from, n);
-        if (p > 0) opts[static_cast<std::size_t>(s)].push_back({n == L ? -1 : static_cast<int>(n), p});
+        if (p > 0)
+          opts[static_cast<std::size_t>(s)].push_back({n == L ? -1 : static_cast<int>(n), p});
       }
     }
     // All combinations, their weights w(e).
@@ -128,12 +134,21 @@ inline brute_force_result brute_force(const tables& t, const std::vector<std::ve
       double w0 = 1;
       std::vector<int> e(static_cast<std::size_t>(S));
       for (int s = 0; s < S; ++s) {
-        e[static_cast<std::size_t>(s)] = opts[static_cast<std::size_t>(s)][static_cast<std::size_t>(pick[static_cast<std::size_t>(s)])].first;
-        w0 *= opts[static_cast<std::size_t>(s)][static_cast<std::size_t>(pick[static_cast<std::size_t>(s)])].second;
+        e[static_cast<std::size_t>(s)] =
+            opts[static_cast<std::size_t>(s)]
+                [static_cast<std::size_t>(pick[static_cast<std::size_t>(s)])]
+                    .first;
+        w0 *= opts[static_cast<std::size_t>(s)]
+                  [static_cast<std::size_t>(pick[static_cast<std::size_t>(s)])]
+                      .second;
       }
       // The intervals after the event: ending ones get end = now, continuing ones a later end
       // (now + 1 stands for "unknown but later"), new ones start at now.
-      struct iv { int stream, label; std::int64_t s, e; bool ending, fresh; };
+      struct iv {
+        int stream, label;
+        std::int64_t s, e;
+        bool ending, fresh;
+      };
       std::vector<iv> ivs;
       for (int s = 0; s < S; ++s) {
         const int o = open[static_cast<std::size_t>(s)];
@@ -141,7 +156,10 @@ inline brute_force_result brute_force(const tables& t, const std::vector<std::ve
         if (o < 0) continue;
         const auto& sg = segs[static_cast<std::size_t>(o)];
         ivs.push_back({s, sg.label, sg.start, c == -2 ? now + 1 : now, c != -2, false});
-        if (c >= 0) ivs.push_back({s, t.streams[static_cast<std::size_t>(s)].labels[static_cast<std::size_t>(c)], now, now + 1, false, true});
+        if (c >= 0)
+          ivs.push_back({s,
+                         t.streams[static_cast<std::size_t>(s)].labels[static_cast<std::size_t>(c)],
+                         now, now + 1, false, true});
       }
       double psi = 1;
       for (std::size_t a = 0; a < ivs.size(); ++a)
@@ -167,7 +185,9 @@ inline brute_force_result brute_force(const tables& t, const std::vector<std::ve
       }
       int s = 0;
       for (; s < S; ++s) {
-        if (++pick[static_cast<std::size_t>(s)] < static_cast<int>(opts[static_cast<std::size_t>(s)].size())) break;
+        if (++pick[static_cast<std::size_t>(s)] <
+            static_cast<int>(opts[static_cast<std::size_t>(s)].size()))
+          break;
         pick[static_cast<std::size_t>(s)] = 0;
       }
       if (s == S) break;
@@ -187,7 +207,9 @@ inline brute_force_result brute_force(const tables& t, const std::vector<std::ve
         closed.push_back({o, -1});
         if (c >= 0) {
           open[static_cast<std::size_t>(s)] = static_cast<int>(segs.size());
-          segs.push_back({s, t.streams[static_cast<std::size_t>(s)].labels[static_cast<std::size_t>(c)], now, -1});
+          segs.push_back(
+              {s, t.streams[static_cast<std::size_t>(s)].labels[static_cast<std::size_t>(c)], now,
+               -1});
         } else {
           open[static_cast<std::size_t>(s)] = -1;
         }
@@ -222,7 +244,8 @@ inline brute_force_result brute_force(const tables& t, const std::vector<std::ve
       for (double& x : m) x /= joint[static_cast<std::size_t>(k)];
     for (auto& m : out.run[static_cast<std::size_t>(k)])
       for (double& x : m) x /= joint[static_cast<std::size_t>(k)];
-    out.log_evidence.push_back(std::log(joint[static_cast<std::size_t>(k)]) - std::log(surv[static_cast<std::size_t>(k)]));
+    out.log_evidence.push_back(std::log(joint[static_cast<std::size_t>(k)]) -
+                               std::log(surv[static_cast<std::size_t>(k)]));
   }
   return out;
 }

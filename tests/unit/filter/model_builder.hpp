@@ -21,7 +21,8 @@ struct stream_spec {
   double end_weight = 0;       // weight of `end` in each transition row (0: never ends)
 };
 
-inline std::vector<double> random_simplex(std::mt19937_64& rng, std::size_t n, double floor = 0.05) {
+inline std::vector<double> random_simplex(std::mt19937_64& rng, std::size_t n,
+                                          double floor = 0.05) {
   std::uniform_real_distribution<double> u(floor, 1.0);
   std::vector<double> v(n);
   double s = 0;
@@ -53,7 +54,8 @@ inline tables random_tables(std::mt19937_64& rng, const std::vector<stream_spec>
       std::uniform_int_distribution<int> ex(0, specs[s].extra);
       lt.duration.min = mn(rng);
       lt.duration.max = lt.duration.min + ex(rng);
-      lt.duration.pmf = random_simplex(rng, static_cast<std::size_t>(lt.duration.max - lt.duration.min + 1));
+      lt.duration.pmf =
+          random_simplex(rng, static_cast<std::size_t>(lt.duration.max - lt.duration.min + 1));
       derive_duration(lt.duration);
       st.labels.push_back(static_cast<int>(t.labels.size()));
       t.levels[0].labels.push_back(static_cast<int>(t.labels.size()));
@@ -102,11 +104,14 @@ inline void add_soft(tables& t, int a, int b, relation_mask allowed, double c) {
             });
 }
 
-inline relation_mask bit(int k) { return static_cast<relation_mask>(1u << k); }
+inline relation_mask bit(int k) {
+  return static_cast<relation_mask>(1u << k);
+}
 
 // Adds a level-1 composite with the given slots (label alternatives of level 0) and relations
 // (row-major slots x slots; the diagonal must be equals), hull within [dmin, dmax] samples.
-inline int add_composite(tables& t, const std::string& name, const std::vector<std::vector<int>>& slots,
+inline int add_composite(tables& t, const std::string& name,
+                         const std::vector<std::vector<int>>& slots,
                          const std::vector<relation_mask>& relations, int dmin, int dmax) {
   if (t.levels.size() < 2) {
     level_table l1;
@@ -127,7 +132,8 @@ inline int add_composite(tables& t, const std::string& name, const std::vector<s
   c.name = name;
   c.level = 1;
   c.label = static_cast<int>(old_n);
-  for (std::size_t k = 0; k < slots.size(); ++k) c.slots.push_back({"s" + std::to_string(k), slots[k]});
+  for (std::size_t k = 0; k < slots.size(); ++k)
+    c.slots.push_back({"s" + std::to_string(k), slots[k]});
   c.relations = relations;
   c.closed = true;
   c.duration_min = dmin;

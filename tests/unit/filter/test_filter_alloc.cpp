@@ -18,11 +18,21 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t n) {
+  return operator new(n);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 using namespace filter_test;
 
@@ -38,7 +48,11 @@ TEST(FilterAllocation, StepAllocatesNothingAfterConstruction) {
   add_soft(two, two.streams[0].labels[0], two.streams[1].labels[1], bit(4), 0.8);
   const auto ev1 = random_evidence(rng, one, 50);
   const auto ev2 = random_evidence(rng, two, 50);
-  struct cse { const tables* t; const std::vector<std::vector<double>>* ev; filter_mode m; };
+  struct cse {
+    const tables* t;
+    const std::vector<std::vector<double>>* ev;
+    filter_mode m;
+  };
   for (const cse& c : {cse{&one, &ev1, filter_mode::automatic}, cse{&two, &ev2, filter_mode::exact},
                        cse{&two, &ev2, filter_mode::factorised}}) {
     filter_options o;
@@ -50,7 +64,8 @@ TEST(FilterAllocation, StepAllocatesNothingAfterConstruction) {
     const long before = allocations.load();
     double sink = 0;
     for (std::size_t k = 0; k < c.ev->size(); ++k) {
-      f.step(k == 20 ? std::span<const double>(contradicting) : std::span<const double>((*c.ev)[k]));
+      f.step(k == 20 ? std::span<const double>(contradicting)
+                     : std::span<const double>((*c.ev)[k]));
       sink += f.label_posterior(0)[0] + f.log_evidence() + f.end_now_probability(0) +
               f.run_length_posterior(0)[0] + f.stream_ended_probability(0);
     }

@@ -27,7 +27,8 @@ tables two_stream_model(std::mt19937_64& rng, int variant) {
   auto t = random_tables(rng, {a, b});
   const int a0 = t.streams[0].labels[0], a1 = t.streams[0].labels[1];
   const int b0 = t.streams[1].labels[0], b1 = t.streams[1].labels[1];
-  add_hard(t, a0, b0, static_cast<relation_mask>(all_relations & ~(bit(2) | bit(9) | bit(3) | bit(10))));
+  add_hard(t, a0, b0,
+           static_cast<relation_mask>(all_relations & ~(bit(2) | bit(9) | bit(3) | bit(10))));
   add_soft(t, a1, b1, bit(11), 0.9);
   add_soft(t, a0, b1, bit(1), 0.7);
   if (variant == 3) add_hard(t, a1, a0, static_cast<relation_mask>(all_relations & ~bit(1)));
@@ -45,7 +46,8 @@ void expect_matches(const tables& t, const std::vector<std::vector<double>>& ev,
     for (std::size_t s = 0; s < t.streams.size(); ++s) {
       const auto lp = f.label_posterior(static_cast<int>(s));
       const auto& ref = bf.marginal[k][s];
-      for (std::size_t i = 0; i < lp.size(); ++i) EXPECT_NEAR(lp[i], ref[i], 1e-9) << "t " << k << " s " << s;
+      for (std::size_t i = 0; i < lp.size(); ++i)
+        EXPECT_NEAR(lp[i], ref[i], 1e-9) << "t " << k << " s " << s;
       EXPECT_NEAR(f.stream_ended_probability(static_cast<int>(s)), ref.back(), 1e-9);
       const auto rl = f.run_length_posterior(static_cast<int>(s));
       for (std::size_t r = 0; r < rl.size(); ++r) EXPECT_NEAR(rl[r], bf.run[k][s][r], 1e-9);
@@ -67,7 +69,8 @@ TEST(FilterBruteForce, SingleStreamExact) {
     auto t = random_tables(rng, {sp});
     if (trial >= 2) {
       add_soft(t, t.streams[0].labels[0], t.streams[0].labels[1], bit(1), 0.9);
-      add_hard(t, t.streams[0].labels[2], t.streams[0].labels[0], static_cast<relation_mask>(all_relations & ~bit(1)));
+      add_hard(t, t.streams[0].labels[2], t.streams[0].labels[0],
+               static_cast<relation_mask>(all_relations & ~bit(1)));
     }
     auto ev = random_evidence(rng, t, 9);
     SCOPED_TRACE(trial);

@@ -24,7 +24,8 @@ struct naive_forward {
   naive_forward(const tables& tt) : t(tt), st(tt.streams[0]) {}
 
   double hazard(int i, int r) const {
-    const auto& d = t.labels[static_cast<std::size_t>(st.labels[static_cast<std::size_t>(i)])].duration;
+    const auto& d =
+        t.labels[static_cast<std::size_t>(st.labels[static_cast<std::size_t>(i)])].duration;
     if (r < d.min) return 0;
     if (r >= d.max) return 1;
     double surv = 0;
@@ -44,14 +45,17 @@ struct naive_forward {
       double W = 1 - h;
       for (int n = 0; n <= L; ++n) {
         double x = h * st.transition(static_cast<std::size_t>(i), static_cast<std::size_t>(n));
-        if (n < L) x *= t.plausibility(st.labels[static_cast<std::size_t>(i)], st.labels[static_cast<std::size_t>(n)], 1);
+        if (n < L)
+          x *= t.plausibility(st.labels[static_cast<std::size_t>(i)],
+                              st.labels[static_cast<std::size_t>(n)], 1);
         w.push_back(x);
         W += x;
       }
       if (W <= 0) continue;  // dead end
       if (1 - h > 0) out[{i, r + 1}] += mass * (1 - h) / W;
       for (int n = 0; n < L; ++n)
-        if (w[static_cast<std::size_t>(n)] > 0) out[{n, 1}] += mass * w[static_cast<std::size_t>(n)] / W;
+        if (w[static_cast<std::size_t>(n)] > 0)
+          out[{n, 1}] += mass * w[static_cast<std::size_t>(n)] / W;
       out_e += mass * w[static_cast<std::size_t>(L)] / W;
     }
     a = out;
@@ -108,12 +112,14 @@ void compare(const tables& t, const std::vector<std::vector<double>>& ev, filter
     const auto lp = f.label_posterior(0);
     const auto rp = ref.label_posterior();
     ASSERT_EQ(lp.size(), rp.size());
-    for (std::size_t i = 0; i < lp.size(); ++i) EXPECT_NEAR(lp[i], rp[i], tol) << "t " << f.samples_seen();
+    for (std::size_t i = 0; i < lp.size(); ++i)
+      EXPECT_NEAR(lp[i], rp[i], tol) << "t " << f.samples_seen();
     const auto rl = f.run_length_posterior(0);
     const auto rr = ref.run_posterior(static_cast<int>(rl.size()));
     for (std::size_t i = 0; i < rl.size(); ++i) EXPECT_NEAR(rl[i], rr[i], tol);
     EXPECT_NEAR(f.stream_ended_probability(0), ref.ended, tol);
-    EXPECT_NEAR(f.log_evidence(), ref.log_evidence(), 1e-9 * std::max(1.0, std::abs(ref.log_evidence())));
+    EXPECT_NEAR(f.log_evidence(), ref.log_evidence(),
+                1e-9 * std::max(1.0, std::abs(ref.log_evidence())));
   }
 }
 
@@ -147,7 +153,8 @@ TEST(FilterForward, SoftAndHardSameStreamRulesAndDeadEnds) {
     add_hard(t, 0, 1, static_cast<relation_mask>(all_relations & ~bit(1)));
     add_soft(t, 1, 2, bit(1), 0.8);
     if (trial % 2 == 0)
-      for (int b = 0; b < 3; ++b) add_hard(t, 2, b, static_cast<relation_mask>(all_relations & ~bit(1)));
+      for (int b = 0; b < 3; ++b)
+        add_hard(t, 2, b, static_cast<relation_mask>(all_relations & ~bit(1)));
     auto ev = random_evidence(rng, t, 30);
     SCOPED_TRACE(trial);
     compare(t, ev, filter_mode::automatic);
@@ -231,7 +238,8 @@ struct vector_source : maherp::runtime::evidence_source {
   explicit vector_source(const std::vector<std::vector<double>>& r) : rows(r) {}
   bool evidence_at(std::int64_t t, std::span<double> out) override {
     if (t < 0 || t >= static_cast<std::int64_t>(rows.size())) return false;
-    std::copy(rows[static_cast<std::size_t>(t)].begin(), rows[static_cast<std::size_t>(t)].end(), out.begin());
+    std::copy(rows[static_cast<std::size_t>(t)].begin(), rows[static_cast<std::size_t>(t)].end(),
+              out.begin());
     return true;
   }
 };
@@ -252,7 +260,8 @@ TEST(FilterForward, EvidenceSourceStepsLikeRows) {
   EXPECT_EQ(b.samples_seen(), 15);
   EXPECT_DOUBLE_EQ(a.log_evidence(), b.log_evidence());
   for (int s = 0; s < 2; ++s)
-    for (std::size_t i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(a.label_posterior(s)[i], b.label_posterior(s)[i]);
+    for (std::size_t i = 0; i < 3; ++i)
+      EXPECT_DOUBLE_EQ(a.label_posterior(s)[i], b.label_posterior(s)[i]);
 }
 
 TEST(FilterForward, ModeChoiceAndFallback) {
@@ -290,7 +299,9 @@ TEST(FilterForward, ModeChoiceAndFallback) {
   EXPECT_NE(fallback.notes()[0].find("memory"), std::string::npos);
   std::vector<double> row(huge.label_count(), -1.0);
   EXPECT_TRUE(fallback.step(row));
-  EXPECT_NEAR(fallback.label_posterior(0)[0] + fallback.label_posterior(0)[1] + fallback.label_posterior(0)[2], 1.0, 1e-12);
+  EXPECT_NEAR(fallback.label_posterior(0)[0] + fallback.label_posterior(0)[1] +
+                  fallback.label_posterior(0)[2],
+              1.0, 1e-12);
 }
 
 TEST(FilterForward, WrongRowSizeIsRejectedAndNaNNeverEscapes) {

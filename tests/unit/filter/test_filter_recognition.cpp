@@ -73,7 +73,8 @@ TEST(FilterRecognition, ViterbiEqualsBruteForceArgmax) {
     // Fixed lag 0 at the end: the MAP labels at the last sample.
     const auto fl = fixed_lag_labels(f);
     for (const auto& sg : bf.map_segments)
-      if (sg.end == static_cast<std::int64_t>(ev.size())) EXPECT_EQ(fl[static_cast<std::size_t>(sg.stream)], sg.label);
+      if (sg.end == static_cast<std::int64_t>(ev.size()))
+        EXPECT_EQ(fl[static_cast<std::size_t>(sg.stream)], sg.label);
   }
 }
 
@@ -101,8 +102,11 @@ TEST(FilterRecognition, SmoothedMarginalsEqualBruteForcePosterior) {
         double ref = 0;
         for (const auto& [segs, w] : bf.paths)
           for (const auto& sg : segs)
-            if (sg.stream == s && sg.start <= u && u < sg.end && sg.label == t.streams[static_cast<std::size_t>(s)].labels[i]) ref += w;
-        EXPECT_NEAR(sm.streams[static_cast<std::size_t>(s)][static_cast<std::size_t>(u) * 3 + i], ref / total, 1e-9);
+            if (sg.stream == s && sg.start <= u && u < sg.end &&
+                sg.label == t.streams[static_cast<std::size_t>(s)].labels[i])
+              ref += w;
+        EXPECT_NEAR(sm.streams[static_cast<std::size_t>(s)][static_cast<std::size_t>(u) * 3 + i],
+                    ref / total, 1e-9);
       }
 }
 
@@ -189,7 +193,9 @@ TEST(FilterPrediction, MatchesMonteCarloRolloutsFromTheFilteredState) {
     const double se = std::sqrt(std::max(p * (1 - p), 1.0 / active) / active);
     EXPECT_NEAR(next[n] / active, p, 4 * se) << "n " << n;
   }
-  EXPECT_FALSE(pr.intervals.empty()) << f.label_posterior(0)[0] << " " << f.label_posterior(0)[1] << " " << f.label_posterior(0)[2] << " ended " << f.stream_ended_probability(0);
+  EXPECT_FALSE(pr.intervals.empty())
+      << f.label_posterior(0)[0] << " " << f.label_posterior(0)[1] << " " << f.label_posterior(0)[2]
+      << " ended " << f.stream_ended_probability(0);
   for (const auto& iv : pr.intervals) {
     EXPECT_GE(iv.start, 8);
     EXPECT_LE(iv.end, 8 + 20);
@@ -249,7 +255,8 @@ TEST(FilterComposites, SingleSlotBeliefMatchesPosteriorSampleFrequencies) {
   for (int k = 0; k < N; ++k) {
     const auto& segs = bf.paths[pick(rng)].first;
     sample_result r;
-    for (const auto& sg : segs) r.intervals.push_back({sg.label, 0, sg.stream, sg.start, sg.end, {}});
+    for (const auto& sg : segs)
+      r.intervals.push_back({sg.label, 0, sg.stream, sg.start, sg.end, {}});
     find_composite_instances(t, r, 20000);
     for (const auto& x : r.intervals)
       if (x.level == 1 && x.start <= 8 && 8 < x.end) {
@@ -271,11 +278,13 @@ TEST(FilterComposites, SingleSlotBeliefMatchesPosteriorSampleFrequencies) {
 namespace {
 
 // P(sample T - 1 lies in the hull of an instance of composite c) over the brute-force posterior.
-double posterior_active(const tables& t, const brute_force_result& bf, int composite, std::int64_t now) {
+double posterior_active(const tables& t, const brute_force_result& bf, int composite,
+                        std::int64_t now) {
   double hit = 0, total = 0;
   for (const auto& [segs, w] : bf.paths) {
     sample_result r;
-    for (const auto& sg : segs) r.intervals.push_back({sg.label, 0, sg.stream, sg.start, sg.end, {}});
+    for (const auto& sg : segs)
+      r.intervals.push_back({sg.label, 0, sg.stream, sg.start, sg.end, {}});
     find_composite_instances(t, r, 20000);
     total += w;
     for (const auto& x : r.intervals)

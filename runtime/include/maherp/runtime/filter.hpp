@@ -64,8 +64,8 @@ class filter {
   filter(const filter&) = delete;
   filter& operator=(const filter&) = delete;
 
-  filter_mode mode() const;                 // exact or factorised: what runs
-  std::vector<std::string> notes() const;   // e.g. "exact mode too large: factorised"
+  filter_mode mode() const;                // exact or factorised: what runs
+  std::vector<std::string> notes() const;  // e.g. "exact mode too large: factorised"
   const tables& model() const;
   const filter_options& options() const;
   void reset();
@@ -94,8 +94,8 @@ class filter {
   std::int64_t composite_start(int composite) const;
   // Standard error of composite_active for each label of the level (0 where it is exact).
   std::span<const double> composite_active_error(int level) const;
-  double log_evidence() const;                            // log p(X_1:t)
-  std::span<const std::int64_t> contradictions() const;   // samples where recovery ran
+  double log_evidence() const;                           // log p(X_1:t)
+  std::span<const std::int64_t> contradictions() const;  // samples where recovery ran
   // Product states of exact mode for these tables (what exact_state_limit is compared with).
   std::size_t product_state_count() const;
 
@@ -116,7 +116,7 @@ class filter {
 struct recognised_interval {
   int label;
   int level;
-  int stream;  // -1 for composites
+  int stream;               // -1 for composites
   std::int64_t start, end;  // half-open, samples
   double confidence;
 };
@@ -141,7 +141,8 @@ struct stream_prediction {
   // remaining[k] = P(the current segment's last sample is t + k | X_1:t), k = 0..Dmax-1
   // (conditioned on the stream being active).
   std::vector<double> remaining;
-  std::vector<double> next_label;  // over stream labels + end (conditioned on the stream being active)
+  std::vector<double>
+      next_label;  // over stream labels + end (conditioned on the stream being active)
 };
 struct prediction {
   std::vector<stream_prediction> streams;
