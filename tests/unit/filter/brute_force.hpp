@@ -250,4 +250,75 @@ inline brute_force_result brute_force(const tables& t, const std::vector<std::ve
   return out;
 }
 
+// The events from a joint state (per stream the open segment's label and start, label -1 when
+// ended) at the boundary `now` (ending segments end at now), with their weights w(e) (chain times
+// psi of the pairs decided, relations from the endpoints). Per stream: -3 stays ended, -2
+// continues, -1 ends the stream, n >= 0 a new segment of label position n.
+inline std::vector<std::pair<std::vector<int>, double>> bf_events(
+    const tables& t, const std::vector<std::pair<int, std::int64_t>>& open, std::int64_t now) {
+  const std::size_t S = open.size();
+  std::vector<std::vector<std::pair<int, double>>> opts(S);
+  for (std::size_t s = 0; s < S; ++s) {
+    const auto [label, start] = open[s];
+    if (label < 0) {
+      opts[s].push_back({-3, 1.0});
+      continue;
+    }
+    const auto& st = t.streams[s];
+    const double h = bf_hazard(t, label, static_cast<int>(now - start));
+    if (h < 1) opts[s].push_back({-2, 1 - h});
+    const std::size_t L = st.labels.size();
+    const auto from = static_cast<std::size_t>(
+        std::find(st.labels.begin(), st.labels.end(), label) - st.labels.begin());
+    for (std::size_t n = 0; n <= L; ++n) {
+      const double p = h * st.transition(from, n);
+      if (p > 0) opts[s].push_back({n == L ? -1 : static_cast<int>(n), p});
+    }
+  }
+  std::vector<std::pair<std::vector<int>, double>> out;
+  std::vector<std::size_t> pick(S, 0);
+  while (true) {
+    std::vector<int> e(S);
+    double w = 1;
+    for (std::size_t s = 0; s < S; ++s) {
+      e[s] = opts[s][pick[s]].first;
+      w *= opts[s][pick[s]].second;
+    }
+    struct iv {
+      int stream, label;
+      std::int64_t s, e;
+      bool ending, fresh;
+    };
+    std::vector<iv> ivs;
+    for (std::size_t s = 0; s < S; ++s) {
+      if (open[s].first < 0) continue;
+      ivs.push_back({static_cast<int>(s), open[s].first, open[s].second, e[s] == -2 ? now + 1 : now,
+                     e[s] != -2, false});
+      if (e[s] >= 0)
+        ivs.push_back({static_cast<int>(s), t.streams[s].labels[static_cast<std::size_t>(e[s])],
+                       now, now + 1, false, true});
+    }
+    for (std::size_t a = 0; a < ivs.size(); ++a)
+      for (std::size_t b = a + 1; b < ivs.size(); ++b) {
+        const auto &x = ivs[a], &y = ivs[b];
+        bool decided;
+        if (x.fresh && y.fresh) continue;
+        if (x.fresh || y.fresh)
+          decided = (x.fresh ? y : x).ending;
+        else
+          decided = x.stream != y.stream && (x.ending || y.ending);
+        if (decided)
+          w *= t.plausibility(x.label, y.label, basic_relation_between(x.s, x.e, y.s, y.e));
+      }
+    if (w > 0) out.emplace_back(e, w);
+    std::size_t s = 0;
+    for (; s < S; ++s) {
+      if (++pick[s] < opts[s].size()) break;
+      pick[s] = 0;
+    }
+    if (s == S) break;
+  }
+  return out;
+}
+
 }  // namespace filter_test

@@ -75,6 +75,16 @@ TEST(FilterRecognition, ViterbiEqualsBruteForceArgmax) {
     for (const auto& sg : bf.map_segments)
       if (sg.end == static_cast<std::int64_t>(ev.size()))
         EXPECT_EQ(fl[static_cast<std::size_t>(sg.stream)], sg.label);
+    // Lag 2: the MAP label at sample T - 3 given the evidence up to T - 1.
+    filter_options lagged;
+    lagged.lag = 2;
+    filter g(t, lagged);
+    for (const auto& row : ev) g.step(row);
+    const auto fl2 = fixed_lag_labels(g);
+    const std::int64_t at = static_cast<std::int64_t>(ev.size()) - 3;
+    for (const auto& sg : bf.map_segments)
+      if (sg.start <= at && at < sg.end)
+        EXPECT_EQ(fl2[static_cast<std::size_t>(sg.stream)], sg.label);
   }
 }
 
@@ -335,5 +345,83 @@ TEST(FilterComposites, MultiSlotBeliefsByBackwardSamplingMatchThePosterior) {
     EXPECT_NEAR(p, ref, 4 * std::max(se, 1.0 / o.composite_samples));
     EXPECT_GT(ref, 0.0);  // the case is not trivial
     EXPECT_GT(se, 0.0);
+  }
+}
+
+TEST(FilterPrediction, TwoStreamsExactMatchesJointRollouts) {
+  std::mt19937_64 rng(76);
+  stream_spec sp;
+  sp.labels = 2;
+  sp.min_hi = 2;
+  sp.extra = 3;
+  auto t = random_tables(rng, {sp, sp});
+  const int a0 = t.streams[0].labels[0], b0 = t.streams[1].labels[0];
+  const int a1 = t.streams[0].labels[1], b1 = t.streams[1].labels[1];
+  // Cross-stream rules that act on the future: a0 may not overlap b0, a1 should contain b1.
+  add_hard(t, a0, b0, static_cast<relation_mask>(all_relations & ~(bit(2) | bit(9))));
+  add_soft(t, a1, b1, bit(11), 0.9);
+  auto ev = random_evidence(rng, t, 6, 1.0);
+  const auto bf = brute_force(t, ev, true);
+  filter f(t);
+  ASSERT_EQ(f.mode(), filter_mode::exact);
+  for (const auto& row : ev) f.step(row);
+  const auto pr = predict(f, 10);
+  std::vector<double> w;
+  for (const auto& p : bf.paths) w.push_back(p.second);
+  std::discrete_distribution<std::size_t> pick(w.begin(), w.end());
+  const std::int64_t T = static_cast<std::int64_t>(ev.size());
+  const int N = 30000;
+  for (int s = 0; s < 2; ++s) {
+    std::map<int, double> rem;
+    std::vector<double> next(3, 0.0);
+    int active = 0;
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int n = 0; n < N; ++n) {
+      const auto& segs = bf.paths[pick(rng)].first;
+      std::vector<std::pair<int, std::int64_t>> open(2, {-1, 0});
+      for (const auto& sg : segs)
+        if (sg.end == T) open[static_cast<std::size_t>(sg.stream)] = {sg.label, sg.start};
+      if (open[static_cast<std::size_t>(s)].first < 0) continue;
+      // Roll the joint chain out until stream s's segment ends; a dead end rejects the draw.
+      bool dead = false;
+      for (std::int64_t now = T;; ++now) {
+        const auto events = bf_events(t, open, now);
+        double W = 0;
+        for (const auto& e : events) W += e.second;
+        if (!(W > 0)) {
+          dead = true;
+          break;
+        }
+        double v = u(rng) * W;
+        std::size_t k = 0;
+        for (; k + 1 < events.size() && v >= events[k].second; ++k) v -= events[k].second;
+        const auto& e = events[k].first;
+        if (e[static_cast<std::size_t>(s)] != -2) {
+          ++active;
+          rem[static_cast<int>(now - T)] += 1;
+          const int nx = e[static_cast<std::size_t>(s)];
+          next[nx < 0 ? 2 : static_cast<std::size_t>(nx)] += 1;
+          break;
+        }
+        for (std::size_t q = 0; q < 2; ++q) {
+          if (e[q] == -1) open[q] = {-1, 0};
+          if (e[q] >= 0) open[q] = {t.streams[q].labels[static_cast<std::size_t>(e[q])], now};
+        }
+      }
+      (void)dead;
+    }
+    ASSERT_GT(active, 1000);
+    const auto& sp2 = pr.streams[static_cast<std::size_t>(s)];
+    for (std::size_t k = 0; k < sp2.remaining.size(); ++k) {
+      const double p = sp2.remaining[k];
+      const double mc = rem.count(static_cast<int>(k)) ? rem[static_cast<int>(k)] / active : 0.0;
+      EXPECT_NEAR(mc, p, 4 * std::sqrt(std::max(p * (1 - p), 1.0 / active) / active))
+          << s << " k " << k;
+    }
+    for (std::size_t n = 0; n < 3; ++n) {
+      const double p = sp2.next_label[n];
+      EXPECT_NEAR(next[n] / active, p, 4 * std::sqrt(std::max(p * (1 - p), 1.0 / active) / active))
+          << s << " n " << n;
+    }
   }
 }
