@@ -320,6 +320,165 @@ std::vector<recognised_interval> segments_of_path(const engine& e, const product
 
 }  // namespace
 
+namespace {
+
+// The semi-Markov Viterbi over segments for one stream's own chain (per-stream mode), memory
+// O(T L) instead of the state path's O(T states): a closed segment (l, s, e) scores
+// sum_{r < d} log g_l(r) + log q_l(d) + sum_{u in [s, e)} lambda_u(l) with d = e - s, a transition
+// log(p(n | l) psi(l, n, meets)), the open last segment only its continuations (censored). The
+// recorded contradictions cut the record into independent pieces (each restarts from `initial`).
+std::vector<recognised_interval> segment_viterbi(const engine& e, std::size_t k, std::int64_t T0,
+                                                 std::int64_t T1) {
+  const stream_model& m = e.streams[k];
+  const std::size_t L = m.label_count();
+  const std::size_t LC = e.t->label_count();
+  const std::int64_t T = T1 - T0;
+  std::vector<recognised_interval> out;
+  if (T <= 0 || L == 0) return out;
+  const auto idx = [&](std::int64_t t, std::size_t l) {
+    return static_cast<std::size_t>(t) * L + l;
+  };
+  // Cumulative evidence per label, with the count of -inf apart so differences stay defined.
+  std::vector<double> cum(static_cast<std::size_t>(T + 1) * L, 0.0);
+  std::vector<std::int32_t> ninf(static_cast<std::size_t>(T + 1) * L, 0);
+  for (std::int64_t t = 0; t < T; ++t)
+    for (std::size_t l = 0; l < L; ++l) {
+      const double v =
+          e.history[static_cast<std::size_t>(T0 + t) * LC + static_cast<std::size_t>(m.labels[l])];
+      const bool minus_inf = v == neg_inf;
+      cum[idx(t + 1, l)] = cum[idx(t, l)] + (minus_inf ? 0.0 : v);
+      ninf[idx(t + 1, l)] = ninf[idx(t, l)] + (minus_inf ? 1 : 0);
+    }
+  const auto evidence = [&](std::size_t l, std::int64_t a, std::int64_t b) {
+    if (ninf[idx(b, l)] != ninf[idx(a, l)]) return neg_inf;
+    return cum[idx(b, l)] - cum[idx(a, l)];
+  };
+  // Per label: G(d) = sum_{r < d} log g(r), log q(d).
+  std::vector<std::vector<double>> G(L), Q(L);
+  for (std::size_t l = 0; l < L; ++l) {
+    const std::size_t M = static_cast<std::size_t>(m.max_run[l]);
+    G[l].assign(M + 1, 0.0);
+    Q[l].assign(M + 1, neg_inf);
+    for (std::size_t d = 1; d <= M; ++d) {
+      const std::size_t j = m.offset[l] + d - 1;
+      const double g = e.s_g[k][j], q = e.s_q[k][j];
+      G[l][d] =
+          d == 1 ? 0.0 : G[l][d - 1] + (e.s_g[k][j - 1] > 0 ? std::log(e.s_g[k][j - 1]) : neg_inf);
+      Q[l][d] = q > 0 ? std::log(q) : neg_inf;
+      (void)g;
+    }
+  }
+  std::vector<double> logt(L * (L + 1));
+  for (std::size_t i = 0; i < L; ++i)
+    for (std::size_t n = 0; n <= L; ++n) {
+      const double p = e.s_psi_next[k][i * (L + 1) + n];
+      logt[i * (L + 1) + n] = p > 0 ? std::log(p) : neg_inf;
+    }
+  // V[t][n]: best score of a segment of n starting at t; E[t][l]: of one of l ending at t.
+  std::vector<double> V(static_cast<std::size_t>(T + 1) * L, neg_inf), E(V.size(), neg_inf);
+  std::vector<std::int32_t> Ed(V.size(), 0), Vl(V.size(), -1);
+  for (std::size_t l = 0; l < L; ++l)
+    V[idx(0, l)] = m.initial[l] > 0 ? std::log(m.initial[l]) : neg_inf;
+  double best_end = neg_inf;
+  std::int64_t best_end_t = -1;
+  std::size_t best_end_l = 0;
+  for (std::int64_t t = 1; t <= T; ++t) {
+    for (std::size_t l = 0; l < L; ++l) {
+      const auto& d_tab = e.t->labels[static_cast<std::size_t>(m.labels[l])].duration;
+      const std::int64_t dmin = std::max(1, d_tab.min);
+      const std::int64_t dmax = std::min<std::int64_t>(m.max_run[l], t);
+      double best = neg_inf;
+      std::int32_t bd = 0;
+      for (std::int64_t d = dmin; d <= dmax; ++d) {
+        const double v0 = V[idx(t - d, l)];
+        if (v0 == neg_inf) continue;
+        const double v = v0 + G[l][static_cast<std::size_t>(d)] +
+                         Q[l][static_cast<std::size_t>(d)] + evidence(l, t - d, t);
+        if (v > best) {
+          best = v;
+          bd = static_cast<std::int32_t>(d);
+        }
+      }
+      E[idx(t, l)] = best;
+      Ed[idx(t, l)] = bd;
+    }
+    if (t == T) break;
+    for (std::size_t n = 0; n < L; ++n) {
+      double best = neg_inf;
+      std::int32_t bl = -1;
+      for (std::size_t l = 0; l < L; ++l) {
+        const double v = E[idx(t, l)] + logt[l * (L + 1) + n];
+        if (v > best) {
+          best = v;
+          bl = static_cast<std::int32_t>(l);
+        }
+      }
+      V[idx(t, n)] = best;
+      Vl[idx(t, n)] = bl;
+    }
+    for (std::size_t l = 0; l < L; ++l) {
+      const double v = E[idx(t, l)] + logt[l * (L + 1) + L];
+      if (v > best_end) {
+        best_end = v;
+        best_end_t = t;
+        best_end_l = l;
+      }
+    }
+  }
+  // The end: an open segment (censored) or a stream that ended.
+  double best = best_end;
+  std::int64_t start = -1;
+  std::size_t label = 0;
+  for (std::size_t l = 0; l < L; ++l)
+    for (std::int64_t d = 1; d <= std::min<std::int64_t>(m.max_run[l], T); ++d) {
+      const double v0 = V[idx(T - d, l)];
+      if (v0 == neg_inf) continue;
+      const double v = v0 + G[l][static_cast<std::size_t>(d)] + evidence(l, T - d, T);
+      if (v > best) {
+        best = v;
+        start = T - d;
+        label = l;
+      }
+    }
+  std::int64_t t = T;
+  if (start < 0) {
+    if (best_end_t < 0) return out;
+    t = best_end_t;
+    label = best_end_l;
+    const std::int32_t d = Ed[idx(t, label)];
+    start = t - d;
+  }
+  // Trace back.
+  while (true) {
+    out.push_back({m.labels[label], 0, m.stream, T0 + start, T0 + t, 0.0});
+    if (start == 0) break;
+    const std::int32_t prev = Vl[idx(start, label)];
+    if (prev < 0) break;
+    t = start;
+    label = static_cast<std::size_t>(prev);
+    start = t - Ed[idx(t, label)];
+  }
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
+// Segment Viterbi over the whole record, piece by piece between contradictions.
+std::vector<recognised_interval> segment_viterbi_all(const engine& e, std::size_t k) {
+  std::vector<recognised_interval> out;
+  std::int64_t from = 0;
+  for (std::int64_t c : e.contradictions) {
+    if (c <= from || c >= e.recorded) continue;
+    auto part = segment_viterbi(e, k, from, c);
+    out.insert(out.end(), part.begin(), part.end());
+    from = c;
+  }
+  auto part = segment_viterbi(e, k, from, e.recorded);
+  out.insert(out.end(), part.begin(), part.end());
+  return out;
+}
+
+}  // namespace
+
 std::vector<recognised_interval> map_segmentation(const filter& f) {
   const engine& e = filter_detail::engine_of(f);
   const tables& t = *e.t;
@@ -327,19 +486,34 @@ std::vector<recognised_interval> map_segmentation(const filter& f) {
   const auto chains = chains_of(e);
   smoothed_marginals sm;
   sm.streams.assign(e.streams.size(), {});
+  std::vector<char> smoothed(e.streams.size(), 0);
   for (std::size_t k = 0; k < chains.size(); ++k) {
     const product_chain& c = *chains[k];
-    if (static_cast<double>(c.states) * static_cast<double>(e.recorded) > max_offline_entries)
-      continue;
-    std::vector<bool> restarted;
-    const auto path = viterbi(e, c, e.recorded, restarted);
-    auto segs = segments_of_path(e, c, path, restarted, streams_of(e, k));
-    const auto post = forward_backward(e, c, e.recorded);
-    add_stream_marginals(c, post, e.recorded, streams_of(e, k), sm);
-    level0.insert(level0.end(), segs.begin(), segs.end());
+    const bool fits =
+        static_cast<double>(c.states) * static_cast<double>(e.recorded) <= max_offline_entries;
+    if (e.product) {
+      if (!fits) continue;
+      std::vector<bool> restarted;
+      const auto path = viterbi(e, c, e.recorded, restarted);
+      auto segs = segments_of_path(e, c, path, restarted, streams_of(e, k));
+      level0.insert(level0.end(), segs.begin(), segs.end());
+    } else {
+      auto segs = segment_viterbi_all(e, k);
+      level0.insert(level0.end(), segs.begin(), segs.end());
+    }
+    if (fits) {
+      const auto post = forward_backward(e, c, e.recorded);
+      add_stream_marginals(c, post, e.recorded, streams_of(e, k), sm);
+      for (int s : streams_of(e, k)) smoothed[static_cast<std::size_t>(s)] = 1;
+    }
   }
-  // Confidence of a segment: the mean smoothed probability of its label over its samples.
+  // Confidence of a segment: the mean smoothed probability of its label over its samples (-1
+  // where the smoothing pass would not fit in memory).
   for (auto& r : level0) {
+    if (!smoothed[static_cast<std::size_t>(r.stream)]) {
+      r.confidence = -1;
+      continue;
+    }
     const stream_model& m = e.streams[static_cast<std::size_t>(r.stream)];
     const std::size_t W = m.label_count() + 1;
     const auto pos = static_cast<std::size_t>(std::find(m.labels.begin(), m.labels.end(), r.label) -
@@ -378,6 +552,12 @@ std::vector<int> fixed_lag_labels(const filter& f) {
   const auto chains = chains_of(e);
   for (std::size_t k = 0; k < chains.size(); ++k) {
     const product_chain& c = *chains[k];
+    if (!e.product) {
+      out[k] = -1;
+      for (const auto& r : segment_viterbi_all(e, k))
+        if (r.start <= at && at < r.end) out[k] = r.label;
+      continue;
+    }
     if (static_cast<double>(c.states) * static_cast<double>(e.recorded) > max_offline_entries)
       continue;
     std::vector<bool> restarted;

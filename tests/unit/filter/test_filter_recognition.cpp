@@ -88,6 +88,26 @@ TEST(FilterRecognition, ViterbiEqualsBruteForceArgmax) {
   }
 }
 
+// Weak evidence, so that the duration and transition terms decide the argmax.
+TEST(FilterRecognition, SegmentViterbiEqualsBruteForceArgmaxUnderWeakEvidence) {
+  std::mt19937_64 rng(77);
+  for (int trial = 0; trial < 16; ++trial) {
+    stream_spec sp;
+    sp.labels = 2 + trial % 2;
+    sp.min_hi = 3;
+    sp.extra = 4;
+    sp.end_weight = trial % 4 == 3 ? 0.2 : 0.0;
+    auto t = random_tables(rng, {sp});
+    if (trial % 3 == 1) add_soft(t, t.streams[0].labels[0], t.streams[0].labels[1], bit(1), 0.2);
+    auto ev = random_evidence(rng, t, 10, 0.4);
+    const auto bf = brute_force(t, ev);
+    filter f(t);
+    for (const auto& row : ev) f.step(row);
+    SCOPED_TRACE(trial);
+    expect_same_segments(level0_of(map_segmentation(f)), bf.map_segments);
+  }
+}
+
 TEST(FilterRecognition, SmoothedMarginalsEqualBruteForcePosterior) {
   std::mt19937_64 rng(72);
   stream_spec sp;
