@@ -704,7 +704,9 @@ bool engine_step(engine& e, std::span<const double> ll) {
     e.log_evidence += lg;
   } else {
     if (t > 0 && S > 1) {
-      compute_beliefs(e);  // the other streams' beliefs at t - 1
+      // The other streams' beliefs at t - 1 (normalised: factorised streams keep scale 1).
+      for (std::size_t s = 0; s < S; ++s)
+        std::copy(e.s_alpha[s].begin(), e.s_alpha[s].end(), e.marg[s].begin());
       cross_factors(e);
     }
     for (std::size_t s = 0; s < S; ++s) {

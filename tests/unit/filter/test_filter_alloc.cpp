@@ -75,3 +75,31 @@ TEST(FilterAllocation, StepAllocatesNothingAfterConstruction) {
     EXPECT_EQ(f.contradictions().size(), 1u);
   }
 }
+
+// With a multi-slot composite the filter keeps a ring of beliefs for the composite Monte Carlo:
+// step still allocates nothing (the estimate itself runs in the accessors).
+TEST(FilterAllocation, StepWithCompositeHistoryAllocatesNothing) {
+  std::mt19937_64 rng(2);
+  stream_spec sp;
+  sp.labels = 3;
+  sp.extra = 4;
+  for (int streams = 1; streams <= 2; ++streams) {
+    auto t = random_tables(rng, std::vector<stream_spec>(static_cast<std::size_t>(streams), sp));
+    add_composite(t, "pair", {{t.streams[0].labels[0]}, {t.streams[0].labels[1]}},
+                  {equals_mask, bit(1), bit(8), equals_mask}, 2, 12);
+    const auto ev = random_evidence(rng, t, 40);
+    for (filter_mode m : {filter_mode::automatic, filter_mode::factorised}) {
+      filter_options o;
+      o.mode = m;
+      o.history = 64;
+      filter f(t, o);
+      const long before = allocations.load();
+      for (const auto& row : ev) f.step(row);
+      EXPECT_EQ(allocations.load() - before, 0) << streams << " " << filter_mode_name(m);
+      // The estimate is there when asked for.
+      const double p = f.composite_active(1)[0];
+      EXPECT_GE(p, 0.0);
+      EXPECT_LE(p, 1.0);
+    }
+  }
+}
