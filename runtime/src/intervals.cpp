@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <tuple>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -47,11 +48,15 @@ class reader {
     }
     const json* version = doc.required("version");
     if (!version) return std::nullopt;
-    if (!version->is_number_integer() || version->get<std::int64_t>() != intervals_format_version) {
-      sink_.add("/version", fmt::format("unsupported version {}: this maherp reads version {}",
-                                        detail::show_value(*version), intervals_format_version));
+    if (!version->is_number_integer() ||
+        (version->get<std::int64_t>() != intervals_format_version &&
+         version->get<std::int64_t>() != intervals_format_version_2)) {
+      sink_.add("/version", fmt::format("unsupported version {}: this maherp reads versions {} and {}",
+                                        detail::show_value(*version), intervals_format_version,
+                                        intervals_format_version_2));
       return std::nullopt;
     }
+    version_ = static_cast<int>(version->get<std::int64_t>());
 
     intervals_file file;
     if (auto task = doc.string("task")) file.task = std::move(*task);
@@ -112,11 +117,19 @@ class reader {
 
   beliefs read_beliefs(const json& v, const std::string& at) {
     beliefs b;
-    json_object o(v, at, sink_, {"track", "stream", "labels", "start", "values"},
+    json_object o(v, at, sink_, {"track", "stream", "level", "labels", "start", "values"},
                   detail::extensions::ignored, "a beliefs object");
     if (!o.ok()) return b;
     if (auto t = o.string("track")) b.track = std::move(*t);
     if (auto stream = o.string_or_null("stream")) b.stream = std::move(*stream);
+    if (o.has("level")) {
+      if (version_ < intervals_format_version_2) {
+        sink_.add(o.at("level"), "a beliefs block with a level needs version 2");
+      } else if (auto h = o.integer("level", 1, 1000)) {
+        b.level = static_cast<int>(*h);
+        if (b.stream) sink_.add(at, "a beliefs block has a stream or a level, not both");
+      }
+    }
     auto labels = o.strings("labels");
     if (labels) b.labels = std::move(*labels);
     if (auto start = o.integer("start", 0, intervals_max_sample)) b.start = *start;
@@ -153,6 +166,7 @@ class reader {
   }
 
   problem_sink& sink_;
+  int version_ = intervals_format_version;
 };
 
 std::vector<intervals_problem> to_problems(std::vector<detail::json_problem> problems) {
@@ -220,7 +234,7 @@ void validate_into(const intervals_file& file, problem_sink& sink) {
     }
   }
 
-  std::set<std::pair<std::string, std::optional<std::string>>> belief_keys;
+  std::set<std::tuple<std::string, std::optional<std::string>, std::optional<int>>> belief_keys;
   for (std::size_t k = 0; k < file.belief_sets.size() && !sink.full(); ++k) {
     const beliefs& b = file.belief_sets[k];
     std::string at = file.belief_sets.size() == 1 ? std::string("/beliefs") : child("/beliefs", k);
@@ -231,10 +245,13 @@ void validate_into(const intervals_file& file, problem_sink& sink) {
     if (b.stream && b.stream->empty()) {
       sink.add(child(at, "stream"), "a stream name must not be empty (use null for none)");
     }
-    if (!belief_keys.emplace(b.track, b.stream).second) {
+    if (!belief_keys.emplace(b.track, b.stream, b.level).second) {
       sink.add(at, fmt::format("a second beliefs entry for track '{}'{}", b.track,
-                               b.stream ? " and stream '" + *b.stream + "'" : std::string()));
+                               b.stream  ? " and stream '" + *b.stream + "'"
+                               : b.level ? fmt::format(" and level {}", *b.level)
+                                         : std::string()));
     }
+    const std::string_view reserved = b.level ? beliefs_none_column : beliefs_ended_column;
     if (b.labels.empty()) sink.add(child(at, "labels"), "must name at least one label");
     std::unordered_map<std::string, std::size_t> columns;
     for (std::size_t c = 0; c < b.labels.size(); ++c) {
@@ -243,21 +260,22 @@ void validate_into(const intervals_file& file, problem_sink& sink) {
       if (!columns.emplace(b.labels[c], c).second) {
         sink.add(lat, fmt::format("label '{}' is listed twice", b.labels[c]));
       }
-      check_known_label(b.labels[c], lat);
+      if (b.labels[c] != reserved) check_known_label(b.labels[c], lat);
     }
-    // Every level-0 label that the track shows on the believed stream(s) needs a column.
+    // Every label that the track shows on the believed stream(s) (level 0) or level needs a
+    // column.
     if (tr != track_index.end()) {
       const track& t = file.tracks[tr->second];
       std::set<std::string> missing;
       for (const auto& iv : t.intervals) {
-        if (iv.level != 0) continue;
+        if (iv.level != b.level.value_or(0)) continue;
         if (b.stream && iv.stream != b.stream) continue;
         if (!iv.label.empty() && !columns.contains(iv.label)) missing.insert(iv.label);
       }
       for (const auto& m : missing) {
         sink.add(child(at, "labels"),
-                 fmt::format("level-0 label '{}' of track '{}' has no column in the beliefs", m,
-                             b.track));
+                 fmt::format("level-{} label '{}' of track '{}' has no column in the beliefs",
+                             b.level.value_or(0), m, b.track));
       }
     }
     if (b.start < 0 || b.start > intervals_max_sample) {
@@ -346,7 +364,10 @@ std::string write_intervals(const intervals_file& file) {
   std::string out;
   out += "{\n";
   out += fmt::format("  \"format\": {},\n", dump(json(intervals_format_name)));
-  out += fmt::format("  \"version\": {},\n", intervals_format_version);
+  bool blocks = file.belief_sets.size() > 1;
+  for (const auto& b : file.belief_sets) blocks = blocks || b.level.has_value();
+  out += fmt::format("  \"version\": {},\n",
+                     blocks ? intervals_format_version_2 : intervals_format_version);
   out += fmt::format("  \"task\": {},\n", dump(json(file.task)));
   out += fmt::format("  \"dt\": {},\n", dump(json(file.dt)));
   if (file.labels) out += fmt::format("  \"labels\": {},\n", dump(json(*file.labels)));
@@ -374,6 +395,7 @@ std::string write_intervals(const intervals_file& file) {
     out += first + "{\n";
     out += fmt::format("{}  \"track\": {},\n", indent, dump(json(b.track)));
     if (b.stream) out += fmt::format("{}  \"stream\": {},\n", indent, dump(json(*b.stream)));
+    if (b.level) out += fmt::format("{}  \"level\": {},\n", indent, *b.level);
     out += fmt::format("{}  \"labels\": {},\n", indent, dump(json(b.labels)));
     out += fmt::format("{}  \"start\": {},\n", indent, b.start);
     out += indent + "  \"values\": [";
