@@ -11,8 +11,8 @@
 namespace maherp::runtime::filter_detail {
 
 namespace {
-// Doubles of forward history the Monte Carlo may keep (64 MiB).
-constexpr double max_ring_entries = 8.0 * 1024 * 1024;
+// Floats of forward history the Monte Carlo may keep (256 MiB).
+constexpr double max_ring_entries = 64.0 * 1024 * 1024;
 }  // namespace
 
 void setup_composite_monte_carlo(engine& e) {
@@ -30,7 +30,7 @@ void setup_composite_monte_carlo(engine& e) {
     e.notes.push_back(fmt::format(
         "composite beliefs of multi-slot composites would keep {:.0f} MiB of forward history: "
         "not computed",
-        entries * 8 / 1048576));
+        entries * 4 / 1048576));
     return;
   }
   e.mc_on = true;
@@ -41,7 +41,7 @@ void setup_composite_monte_carlo(engine& e) {
   e.mc_pred_prob.resize(chains.size());
   for (std::size_t k = 0; k < chains.size(); ++k) {
     const product_chain& c = *chains[k];
-    e.mc_ring[k].assign(static_cast<std::size_t>(window) * c.states, 0.0);
+    e.mc_ring[k].assign(static_cast<std::size_t>(window) * c.states, 0.0f);
     // The transpose: for every y its predecessors x with P(x -> y).
     auto& row = e.mc_pred_row[k];
     row.assign(c.states + 1, 0);
@@ -65,19 +65,20 @@ void record_composite_history(engine& e) {
   const std::size_t slot = static_cast<std::size_t>(t % e.mc_window);
   for (std::size_t k = 0; k < e.mc_ring.size(); ++k) {
     const std::size_t N = e.mc_ring[k].size() / static_cast<std::size_t>(e.mc_window);
-    double* dst = e.mc_ring[k].data() + slot * N;
+    float* dst = e.mc_ring[k].data() + slot * N;
     if (e.product) {
-      std::copy(e.alpha.begin(), e.alpha.end(), dst);
+      for (std::size_t x = 0; x < N; ++x) dst[x] = static_cast<float>(e.alpha[x]);
     } else {
       const double sc = e.s_scale[k];
-      for (std::size_t x = 0; x < N; ++x) dst[x] = e.s_alpha[k][x] * sc;
+      for (std::size_t x = 0; x < N; ++x) dst[x] = static_cast<float>(e.s_alpha[k][x] * sc);
     }
   }
 }
 
 namespace {
 
-std::size_t draw(random_source& rng, const double* w, std::size_t n) {
+template <class T>
+std::size_t draw(random_source& rng, const T* w, std::size_t n) {
   double total = 0;
   for (std::size_t i = 0; i < n; ++i) total += w[i];
   double u = rng.uniform() * total;
@@ -114,11 +115,11 @@ void composite_monte_carlo(engine& e) {
       const std::size_t span = static_cast<std::size_t>(now - first + 1);
       path.assign(span, 0);
       // x_now from the filtered belief, then x_u proportional to alpha_u(x) P(x -> x_{u+1}).
-      const double* a_now = e.mc_ring[k].data() + static_cast<std::size_t>(now % e.mc_window) * S;
+      const float* a_now = e.mc_ring[k].data() + static_cast<std::size_t>(now % e.mc_window) * S;
       path[span - 1] = static_cast<std::uint32_t>(draw(rng, a_now, S));
       for (std::int64_t u = now - 1; u >= first; --u) {
         const std::uint32_t y = path[static_cast<std::size_t>(u + 1 - first)];
-        const double* a = e.mc_ring[k].data() + static_cast<std::size_t>(u % e.mc_window) * S;
+        const float* a = e.mc_ring[k].data() + static_cast<std::size_t>(u % e.mc_window) * S;
         const auto b = e.mc_pred_row[k][y], end = e.mc_pred_row[k][y + 1];
         w.assign(static_cast<std::size_t>(end - b), 0.0);
         for (auto q = b; q < end; ++q) w[q - b] = a[e.mc_pred_col[k][q]] * e.mc_pred_prob[k][q];

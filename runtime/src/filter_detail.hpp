@@ -128,7 +128,8 @@ struct engine {
   bool mc_on = false;
   std::int64_t mc_window = 0;
   std::int64_t last_cut = 0;  // the last contradiction: backward sampling stops there
-  std::vector<std::vector<double>> mc_ring;  // per chain: mc_window x states, slot t % window
+  // Per chain: mc_window x states, slot t % window (single precision: sampling weights only).
+  std::vector<std::vector<float>> mc_ring;
   std::vector<std::vector<std::uint64_t>> mc_pred_row;  // per chain: predecessors (transpose)
   std::vector<std::vector<std::uint32_t>> mc_pred_col;
   std::vector<std::vector<double>> mc_pred_prob;
