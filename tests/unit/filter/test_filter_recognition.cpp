@@ -391,6 +391,26 @@ TEST(FilterPrediction, TwoStreamsExactMatchesJointRollouts) {
   std::discrete_distribution<std::size_t> pick(w.begin(), w.end());
   const std::int64_t T = static_cast<std::int64_t>(ev.size());
   const int N = 30000;
+  // P(end now) exactly: over the posterior paths, the probability that the next event ends the
+  // stream's current segment.
+  for (int s = 0; s < 2; ++s) {
+    double ends = 0, total = 0;
+    for (const auto& [segs, wt] : bf.paths) {
+      std::vector<std::pair<int, std::int64_t>> open(2, {-1, 0});
+      for (const auto& sg : segs)
+        if (sg.end == T) open[static_cast<std::size_t>(sg.stream)] = {sg.label, sg.start};
+      total += wt;
+      if (open[static_cast<std::size_t>(s)].first < 0) continue;
+      const auto events = bf_events(t, open, T);
+      double W = 0, e = 0;
+      for (const auto& ev2 : events) {
+        W += ev2.second;
+        if (ev2.first[static_cast<std::size_t>(s)] != -2) e += ev2.second;
+      }
+      if (W > 0) ends += wt * e / W;
+    }
+    EXPECT_NEAR(f.end_now_probability(s), ends / total, 1e-9) << s;
+  }
   for (int s = 0; s < 2; ++s) {
     std::map<int, double> rem;
     std::vector<double> next(3, 0.0);
