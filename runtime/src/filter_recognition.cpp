@@ -162,99 +162,130 @@ std::vector<std::uint32_t> viterbi(const engine& e, const product_chain& c, std:
   return path;
 }
 
-// Forward-backward over samples 0 .. T-1: per sample the posterior over chain states, row-major.
-std::vector<double> forward_backward(const engine& e, const product_chain& c, std::int64_t T) {
+// Evidence factors exp(loglik - max) of recorded sample t over the chain's states.
+void factors_at(const engine& e, const product_chain& c, std::int64_t t, std::vector<double>& ll,
+                std::vector<double>& f) {
+  state_loglik(e, c, t, ll);
+  double shift = neg_inf;
+  for (double v : ll) shift = std::max(shift, v);
+  if (shift == neg_inf) shift = 0;
+  f.resize(c.states);
+  for (std::size_t x = 0; x < c.states; ++x) f[x] = std::exp(ll[x] - shift);
+}
+
+// The normalised forward alpha_t from alpha_{t-1} (`prev`, unused at t = 0), as the filter
+// computes it on this chain, with its restart at a contradiction. Sets cut when it restarted and
+// ignored when even the restart gave the evidence no mass (then the evidence at t counts as 1).
+void forward_at(const engine& e, const product_chain& c, std::int64_t t, const double* prev,
+                double* out, std::vector<double>& ll, std::vector<double>& f,
+                std::vector<double>& pred, char& cut, char& ignored) {
   const std::size_t N = c.states;
-  std::vector<double> fwd(static_cast<std::size_t>(T) * N, 0.0), ll, scale_ll(N);
-  std::vector<bool> cut(static_cast<std::size_t>(T), false);
-  std::vector<double> pred(N);
-  std::vector<std::vector<double>> factors(static_cast<std::size_t>(T));
-  for (std::int64_t t = 0; t < T; ++t) {
-    state_loglik(e, c, t, ll);
-    double shift = neg_inf;
-    for (double v : ll) shift = std::max(shift, v);
-    if (shift == neg_inf) shift = 0;
-    auto& f = factors[static_cast<std::size_t>(t)];
-    f.resize(N);
-    for (std::size_t x = 0; x < N; ++x) f[x] = std::exp(ll[x] - shift);
-    if (t == 0) {
-      pred = c.initial;
-    } else {
-      std::fill(pred.begin(), pred.end(), 0.0);
-      const double* a = fwd.data() + static_cast<std::size_t>(t - 1) * N;
-      for (std::size_t x = 0; x < N; ++x)
-        if (a[x] != 0)
-          for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k)
-            pred[c.col[k]] += a[x] * c.prob[k];
-    }
-    double* a = fwd.data() + static_cast<std::size_t>(t) * N;
-    double total = 0;
-    for (std::size_t x = 0; x < N; ++x) total += (a[x] = pred[x] * f[x]);
+  factors_at(e, c, t, ll, f);
+  if (t == 0) {
+    pred = c.initial;
+  } else {
+    std::fill(pred.begin(), pred.end(), 0.0);
+    for (std::size_t x = 0; x < N; ++x)
+      if (prev[x] != 0)
+        for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k)
+          pred[c.col[k]] += prev[x] * c.prob[k];
+  }
+  double total = 0;
+  for (std::size_t x = 0; x < N; ++x) total += (out[x] = pred[x] * f[x]);
+  cut = ignored = 0;
+  if (!(total > 0)) {
+    cut = 1;
+    std::vector<double> rs;
+    restart_log(c, {}, rs);
+    total = 0;
+    for (std::size_t x = 0; x < N; ++x) total += (out[x] = std::exp(rs[x]) * f[x]);
     if (!(total > 0)) {
-      cut[static_cast<std::size_t>(t)] = true;
-      std::vector<double> rs;
-      restart_log(c, {}, rs);
+      ignored = 1;
       total = 0;
-      for (std::size_t x = 0; x < N; ++x) total += (a[x] = std::exp(rs[x]) * f[x]);
-      if (!(total > 0)) {
-        std::fill(f.begin(), f.end(), 1.0);
-        for (std::size_t x = 0; x < N; ++x) total += (a[x] = std::exp(rs[x]));
-      }
+      for (std::size_t x = 0; x < N; ++x) total += (out[x] = std::exp(rs[x]));
     }
-    for (std::size_t x = 0; x < N; ++x) a[x] /= total;
   }
-  // Backward: beta_{t-1}(x) = sum_y P(x -> y) f_t(y) beta_t(y), normalised; cut at restarts.
-  std::vector<double> beta(N, 1.0), nb(N);
-  for (std::int64_t t = T - 1; t >= 0; --t) {
-    double* a = fwd.data() + static_cast<std::size_t>(t) * N;
-    double z = 0;
-    for (std::size_t x = 0; x < N; ++x) z += (a[x] *= beta[x]);
-    if (z > 0)
-      for (std::size_t x = 0; x < N; ++x) a[x] /= z;
-    if (t == 0) break;
-    if (cut[static_cast<std::size_t>(t)]) {
-      std::fill(beta.begin(), beta.end(), 1.0);
-      continue;
-    }
-    const auto& f = factors[static_cast<std::size_t>(t)];
-    double m = 0;
-    for (std::size_t x = 0; x < N; ++x) {
-      double v = 0;
-      for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k)
-        v += c.prob[k] * f[c.col[k]] * beta[c.col[k]];
-      nb[x] = v;
-      m = std::max(m, v);
-    }
-    if (m > 0)
-      for (double& v : nb) v /= m;
-    std::swap(beta, nb);
-  }
-  return fwd;
+  for (std::size_t x = 0; x < N; ++x) out[x] /= total;
 }
 
-// Smoothed per-stream marginals (labels + ended) from chain posteriors.
-void add_stream_marginals(const product_chain& c, const std::vector<double>& post, std::int64_t T,
-                          const std::vector<int>& table_streams, smoothed_marginals& out) {
+// Forward-backward over samples 0 .. T-1 with checkpoints every K = ceil(sqrt(T)) samples (the
+// forward is recomputed block by block on the way back), so memory is about 2 sqrt(T) x states;
+// writes each stream's smoothed rows (labels + ended) into out.
+void smoothed_rows(const engine& e, const product_chain& c, std::int64_t T,
+                   const std::vector<int>& table_streams, smoothed_marginals& out) {
   const std::size_t N = c.states;
-  for (std::size_t s = 0; s < c.streams.size(); ++s) {
-    const stream_model& m = *c.streams[s];
-    const std::size_t W = m.label_count() + 1;
-    auto& rows = out.streams[static_cast<std::size_t>(table_streams[s])];
-    rows.assign(static_cast<std::size_t>(T) * W, 0.0);
-    for (std::int64_t t = 0; t < T; ++t) {
-      const double* p = post.data() + static_cast<std::size_t>(t) * N;
-      double* r = rows.data() + static_cast<std::size_t>(t) * W;
-      for (std::size_t x = 0; x < N; ++x) {
-        if (p[x] == 0) continue;
-        const int i = m.state_label[c.local(x, s)];
-        r[i < 0 ? W - 1 : static_cast<std::size_t>(i)] += p[x];
+  for (std::size_t s = 0; s < c.streams.size(); ++s)
+    out.streams[static_cast<std::size_t>(table_streams[s])].assign(
+        static_cast<std::size_t>(T) * (c.streams[s]->label_count() + 1), 0.0);
+  if (T <= 0) return;
+  const auto K = static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(T))));
+  const std::size_t blocks = static_cast<std::size_t>((T + K - 1) / K);
+  std::vector<std::vector<double>> checkpoint(blocks, std::vector<double>(N));
+  std::vector<char> cut(static_cast<std::size_t>(T), 0), ignored(static_cast<std::size_t>(T), 0);
+  std::vector<double> ll, f, pred(N), a(N), b(N);
+  for (std::int64_t t = 0; t < T; ++t) {
+    forward_at(e, c, t, a.data(), b.data(), ll, f, pred, cut[static_cast<std::size_t>(t)],
+               ignored[static_cast<std::size_t>(t)]);
+    std::swap(a, b);
+    if (t % K == 0) checkpoint[static_cast<std::size_t>(t / K)] = a;
+  }
+  std::vector<double> block(static_cast<std::size_t>(K) * N), beta(N, 1.0), nb(N), post(N);
+  for (std::size_t bi = blocks; bi-- > 0;) {
+    const std::int64_t b0 = static_cast<std::int64_t>(bi) * K, b1 = std::min(T, b0 + K);
+    std::copy(checkpoint[bi].begin(), checkpoint[bi].end(), block.begin());
+    for (std::int64_t t = b0 + 1; t < b1; ++t) {
+      char c1 = 0, c2 = 0;
+      forward_at(e, c, t, block.data() + static_cast<std::size_t>(t - b0 - 1) * N,
+                 block.data() + static_cast<std::size_t>(t - b0) * N, ll, f, pred, c1, c2);
+    }
+    for (std::int64_t t = b1 - 1; t >= b0; --t) {
+      const double* al = block.data() + static_cast<std::size_t>(t - b0) * N;
+      double z = 0;
+      for (std::size_t x = 0; x < N; ++x) z += (post[x] = al[x] * beta[x]);
+      if (z > 0)
+        for (double& v : post) v /= z;
+      for (std::size_t s = 0; s < c.streams.size(); ++s) {
+        const stream_model& m = *c.streams[s];
+        const std::size_t W = m.label_count() + 1;
+        double* r = out.streams[static_cast<std::size_t>(table_streams[s])].data() +
+                    static_cast<std::size_t>(t) * W;
+        for (std::size_t x = 0; x < N; ++x) {
+          if (post[x] == 0) continue;
+          const int i = m.state_label[c.local(x, s)];
+          r[i < 0 ? W - 1 : static_cast<std::size_t>(i)] += post[x];
+        }
       }
+      if (t == 0) break;
+      // beta_{t-1}(x) = sum_y P(x -> y) f_t(y) beta_t(y), normalised; cut at restarts.
+      if (cut[static_cast<std::size_t>(t)]) {
+        std::fill(beta.begin(), beta.end(), 1.0);
+        continue;
+      }
+      factors_at(e, c, t, ll, f);
+      if (ignored[static_cast<std::size_t>(t)]) std::fill(f.begin(), f.end(), 1.0);
+      double mx = 0;
+      for (std::size_t x = 0; x < N; ++x) {
+        double v = 0;
+        for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k)
+          v += c.prob[k] * f[c.col[k]] * beta[c.col[k]];
+        nb[x] = v;
+        mx = std::max(mx, v);
+      }
+      if (mx > 0)
+        for (double& v : nb) v /= mx;
+      std::swap(beta, nb);
     }
   }
 }
 
-// Memory guard for the offline passes (T x N entries).
+// Memory guard for the offline passes: T x N entries for the product Viterbi's traceback,
+// 2 sqrt(T) x N for the checkpointed smoothing.
 constexpr double max_offline_entries = 2.0e8;
+
+bool smoothing_fits(const product_chain& c, std::int64_t T) {
+  return 2.0 * std::sqrt(static_cast<double>(T) + 1) * static_cast<double>(c.states) <=
+         max_offline_entries;
+}
 
 std::vector<int> streams_of(const engine& e, std::size_t chain_index) {
   if (e.product) {
@@ -274,11 +305,8 @@ smoothed_marginals smooth(const filter& f) {
   out.streams.assign(e.streams.size(), {});
   const auto chains = chains_of(e);
   for (std::size_t k = 0; k < chains.size(); ++k) {
-    if (static_cast<double>(chains[k]->states) * static_cast<double>(e.recorded) >
-        max_offline_entries)
-      continue;  // too large to smooth in memory: left empty
-    const auto post = forward_backward(e, *chains[k], e.recorded);
-    add_stream_marginals(*chains[k], post, e.recorded, streams_of(e, k), out);
+    if (!smoothing_fits(*chains[k], e.recorded)) continue;  // too large: left empty
+    smoothed_rows(e, *chains[k], e.recorded, streams_of(e, k), out);
   }
   return out;
 }
@@ -501,9 +529,8 @@ std::vector<recognised_interval> map_segmentation(const filter& f) {
       auto segs = segment_viterbi_all(e, k);
       level0.insert(level0.end(), segs.begin(), segs.end());
     }
-    if (fits) {
-      const auto post = forward_backward(e, c, e.recorded);
-      add_stream_marginals(c, post, e.recorded, streams_of(e, k), sm);
+    if (smoothing_fits(c, e.recorded)) {
+      smoothed_rows(e, c, e.recorded, streams_of(e, k), sm);
       for (int s : streams_of(e, k)) smoothed[static_cast<std::size_t>(s)] = 1;
     }
   }

@@ -110,34 +110,77 @@ TEST(FilterRecognition, SegmentViterbiEqualsBruteForceArgmaxUnderWeakEvidence) {
 
 TEST(FilterRecognition, SmoothedMarginalsEqualBruteForcePosterior) {
   std::mt19937_64 rng(72);
+  for (int streams = 1; streams <= 2; ++streams) {
+    stream_spec sp;
+    sp.labels = 2;
+    sp.min_hi = 2;
+    sp.extra = 2;
+    sp.end_weight = streams == 1 ? 0.2 : 0.0;
+    auto t = random_tables(rng, std::vector<stream_spec>(static_cast<std::size_t>(streams), sp));
+    if (streams == 2)
+      add_hard(t, t.streams[0].labels[0], t.streams[1].labels[1],
+               static_cast<relation_mask>(all_relations & ~(bit(3) | bit(10) | bit(6))));
+    const int T = streams == 1 ? 10 : 7;
+    auto ev = random_evidence(rng, t, T, 1.5);
+    const auto bf = brute_force(t, ev, true);
+    filter f(t);
+    for (const auto& row : ev) f.step(row);
+    const auto sm = smooth(f);
+    ASSERT_EQ(sm.samples, T);
+    // Reference: label frequencies over the weighted complete paths.
+    double total = 0;
+    for (const auto& p : bf.paths) total += p.second;
+    for (int s = 0; s < streams; ++s)
+      for (int u = 0; u < T; ++u)
+        for (std::size_t i = 0; i < 2; ++i) {
+          double ref = 0;
+          for (const auto& [segs, w] : bf.paths)
+            for (const auto& sg : segs)
+              if (sg.stream == s && sg.start <= u && u < sg.end &&
+                  sg.label == t.streams[static_cast<std::size_t>(s)].labels[i])
+                ref += w;
+          EXPECT_NEAR(sm.streams[static_cast<std::size_t>(s)]
+                                [static_cast<std::size_t>(u) * 3 + static_cast<std::size_t>(i)],
+                      ref / total, 1e-9);
+        }
+  }
+}
+
+TEST(FilterRecognition, SingleStreamSmoothingEqualsBruteForcePosterior) {
+  std::mt19937_64 rng(78);
   stream_spec sp;
-  sp.labels = 2;
+  sp.labels = 3;
   sp.min_hi = 2;
-  sp.extra = 2;
-  auto t = random_tables(rng, {sp, sp});
-  add_hard(t, t.streams[0].labels[0], t.streams[1].labels[1],
-           static_cast<relation_mask>(all_relations & ~(bit(3) | bit(10) | bit(6))));
-  auto ev = random_evidence(rng, t, 7, 1.5);
+  sp.extra = 3;
+  sp.end_weight = 0.1;
+  auto t = random_tables(rng, {sp});
+  add_soft(t, t.streams[0].labels[0], t.streams[0].labels[1], bit(1), 0.8);
+  const int T = 10;  // checkpoints every 4 samples
+  auto ev = random_evidence(rng, t, T, 1.5);
+  for (auto& row : ev)
+    for (double& x : row) x += 3;  // keep the stream active
   const auto bf = brute_force(t, ev, true);
   filter f(t);
   for (const auto& row : ev) f.step(row);
   const auto sm = smooth(f);
-  ASSERT_EQ(sm.samples, 7);
-  // Reference: label frequencies over the weighted complete paths.
   double total = 0;
   for (const auto& p : bf.paths) total += p.second;
-  for (int s = 0; s < 2; ++s)
-    for (int u = 0; u < 7; ++u)
-      for (std::size_t i = 0; i < 2; ++i) {
-        double ref = 0;
-        for (const auto& [segs, w] : bf.paths)
-          for (const auto& sg : segs)
-            if (sg.stream == s && sg.start <= u && u < sg.end &&
-                sg.label == t.streams[static_cast<std::size_t>(s)].labels[i])
-              ref += w;
-        EXPECT_NEAR(sm.streams[static_cast<std::size_t>(s)][static_cast<std::size_t>(u) * 3 + i],
-                    ref / total, 1e-9);
-      }
+  for (int u = 0; u < T; ++u) {
+    std::vector<double> ref(4, 0.0);
+    for (const auto& [segs, w] : bf.paths) {
+      bool active = false;
+      for (const auto& sg : segs)
+        if (sg.start <= u && u < sg.end) {
+          const auto& L = t.streams[0].labels;
+          ref[static_cast<std::size_t>(std::find(L.begin(), L.end(), sg.label) - L.begin())] += w;
+          active = true;
+        }
+      if (!active) ref[3] += w;
+    }
+    for (std::size_t i = 0; i < 4; ++i)
+      EXPECT_NEAR(sm.streams[0][static_cast<std::size_t>(u) * 4 + i], ref[i] / total, 1e-9)
+          << u << " " << i;
+  }
 }
 
 namespace {
