@@ -162,15 +162,35 @@ std::vector<std::uint32_t> viterbi(const engine& e, const product_chain& c, std:
   return path;
 }
 
-// Evidence factors exp(loglik - max) of recorded sample t over the chain's states.
+// Evidence factors exp(loglik - max) of recorded sample t over the chain's states: one exp per
+// label and stream (shifted by the stream's largest score), then a product per state.
 void factors_at(const engine& e, const product_chain& c, std::int64_t t, std::vector<double>& ll,
                 std::vector<double>& f) {
-  state_loglik(e, c, t, ll);
-  double shift = neg_inf;
-  for (double v : ll) shift = std::max(shift, v);
-  if (shift == neg_inf) shift = 0;
-  f.resize(c.states);
-  for (std::size_t x = 0; x < c.states; ++x) f[x] = std::exp(ll[x] - shift);
+  const std::size_t L = e.t->label_count();
+  const double* row = e.history.data() + static_cast<std::size_t>(t) * L;
+  f.assign(c.states, 1.0);
+  for (std::size_t s = 0; s < c.streams.size(); ++s) {
+    const stream_model& m = *c.streams[s];
+    // Shifted by the largest label score; `ended` (score 0) capped so that it cannot overflow.
+    double shift = neg_inf;
+    for (int l : m.labels) shift = std::max(shift, row[static_cast<std::size_t>(l)]);
+    if (shift == neg_inf) shift = 0;
+    ll.assign(m.states, 0.0);
+    for (std::size_t j = 0; j < m.states; ++j) {
+      const int i = m.state_label[j];
+      if (i < 0) {
+        ll[j] = std::exp(std::min(-shift, 700.0));
+        continue;
+      }
+      const double v = row[static_cast<std::size_t>(m.labels[static_cast<std::size_t>(i)])];
+      ll[j] = j > 0 && m.state_label[j - 1] == i ? ll[j - 1] : std::exp(v - shift);
+    }
+    if (c.streams.size() == 1) {
+      std::copy(ll.begin(), ll.end(), f.begin());
+      continue;
+    }
+    for (std::size_t x = 0; x < c.states; ++x) f[x] *= ll[c.local(x, s)];
+  }
 }
 
 // The normalised forward alpha_t from alpha_{t-1} (`prev`, unused at t = 0), as the filter
@@ -507,7 +527,7 @@ std::vector<recognised_interval> segment_viterbi_all(const engine& e, std::size_
 
 }  // namespace
 
-std::vector<recognised_interval> map_segmentation(const filter& f) {
+std::vector<recognised_interval> map_segmentation(const filter& f, bool confidences) {
   const engine& e = filter_detail::engine_of(f);
   const tables& t = *e.t;
   std::vector<recognised_interval> level0;
@@ -529,7 +549,7 @@ std::vector<recognised_interval> map_segmentation(const filter& f) {
       auto segs = segment_viterbi_all(e, k);
       level0.insert(level0.end(), segs.begin(), segs.end());
     }
-    if (smoothing_fits(c, e.recorded)) {
+    if (confidences && smoothing_fits(c, e.recorded)) {
       smoothed_rows(e, c, e.recorded, streams_of(e, k), sm);
       for (int s : streams_of(e, k)) smoothed[static_cast<std::size_t>(s)] = 1;
     }

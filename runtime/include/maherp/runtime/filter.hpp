@@ -120,7 +120,9 @@ struct recognised_interval {
   std::int64_t start, end;  // half-open, samples
   double confidence;
 };
-std::vector<recognised_interval> map_segmentation(const filter& f);
+// With confidences = false the smoothing pass is skipped and every confidence is -1 (the
+// smoothing costs about three forward passes over the record).
+std::vector<recognised_interval> map_segmentation(const filter& f, bool confidences = true);
 
 // On-line recognition with the fixed lag of filter_options::lag: the MAP label of every stream
 // at sample samples_seen() - 1 - lag given the evidence so far (one entry per stream: table label
