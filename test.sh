@@ -3,7 +3,8 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 
-scripts/install-deps.sh
+# The training component is part of the suite unless MAHERP_WITH_TRAINING=0.
+MAHERP_WITH_TRAINING=${MAHERP_WITH_TRAINING:-1} scripts/install-deps.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 
 cmake --preset dev >/dev/null

@@ -9,6 +9,9 @@ packages=(
 )
 # Optional extras: clang and its sanitizer runtime build the fuzz targets.
 if [[ "${MAHERP_WITH_FUZZ:-0}" == 1 ]]; then packages+=(clang-14 libclang-rt-14-dev); fi
+# Training (maherp train): libtorch, and OpenBLAS, which Debian's libtorch then uses instead of the
+# reference BLAS (about three times faster). About 0.9 GB installed; ./test.sh asks for it.
+if [[ "${MAHERP_WITH_TRAINING:-0}" == 1 ]]; then packages+=(libtorch-dev libopenblas0-pthread); fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,240 @@
+// Training and libtorch parity: the same weights give the same outputs through Eigen and libtorch;
+// a tiny training run on simulated reaches lowers the loss and writes a loadable, reproducible file.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "../predictors/helpers.hpp"
+#include "maherp/runtime/predictors.hpp"
+#include "maherp/sim/dataset_writer.hpp"
+#include "maherp/sim/generator.hpp"
+#include "maherp/training/training.hpp"
+
+namespace {
+
+using namespace maherp;
+using namespace maherp::runtime;
+namespace fs = std::filesystem;
+
+std::vector<float> reach_like(int n, int C, double phase) {
+  std::vector<float> h(std::size_t(n) * C);
+  for (int t = 0; t < n; ++t)
+    for (int j = 0; j < C; ++j) h[std::size_t(t) * C + j] = float(0.2 + 0.4 * std::tanh(0.03 * (t - 60) + phase * j) + 0.05 * j);
+  return h;
+}
+
+// Parity on fixed inputs, with the paper's W = 100, P = 50 and realistic sizes.
+TEST(Parity, ForecasterEigenAndTorchAgreeOverFiftySteps) {
+  for (auto [d, heads, layers, ffn] : {std::array{16, 2, 1, 32}, std::array{32, 4, 2, 64}}) {
+    auto m = test::transformer_meta(transformer_forecaster_name, 3, d, heads, layers, ffn, 100, 50);
+    test::fill_random(m, std::uint64_t(d), 0.15f);
+    auto f = make_forecaster(m, "f");
+    ASSERT_TRUE(f) << f.error;
+    for (int label = 0; label < 3; ++label) {
+      auto h = reach_like(100, 3, 0.3 * label);
+      std::vector<float> eigen(150);
+      ASSERT_FALSE((*f.value)->forecast(h, label, eigen));
+      auto torch = training::torch_forecast(m, h, label, 50);
+      ASSERT_EQ(torch.size(), eigen.size());
+      double worst = 0;
+      for (std::size_t i = 0; i < eigen.size(); ++i) worst = std::max(worst, double(std::abs(eigen[i] - torch[i])));
+      EXPECT_LE(worst, 1e-5) << "d " << d << " label " << label;
+    }
+  }
+}
+
+TEST(Parity, ClassifierEigenAndTorchAgreeOnWindowsAndPrefixes) {
+  auto m = test::transformer_meta(transformer_classifier_name, 3, 32, 4, 2, 64, 10, 251);
+  test::fill_random(m, 4, 0.2f);
+  auto c = make_classifier(m, "c");
+  ASSERT_TRUE(c) << c.error;
+  for (int n : {10, 57, 251}) {
+    auto w = reach_like(n, 3, 0.1 * n);
+    std::vector<float> eigen(3);
+    ASSERT_FALSE((*c.value)->classify(w, eigen));
+    auto torch = training::torch_classify(m, w);
+    ASSERT_EQ(torch.size(), 3u);
+    for (int l = 0; l < 3; ++l) EXPECT_NEAR(eigen[l], torch[l], 1e-5) << "n " << n;
+  }
+}
+
+// A tiny data set: two labels of ten reaches each, generated once.
+class TinyTraining : public ::testing::Test {
+ protected:
+  static fs::path dir;
+  static void SetUpTestSuite() {
+    dir = fs::temp_directory_path() / ("maherp_training_test_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    sim::arm_model arm;
+    sim::generation_options g;
+    g.labels = {"I_to_A", "I_to_C"};
+    g.per_label = 10;
+    auto r = sim::generate(arm, g);
+    sim::write_options wo;
+    wo.noise = {0};
+    auto e = sim::write_dataset(dir / "data", arm, g, r, wo);
+    ASSERT_FALSE(e) << *e;
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir); }
+
+  static training::train_options tiny(std::string kind, const std::string& out) {
+    training::train_options o;
+    o.kind = std::move(kind);
+    o.data = dir / "data";
+    o.dataset = "D-0";
+    o.output = dir / out;
+    o.window = 40;
+    o.horizon = 10;
+    o.stride = 20;
+    o.epochs = 4;
+    o.patience = 10;
+    o.batch = 16;
+    o.learning_rate = 3e-3;
+    o.size = {16, 2, 1, 32};
+    o.progress = false;
+    o.command = "test";
+    return o;
+  }
+  static std::string bytes(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+};
+fs::path TinyTraining::dir;
+
+TEST_F(TinyTraining, ForecasterLowersTheLossAndWritesALoadableFile) {
+  auto o = tiny("forecaster", "f.safetensors");
+  o.progress = true;
+  training::train_report r;
+  std::ostringstream progress;
+  auto e = training::train(o, r, progress);
+  ASSERT_FALSE(e) << *e;
+  ASSERT_GE(r.epochs.size(), 2u);
+  EXPECT_LT(r.epochs.back().train_loss, r.epochs.front().train_loss);
+  EXPECT_NE(progress.str().find("epoch 1/4"), std::string::npos);
+  auto f = load_forecaster(o.output);
+  ASSERT_TRUE(f) << f.error;
+  const auto& info = (*f.value)->info();
+  EXPECT_EQ(info.labels, (std::vector<std::string>{"I_to_A", "I_to_C"}));
+  EXPECT_EQ(info.channels, (std::vector<std::string>{"q1", "q2", "q3"}));
+  EXPECT_EQ(info.window, 40);
+  EXPECT_EQ(info.horizon, 10);
+  auto file = read_model_file(o.output);
+  EXPECT_EQ(file.value->metadata.at("seed"), "1");
+  EXPECT_EQ(file.value->metadata.at("training_data").rfind("fnv1a64:", 0), 0u);
+  EXPECT_EQ(file.value->metadata.at("training_data"), r.training_data);
+}
+
+TEST_F(TinyTraining, OneThreadGivesTheSameBytesOnRerun) {
+  auto a = tiny("forecaster", "a.safetensors"), b = tiny("forecaster", "b.safetensors");
+  a.epochs = b.epochs = 2;
+  training::train_report ra, rb;
+  std::ostringstream sink;
+  ASSERT_FALSE(training::train(a, ra, sink));
+  ASSERT_FALSE(training::train(b, rb, sink));
+  EXPECT_EQ(bytes(a.output), bytes(b.output));
+  auto c = tiny("forecaster", "c.safetensors");
+  c.epochs = 2;
+  c.seed = 2;
+  training::train_report rc;
+  ASSERT_FALSE(training::train(c, rc, sink));
+  EXPECT_NE(bytes(a.output), bytes(c.output));
+}
+
+TEST_F(TinyTraining, ClassifierLowersTheLossAndWritesALoadableFile) {
+  auto o = tiny("classifier", "c.safetensors");
+  o.classes = {"reach_a", "reach_c"};
+  o.epochs = 5;
+  training::train_report r;
+  std::ostringstream sink;
+  auto e = training::train(o, r, sink);
+  ASSERT_FALSE(e) << *e;
+  EXPECT_LT(r.epochs.back().train_loss, r.epochs.front().train_loss);
+  auto c = load_classifier(o.output);
+  ASSERT_TRUE(c) << c.error;
+  EXPECT_EQ((*c.value)->info().labels, (std::vector<std::string>{"reach_a", "reach_c"}));
+  EXPECT_EQ((*c.value)->info().max_length, 251);
+  EXPECT_NEAR((*c.value)->prior()[0] + (*c.value)->prior()[1], 1.0, 1e-6);
+}
+
+TEST_F(TinyTraining, RidgeBaselineFitsItsTrainingWindowsBetterThanHoldingTheLastSample) {
+  // With no validation part every non-test trajectory is training data, and least squares cannot
+  // do worse on it than the zero weights, which hold the last sample.
+  auto o = tiny("baseline", "ridge.safetensors");
+  o.validation = 0;
+  training::train_report r;
+  std::ostringstream sink;
+  auto e = training::train(o, r, sink);
+  ASSERT_FALSE(e) << *e;
+  auto f = load_forecaster(o.output);
+  ASSERT_TRUE(f) << f.error;
+  auto d = load_dataset(dir / "data", "D-0");
+  ASSERT_TRUE(d) << d.error;
+  double ridge = 0, hold = 0;
+  for (int li = 0; li < 2; ++li) {
+    const auto& l = d.value->labels[std::size_t(li)];
+    for (std::size_t k = 0; k < l.count; ++k) {
+      if (l.test[k]) continue;
+      for (std::size_t s = 0; s + 50 <= 251; s += 20) {
+        std::vector<float> h(40 * 3), out(10 * 3);
+        for (std::size_t t = 0; t < 40; ++t)
+          for (std::size_t j = 0; j < 3; ++j) h[t * 3 + j] = float(l.angle(k, s + t, j, 251));
+        ASSERT_FALSE((*f.value)->forecast(h, li, out));
+        for (std::size_t t = 0; t < 10; ++t)
+          for (std::size_t j = 0; j < 3; ++j) {
+            const double y = l.angle(k, s + 40 + t, j, 251);
+            ridge += (out[t * 3 + j] - y) * (out[t * 3 + j] - y);
+            hold += (h[39 * 3 + j] - y) * (h[39 * 3 + j] - y);
+          }
+      }
+    }
+  }
+  EXPECT_LT(ridge, 0.5 * hold);
+  EXPECT_EQ(read_model_file(o.output).value->metadata.at("basis"), "8");
+}
+
+TEST_F(TinyTraining, ConstantVelocityBaselineGetsItsResidualCovariance) {
+  auto o = tiny("baseline", "cv.safetensors");
+  o.baseline = "constant_velocity";
+  training::train_report r;
+  std::ostringstream sink;
+  ASSERT_FALSE(training::train(o, r, sink));
+  auto f = load_forecaster(o.output);
+  ASSERT_TRUE(f) << f.error;
+  auto s = (*f.value)->residual_covariance(0);
+  EXPECT_GT(s[0], 0.0f);
+  EXPECT_LT(s[0], 1e-4f);  // one-step residuals of smooth reaches sampled at 4 ms are tiny
+}
+
+TEST_F(TinyTraining, BadInputIsReportedAndNothingIsWritten) {
+  std::ostringstream sink;
+  training::train_report r;
+  auto o = tiny("forecaster", "bad.safetensors");
+  o.labels = {"I_to_A", "B_to_C"};
+  auto e = training::train(o, r, sink);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find("no label 'B_to_C'"), std::string::npos) << *e;
+  o = tiny("forecaster", "bad.safetensors");
+  o.data = dir / "missing";
+  e = training::train(o, r, sink);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find("missing"), std::string::npos) << *e;
+  o = tiny("forecaster", "bad.safetensors");
+  o.window = 245;
+  e = training::train(o, r, sink);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find("W + P = 255 is longer than the trajectories"), std::string::npos) << *e;
+  o = tiny("forecaster", "bad.safetensors");
+  volatile bool stop = true;
+  e = training::train(o, r, sink, &stop);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find("interrupted: nothing written"), std::string::npos) << *e;
+  EXPECT_FALSE(fs::exists(dir / "bad.safetensors"));
+}
+
+}  // namespace

@@ -1,0 +1,86 @@
+// Training of predictors (libtorch for the Transformers, closed form for the baselines) on the
+// simulator's data sets, and libtorch reference inference on model files (parity, benchmarks).
+// No libtorch type appears here: only training/src/torch_*.cpp include libtorch.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <ostream>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "maherp/runtime/dataset.hpp"
+#include "maherp/runtime/model_file.hpp"
+
+namespace maherp::training {
+
+struct transformer_size {
+  int d_model = 32, heads = 4, layers = 2, ffn = 64;
+};
+
+struct train_options {
+  std::string kind;  // forecaster, classifier, baseline
+  std::filesystem::path data;
+  std::string dataset = "D-0";
+  std::vector<std::string> labels;   // data-set labels used (all when empty)
+  std::vector<std::string> classes;  // classifier: class name per label (the labels when empty)
+  std::filesystem::path output;
+  std::string baseline = "dct_ridge";  // baseline: dct_ridge or constant_velocity
+  int basis = 8;                       // dct_ridge: DCT coefficients per channel
+  double ridge = 1e-6;                 // dct_ridge: penalty lambda
+  int window = 100, horizon = 50;      // forecasters: W and P
+  int classifier_window = 10;          // classifier: the sliding window it is trained for
+  int stride = 10;                     // samples between consecutive training windows
+  int epochs = 20, batch = 64, patience = 3;
+  double learning_rate = 1e-3;
+  double validation = 0.1;             // fraction of the training trajectories held out
+  int max_trajectories = 0;            // per label, 0 for all (tiny runs and tests)
+  std::uint64_t seed = 1;
+  int threads = 1;
+  transformer_size size;
+  std::string command;                 // recorded in the metadata
+  bool progress = true;            // report epochs on the progress stream
+  bool progress_in_place = false;  // and a bar rewritten after every batch (a terminal)
+};
+
+struct epoch_record {
+  int epoch = 0;
+  double train_loss = 0, validation_loss = 0, seconds = 0;
+};
+
+struct train_report {
+  std::vector<epoch_record> epochs;
+  int best_epoch = 0;
+  std::size_t train_windows = 0, validation_windows = 0;
+  std::string training_data;  // the checksum recorded in the model
+};
+
+// Trains and writes options.output atomically. Returns a sentence naming the file, label or
+// option on failure (nothing written); a set `*interrupted` stops training at the next batch
+// and nothing is written.
+std::optional<std::string> train(const train_options& options, train_report& report, std::ostream& progress,
+                                 const volatile bool* interrupted = nullptr);
+
+// libtorch inference on a model file, written independently of the Eigen code (no KV cache: the
+// whole sequence is re-run each step). For parity tests and benchmarks.
+std::vector<float> torch_forecast(const runtime::model_file& m, std::span<const float> history, int label, int steps);
+std::vector<float> torch_classify(const runtime::model_file& m, std::span<const float> window);
+// libtorch's intra-op threads (benchmarks compare one thread with one thread).
+void set_torch_threads(int threads);
+// Loads the weights once for repeated torch inference (benchmarks).
+class torch_model {
+ public:
+  explicit torch_model(const runtime::model_file& m);
+  ~torch_model();
+  std::vector<float> forecast(std::span<const float> history, int label, int steps);
+  std::vector<float> classify(std::span<const float> window);
+
+ private:
+  struct impl;
+  impl* impl_;
+};
+
+}  // namespace maherp::training
