@@ -1,0 +1,47 @@
+#!/bin/sh
+# `maherp train` end to end: exit codes and messages on bad input, a tiny run, and Ctrl-C
+# (SIGINT) during training leaving no model file behind.
+# usage: cli_checks.sh MAHERP WORKDIR
+maherp=$1
+work=$2
+rm -rf "$work" && mkdir -p "$work" || exit 1
+fail=0
+expect() {  # expect CODE PATTERN ARGS...
+  code=$1; pattern=$2; shift 2
+  "$maherp" train "$@" >"$work/out.txt" 2>"$work/err.txt"
+  rc=$?
+  if [ "$rc" -ne "$code" ]; then echo "FAIL: train $* exited $rc, expected $code"; cat "$work/err.txt"; fail=1; return; fi
+  if ! grep -q -- "$pattern" "$work/err.txt" "$work/out.txt"; then
+    echo "FAIL: train $*: no '$pattern' in the output"; cat "$work/err.txt"; fail=1
+  fi
+}
+"$maherp" simulate --out "$work/data" --labels I_to_A --per-label 10 --noise 0 -q || { echo "FAIL: simulate"; exit 1; }
+tiny="--window 40 --horizon 10 --stride 20 --d-model 8 --heads 2 --layers 1 --ffn 16 -q"
+expect 2 "usage: maherp train" 
+expect 2 "unknown option --frobnicate" forecaster --data "$work/data" -o "$work/m" --frobnicate 1
+expect 2 "needs a whole number" forecaster --data "$work/data" -o "$work/m" --epochs many
+expect 2 "-o MODEL is required" forecaster --data "$work/data"
+expect 1 "unknown predictor kind 'lstm'" lstm --data "$work/data" -o "$work/m"
+expect 1 "$work/nowhere" forecaster --data "$work/nowhere" -o "$work/m"
+expect 1 "no label 'I_to_B'" forecaster --data "$work/data" --labels I_to_B -o "$work/m"
+expect 1 "W + P = 300 is longer" forecaster --data "$work/data" --window 250 --horizon 50 -o "$work/m"
+[ -e "$work/m" ] && { echo "FAIL: a failed run wrote $work/m"; fail=1; }
+# A corrupt data set: the checksum of its q array no longer matches.
+cp -r "$work/data" "$work/corrupt" && printf 'x' | dd of="$work/corrupt/I_to_A/q.f64" bs=1 seek=100 conv=notrunc 2>/dev/null
+expect 1 "q.f64" forecaster --data "$work/corrupt" -o "$work/m" $tiny
+expect 0 "wrote $work/ok.safetensors" forecaster --data "$work/data" -o "$work/ok.safetensors" --epochs 1 $tiny
+[ -s "$work/ok.safetensors" ] || { echo "FAIL: no model written"; fail=1; }
+# SIGINT while training: exit 1, "interrupted", no file, no temporary.
+"$maherp" train forecaster --data "$work/data" -o "$work/int.safetensors" --epochs 100000 --patience 100000 $tiny \
+  >"$work/out.txt" 2>"$work/err.txt" &
+pid=$!
+sleep 3
+kill -INT $pid
+wait $pid
+rc=$?
+[ "$rc" -eq 1 ] || { echo "FAIL: interrupted training exited $rc"; cat "$work/err.txt"; fail=1; }
+grep -q "interrupted: nothing written" "$work/err.txt" || { echo "FAIL: no interruption message"; cat "$work/err.txt"; fail=1; }
+[ -e "$work/int.safetensors" ] && { echo "FAIL: interrupted training wrote a model"; fail=1; }
+ls -a "$work" | grep -q '\.tmp\.' && { echo "FAIL: a temporary file was left behind"; fail=1; }
+[ $fail -eq 0 ] && echo "all maherp train checks passed"
+exit $fail
