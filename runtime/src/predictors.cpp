@@ -73,6 +73,8 @@ std::optional<std::string> parse_meta(const model_file& m, std::string_view sour
     auto horizon = metadata_integer(m, "horizon", 1, 4096);
     if (!horizon) return meta_error(source, "horizon", "must be a whole number in [1, 4096]");
     c.info.horizon = int(*horizon);
+    // The attention buffers are (W + P - 1)^2 floats: bounded so that no file asks for gigabytes.
+    if (c.info.window + c.info.horizon > 4097) return meta_error(source, "horizon", "makes W + P longer than 4097 samples");
     c.info.max_length = c.info.window;
   }
   const bool transformer = *arch == transformer_forecaster_name || *arch == transformer_classifier_name;
@@ -96,8 +98,8 @@ std::optional<std::string> parse_meta(const model_file& m, std::string_view sour
         if (!(x > 0)) return meta_error(source, key, "must be positive");
   }
   if (*arch == transformer_classifier_name) {
-    auto ml = metadata_integer(m, "max_length", 1, 100000);
-    if (!ml) return meta_error(source, "max_length", "must be a whole number in [1, 100000]");
+    auto ml = metadata_integer(m, "max_length", 1, 4096);
+    if (!ml) return meta_error(source, "max_length", "must be a whole number in [1, 4096]");
     c.info.max_length = int(*ml);
     if (c.info.window > c.info.max_length) return meta_error(source, "window", "must not exceed max_length");
   }
