@@ -155,5 +155,19 @@ int main(int argc, char** argv) {
               << report.epochs[std::size_t(report.best_epoch - 1)].validation_loss << ", "
               << report.epochs.back().seconds << " s per epoch";
   std::cerr << ")\n";
+  // The test split's figures (docs/models.md says how they are computed).
+  for (const auto& t : report.test) {
+    std::cerr << "  test " << t.label << " (" << t.trajectories << " trajectories):";
+    if (o.kind == "classifier") {
+      std::cerr << " accuracy " << t.vote_accuracy << " (majority of " << o.classifier_window << "-sample windows), "
+                << t.prefix_accuracy << " (whole trajectory)";
+    } else {
+      std::cerr << " RMSE";
+      for (double v : t.rmse) std::cerr << " " << v;
+      std::cerr << " rad, PCC";
+      for (double v : t.pcc) std::cerr << " " << v;
+    }
+    std::cerr << "\n";
+  }
   return 0;
 }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -183,6 +184,89 @@ std::optional<std::string> set_residual_covariance(model_file& m, const detail::
   return std::nullopt;
 }
 
+double pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  const double n = double(a.size());
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i] / n, mb += b[i] / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : std::numeric_limits<double>::quiet_NaN();
+}
+
+// The test split, read only now that the model is fixed, through the deployed Eigen predictor.
+void evaluate_forecaster(const runtime::dataset& d, const std::vector<std::string>& labels, const model_file& m,
+                         const train_options& o, train_report& report) {
+  auto f = runtime::make_forecaster(m, "model");
+  const std::size_t T = d.samples, C = d.joints.size(), W = std::size_t(o.window), P = std::size_t(o.horizon);
+  std::vector<float> h(W * C), out(P * C);
+  for (std::size_t li = 0; li < labels.size(); ++li) {
+    const auto* l = d.find(labels[li]);
+    test_figures tf;
+    tf.label = labels[li];
+    std::vector<double> se(C, 0.0), pcc_sum(C, 0.0);
+    std::vector<std::size_t> n_se(C, 0), n_pcc(C, 0);
+    for (std::size_t k = 0; k < l->count; ++k) {
+      if (!l->test[k]) continue;
+      ++tf.trajectories;
+      for (std::size_t s = 0; s + W + P <= T; s += std::size_t(o.stride)) {
+        for (std::size_t t = 0; t < W; ++t)
+          for (std::size_t j = 0; j < C; ++j) h[t * C + j] = float(l->angle(k, s + t, j, T));
+        (*f.value)->forecast(h, int(li), out);
+        for (std::size_t j = 0; j < C; ++j) {
+          std::vector<double> pred(P), truth(P);
+          for (std::size_t t = 0; t < P; ++t) {
+            pred[t] = out[t * C + j];
+            truth[t] = l->angle(k, s + W + t, j, T);
+            se[j] += (pred[t] - truth[t]) * (pred[t] - truth[t]);
+            ++n_se[j];
+          }
+          const double r = pearson(pred, truth);
+          if (std::isfinite(r)) pcc_sum[j] += r, ++n_pcc[j];
+        }
+      }
+    }
+    for (std::size_t j = 0; j < C; ++j) {
+      tf.rmse.push_back(n_se[j] ? std::sqrt(se[j] / double(n_se[j])) : 0.0);
+      tf.pcc.push_back(n_pcc[j] ? pcc_sum[j] / double(n_pcc[j]) : 0.0);
+    }
+    report.test.push_back(std::move(tf));
+  }
+}
+
+void evaluate_classifier(const runtime::dataset& d, const std::vector<std::string>& labels, const model_file& m,
+                         const train_options& o, train_report& report) {
+  auto c = runtime::make_classifier(m, "model");
+  const std::size_t T = d.samples, C = d.joints.size(), n = std::size_t(o.classifier_window), L = labels.size();
+  std::vector<float> x(T * C), p(L);
+  const auto classes = (*c.value)->info().labels;
+  for (std::size_t li = 0; li < L; ++li) {
+    const auto* l = d.find(labels[li]);
+    test_figures tf;
+    tf.label = classes[li];
+    std::size_t vote_ok = 0, prefix_ok = 0;
+    for (std::size_t k = 0; k < l->count; ++k) {
+      if (!l->test[k]) continue;
+      ++tf.trajectories;
+      for (std::size_t i = 0; i < T * C; ++i) x[i] = float(l->q[k * T * C + i]);
+      std::vector<std::size_t> votes(L, 0);
+      for (std::size_t s = 0; s + n <= T; ++s) {
+        (*c.value)->classify(std::span<const float>(x.data() + s * C, n * C), p);
+        ++votes[std::size_t(std::max_element(p.begin(), p.end()) - p.begin())];
+      }
+      vote_ok += std::size_t(std::max_element(votes.begin(), votes.end()) - votes.begin()) == li;
+      (*c.value)->classify(x, p);
+      prefix_ok += std::size_t(std::max_element(p.begin(), p.end()) - p.begin()) == li;
+    }
+    tf.vote_accuracy = tf.trajectories ? double(vote_ok) / double(tf.trajectories) : 0.0;
+    tf.prefix_accuracy = tf.trajectories ? double(prefix_ok) / double(tf.trajectories) : 0.0;
+    report.test.push_back(std::move(tf));
+  }
+}
+
 // A progress line: on a terminal rewritten in place, otherwise one line per epoch.
 struct progress_bar {
   std::ostream& os;
@@ -334,7 +418,10 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
     return f.error;
   }
   if (interrupted && *interrupted) return "interrupted: nothing written";
-  return runtime::write_model_file(o.output, m);
+  if (auto e = runtime::write_model_file(o.output, m)) return e;
+  if (is_classifier) evaluate_classifier(*d.value, labels, m, o, report);
+  else evaluate_forecaster(*d.value, labels, m, o, report);
+  return std::nullopt;
 }
 
 }  // namespace maherp::training

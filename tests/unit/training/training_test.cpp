@@ -117,6 +117,17 @@ TEST_F(TinyTraining, ForecasterLowersTheLossAndWritesALoadableFile) {
   ASSERT_GE(r.epochs.size(), 2u);
   EXPECT_LT(r.epochs.back().train_loss, r.epochs.front().train_loss);
   EXPECT_NE(progress.str().find("epoch 1/4"), std::string::npos);
+  // Windows of W + P = 50 every 20 samples: 11 per trajectory, from the 9 non-test trajectories
+  // of each label (one of them held out for validation); the test trajectory is never used.
+  EXPECT_EQ(r.train_windows + r.validation_windows, 2u * 9u * 11u);
+  EXPECT_EQ(r.validation_windows, 2u * 1u * 11u);
+  // The test split's figures come after training: one test trajectory per label.
+  ASSERT_EQ(r.test.size(), 2u);
+  for (const auto& t : r.test) {
+    EXPECT_EQ(t.trajectories, 1u);
+    ASSERT_EQ(t.rmse.size(), 3u);
+    for (double v : t.rmse) EXPECT_TRUE(std::isfinite(v) && v > 0);
+  }
   auto f = load_forecaster(o.output);
   ASSERT_TRUE(f) << f.error;
   const auto& info = (*f.value)->info();

@@ -51,7 +51,20 @@ struct epoch_record {
   double train_loss = 0, validation_loss = 0, seconds = 0;
 };
 
+// Test-split figures of a trained model (computed after training, which never reads the test
+// split). Forecasters: per label and channel, RMSE over every forecast sample and the mean
+// Pearson correlation of forecast and truth over the P steps of each window (windows every
+// `stride` samples); classifiers: per class, the accuracy of the majority vote of the sliding
+// windows and of the whole-trajectory prefix.
+struct test_figures {
+  std::string label;
+  std::size_t trajectories = 0;
+  std::vector<double> rmse, pcc;            // per channel (forecasters)
+  double vote_accuracy = 0, prefix_accuracy = 0;  // classifiers
+};
+
 struct train_report {
+  std::vector<test_figures> test;
   std::vector<epoch_record> epochs;
   int best_epoch = 0;
   std::size_t train_windows = 0, validation_windows = 0;
