@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include "maherp/runtime/predictors.hpp"
 #ifdef MAHERP_HAVE_training
@@ -36,7 +37,9 @@ model_file make(std::string_view arch, int length) {
   m.metadata["normalisation_delta_std"] = json_number_list({0.002, 0.002, 0.002});
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<float> u(-0.15f, 0.15f);
-  for (const auto& [name, shape] : *expected_tensors(m, "bench").value) {
+  auto want = expected_tensors(m, "bench");
+  if (!want) throw std::runtime_error(want.error);
+  for (const auto& [name, shape] : *want.value) {
     std::size_t n = 1;
     for (auto d : shape) n *= std::size_t(d);
     std::vector<float> v(n);
