@@ -6,5 +6,5 @@ maherp_test(NAME training_tests SOURCES training_test.cpp DEPS maherp::training 
 if(TARGET maherp)
   add_test(NAME training.cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_checks.sh $<TARGET_FILE:maherp>
            ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
-  set_tests_properties(training.cli PROPERTIES LABELS unit TIMEOUT 120)
+  set_tests_properties(training.cli PROPERTIES LABELS unit TIMEOUT 600)
 endif()

@@ -35,6 +35,7 @@ expect 0 "wrote $work/ok.safetensors" forecaster --data "$work/data" -o "$work/o
 "$maherp" train forecaster --data "$work/data" -o "$work/int.safetensors" --epochs 100000 --patience 100000 $tiny \
   >"$work/out.txt" 2>"$work/err.txt" &
 pid=$!
+trap 'kill $pid 2>/dev/null' EXIT  # never leave it running if this script is stopped
 sleep 3
 kill -INT $pid
 wait $pid
