@@ -2,6 +2,7 @@
 #   build/fuzz/tests/fuzz/fuzz_check -max_total_time=600 tests/fuzz/corpus/task
 #   build/fuzz/tests/fuzz/fuzz_tables_binary -max_total_time=600 tests/fuzz/corpus/tables_binary
 #   build/fuzz/tests/fuzz/fuzz_allen -max_total_time=600 tests/fuzz/corpus/csp
+#   build/fuzz/tests/fuzz/fuzz_model_loader -max_total_time=600 tests/fuzz/corpus/model
 # (the binary seeds are `maherp compile --format binary` of tasks/reaching.task,
 # tests/lowering/levels.task and a two-label task; the CSP seeds are tests/allen/*.csp and
 # `maherp allen --generate` networks of 6 to 40 nodes)
