@@ -12,14 +12,6 @@
 namespace maherp::compiler::allen {
 namespace {
 
-// Number of basic relations per relation; a table, since std::popcount is a library call on
-// targets without a popcount instruction enabled.
-const std::array<std::uint8_t, 8192> weight_of = [] {
-  std::array<std::uint8_t, 8192> t{};
-  for (unsigned r = 0; r < 8192; ++r) t[r] = static_cast<std::uint8_t>(weight_of[r]);
-  return t;
-}();
-
 #ifdef MAHERP_ALLEN_X86
 // The revision sweep with AVX-512 (BW): 32 pairs at a time, compositions by in-register table
 // lookup (vpermw). For a fixed left operand a, compose(a, x) = T0[x bits 0..4] | T1[x bits 5..9] |
@@ -271,24 +263,7 @@ void path_consistency::prepare(int n) {
     changed_j_.assign(static_cast<std::size_t>(n + 31) / 32, 0);
   }
   const auto cells = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
-  if (queued_.size() < cells) queued_.assign(cells, 0);
-}
-
-[[gnu::always_inline]] inline void path_consistency::push(std::uint32_t index, int weight) {
-  // A pair already queued in a heavier bucket moves to the lighter one (its old entry goes stale).
-  if (queued_[index] != 0 && queued_[index] <= weight) return;
-  queued_[index] = static_cast<std::uint8_t>(weight);
-  buckets_[weight].push_back(index);
-  if (weight < lowest_) lowest_ = weight;
-}
-
-void path_consistency::clear() {
-  for (int b = 0; b < 14; ++b) {
-    for (std::size_t h = heads_[b]; h < buckets_[b].size(); ++h) queued_[buckets_[b][h]] = 0;
-    buckets_[b].clear();
-    heads_[b] = 0;
-  }
-  lowest_ = 14;
+  queue_.reserve(cells);
 }
 
 closure_result path_consistency::run(network& net) {
@@ -301,10 +276,10 @@ closure_result path_consistency::run(network& net) {
     for (int j = i + 1; j < n; ++j) {
       const std::uint16_t r = m[i * n + j];
       if (r == 0) {
-        clear();
+        queue_.clear();
         return closure_result{false, {i, j}, -1, 0, 0};
       }
-      if (r != relation::all_bits) push(static_cast<std::uint32_t>(i * n + j), weight_of[r]);
+      if (r != relation::all_bits) queue_.push(static_cast<std::uint32_t>(i * n + j), r);
     }
   return propagate(net, nullptr);
 }
@@ -318,17 +293,17 @@ closure_result path_consistency::run(network& net, std::span<const edge> changed
     const int i = e.from < e.to ? e.from : e.to, j = e.from < e.to ? e.to : e.from;
     if (i == j) {
       if (m[i * n + i] == 0) {
-        clear();
+        queue_.clear();
         return closure_result{false, {i, i}, -1, 0, 0};
       }
       continue;
     }
     const std::uint16_t r = m[i * n + j];
     if (r == 0) {
-      clear();
+      queue_.clear();
       return closure_result{false, {i, j}, -1, 0, 0};
     }
-    if (r != relation::all_bits) push(static_cast<std::uint32_t>(i * n + j), weight_of[r]);
+    if (r != relation::all_bits) queue_.push(static_cast<std::uint32_t>(i * n + j), r);
   }
   return propagate(net, trail);
 }
@@ -348,22 +323,12 @@ closure_result path_consistency::propagate(network& net, std::vector<trail_entry
     m[k * n + x] =
         static_cast<std::uint16_t>(t.converse_low[bits & 0x7F] | t.converse_high[bits >> 7]);
     ++result.changes;
-    push(idx, weight_of[bits]);
+    queue_.push(idx, bits);
   };
 
   for (;;) {
-    // Take the first edge of the lightest non-empty bucket.
-    int b = lowest_;
-    while (b < 14 && heads_[b] == buckets_[b].size()) ++b;
-    if (b == 14) break;
-    lowest_ = b;
-    const std::uint32_t idx = buckets_[b][heads_[b]++];
-    if (heads_[b] == buckets_[b].size()) {
-      buckets_[b].clear();
-      heads_[b] = 0;
-    }
-    if (queued_[idx] != b) continue;  // stale: the pair moved to a lighter bucket
-    queued_[idx] = 0;
+    std::uint32_t idx;
+    if (!queue_.pop(idx)) break;
     ++result.revisions;
 
     const int i = static_cast<int>(idx / static_cast<std::uint32_t>(n));
@@ -472,7 +437,7 @@ closure_result path_consistency::propagate(network& net, std::vector<trail_entry
         }
       }
       if (emptied) {
-        clear();
+        queue_.clear();
         return result;
       }
       continue;
@@ -523,7 +488,7 @@ closure_result path_consistency::propagate(network& net, std::vector<trail_entry
         sweep_dense(compose_a, compose_c);
     }
     if (emptied) {
-      clear();
+      queue_.clear();
       return result;
     }
   }
