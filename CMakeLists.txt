@@ -32,6 +32,7 @@ find_package(PNG REQUIRED)
 # Only the tests, which decode the charts they check, link the codecs.
 set(MAHERP_OPENCV_DRAW_LIBS opencv_core opencv_imgproc)
 
+add_subdirectory(allen)
 add_subdirectory(grammar)
 add_subdirectory(compiler)
 add_subdirectory(runtime)

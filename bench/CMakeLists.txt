@@ -2,7 +2,7 @@
 find_package(benchmark REQUIRED)
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 set(bench_libs maherp::compiler maherp::runtime)
-foreach(optional_part allen timeline sim)
+foreach(optional_part consistency timeline sim)
   if(TARGET maherp::${optional_part})
     list(APPEND bench_libs maherp::${optional_part})
   endif()

@@ -1,7 +1,7 @@
 # maherp::runtime: tables, loaders and the recursive filter; maherp::timeline: OpenCV charts.
 file(GLOB runtime_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 maherp_library(NAME runtime SOURCES ${runtime_sources}
-  PUBLIC_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen PRIVATE_DEPS fmt::fmt PNG::PNG)
+  PUBLIC_DEPS maherp::allen nlohmann_json::nlohmann_json Eigen3::Eigen PRIVATE_DEPS fmt::fmt PNG::PNG)
 if(MAHERP_BUILD_TIMELINE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/timeline/CMakeLists.txt)
   add_subdirectory(timeline)
 endif()

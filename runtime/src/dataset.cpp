@@ -16,14 +16,6 @@
 
 namespace maherp::runtime {
 
-std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t hash) {
-  for (unsigned char c : bytes) {
-    hash ^= c;
-    hash *= 0x100000001b3ULL;
-  }
-  return hash;
-}
-
 std::string checksum_string(std::uint64_t hash) { return fmt::format("fnv1a64:{:016x}", hash); }
 
 const dataset_array* dataset_manifest::find(std::string_view label, std::string_view name,

@@ -1,37 +1,14 @@
 // The runtime tables' own arithmetic: relation masks, survival and hazard, lookups, the file hash.
 #include "maherp/runtime/tables.hpp"
 
+#include "maherp/runtime/hash.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 
 namespace maherp::runtime {
-
-relation_mask converse_mask(relation_mask r) {
-  // before..finishes (bits 0..5) <-> after..finished_by (bits 7..12); equals (bit 6) is its own.
-  const unsigned low = r & 0x3Fu, high = (r >> 7) & 0x3Fu;
-  return static_cast<relation_mask>((low << 7) | high | (r & equals_mask));
-}
-
-int basic_relation_between(std::int64_t s1, std::int64_t e1, std::int64_t s2, std::int64_t e2) {
-  if (e1 < s2) return 0;   // before
-  if (e2 < s1) return 7;   // after
-  if (e1 == s2) return 1;  // meets
-  if (e2 == s1) return 8;  // met_by
-  if (s1 == s2 && e1 == e2) return 6;
-  if (s1 == s2) return e1 < e2 ? 3 : 10;  // starts / started_by
-  if (e1 == e2) return s1 > s2 ? 5 : 12;  // finishes / finished_by
-  if (s1 < s2) return e1 < e2 ? 2 : 11;   // overlaps / contains
-  return e1 < e2 ? 4 : 9;                 // during / overlapped_by
-}
-
-std::string_view relation_name(int k) {
-  static constexpr std::array<std::string_view, relation_count> names = {
-      "before", "meets",  "overlaps",      "starts",     "during",   "finishes",   "equals",
-      "after",  "met_by", "overlapped_by", "started_by", "contains", "finished_by"};
-  return k >= 0 && k < relation_count ? names[static_cast<std::size_t>(k)] : std::string_view("?");
-}
 
 namespace {
 
@@ -101,11 +78,7 @@ std::optional<int> tables::find_label(std::string_view name) const {
 }
 
 std::string fnv1a64_hex(std::string_view bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
+  std::uint64_t h = fnv1a64(bytes);
   static constexpr char digits[] = "0123456789abcdef";
   std::string out(16, '0');
   for (int i = 15; i >= 0; --i, h >>= 4) out[static_cast<std::size_t>(i)] = digits[h & 0xF];

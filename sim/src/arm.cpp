@@ -58,16 +58,23 @@ rigid_body<T> rigid_body_terms(const arm_parameters& p, const T* q, const T* qd)
   return b;
 }
 
+// Force-length factor f_L = exp(-(l~ - 1)^2 / gamma) (Thelen 2003) of a muscle whose normalised
+// fibre length l~ lies `stretch` = l~ - 1 from its optimum; T is double or a dual number.
+template <class T>
+T force_length_factor(const T& stretch, double width) {
+  using std::exp;
+  return exp(-(stretch * stretch) / width);
+}
+
 // Muscle joint torques: tau_j = sum_m R(j,m) a_m F_max,m f_L(l~_m(q)) (rigid tendon).
 template <class T>
 void muscle_torque_t(const arm_parameters& p, const T* q, const double* a, T* tau) {
-  using std::exp;
   for (int j = 0; j < 3; ++j) tau[j] = T(0.0);
   for (int m = 0; m < n_muscles; ++m) {
     T shortening = T(0.0);
     for (int j = 0; j < 3; ++j) shortening += p.moment_arm(j, m) * (q[j] - p.optimal_posture[j]);
     T stretch = -shortening / p.muscles[m].optimal_length;  // l~ - 1
-    T force = a[m] * p.muscles[m].max_force * exp(-(stretch * stretch) / p.force_length_width);
+    T force = a[m] * p.muscles[m].max_force * force_length_factor(stretch, p.force_length_width);
     for (int j = 0; j < 3; ++j)
       if (p.moment_arm(j, m) != 0.0) tau[j] += p.moment_arm(j, m) * force;
   }
@@ -251,7 +258,7 @@ activations arm_model::force_length(const vec3& q) const {
   activations l = fibre_lengths(q);
   activations f;
   for (int m = 0; m < n_muscles; ++m)
-    f[m] = std::exp(-(l[m] - 1.0) * (l[m] - 1.0) / p_.force_length_width);
+    f[m] = force_length_factor(l[m] - 1.0, p_.force_length_width);
   return f;
 }
 
@@ -327,7 +334,7 @@ void evaluate(const arm_parameters& p, const state& x, const control& u, state& 
   for (int m = 0; m < n_muscles; ++m) {
     double shortening = p.moment_arm.col(m).dot(vec3(qv[0], qv[1], qv[2]) - p.optimal_posture);
     double stretch = -shortening / p.muscles[m].optimal_length;
-    double fl = std::exp(-stretch * stretch / p.force_length_width);
+    double fl = force_length_factor(stretch, p.force_length_width);
     dtau_da.col(m) = p.moment_arm.col(m) * (p.muscles[m].max_force * fl);
   }
   jac->fx.block<3, n_muscles>(3, 6) = minv * dtau_da;

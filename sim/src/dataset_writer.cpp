@@ -299,7 +299,7 @@ std::optional<std::string> write_dataset(const fs::path& out, const arm_model& a
       {"format", std::string(runtime::dataset_format)},
       {"version", runtime::dataset_version},
       {"generator", "maherp simulate 0.1.0"},
-      {"dt", 0.004},
+      {"dt", sample_period},
       {"samples", samples},
       {"joints", {"q1", "q2", "q3"}},
       {"frame", "shoulder frame: origin at the glenohumeral joint, x forward, y left, z up; metres, radians"},

@@ -135,7 +135,7 @@ std::optional<std::string> render_preview(const arm_model& arm, const reach_solu
     dot(img, pr, vec3::Zero(), 7, cv::Scalar(50, 50, 50));
     dot(img, pr, e, 6, cv::Scalar(50, 50, 50));
     dot(img, pr, w, 5, cv::Scalar(20, 20, 160));
-    text(img, fmt::format("t = {:.2f} s", static_cast<double>(frames[f]) * 0.004),
+    text(img, fmt::format("t = {:.2f} s", static_cast<double>(frames[f]) * sample_period),
          cv::Point(static_cast<int>(ox) + panel_w - 150, top + 30), 0.7, cv::Scalar(30, 30, 30), 2);
   }
   text(img,

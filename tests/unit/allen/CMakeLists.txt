@@ -1,6 +1,6 @@
-# Unit tests of the Allen consistency engine (maherp::allen).
+# Unit tests of the interval algebra (maherp::allen) and the consistency engine (maherp::consistency).
 file(GLOB allen_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-maherp_test(NAME test_allen SOURCES ${allen_test_sources} DEPS maherp::allen)
+maherp_test(NAME test_allen SOURCES ${allen_test_sources} DEPS maherp::consistency)
 
 # `maherp allen` on the fixtures in tests/allen/: verdict lines, exit codes, located errors.
 if(TARGET maherp)

@@ -10,13 +10,13 @@
 #include <string_view>
 #include <vector>
 
+#include "maherp/runtime/hash.hpp"
+
 namespace maherp::runtime {
 
 inline constexpr std::string_view dataset_format = "maherp.dataset";
 inline constexpr int dataset_version = 1;
 
-// 64-bit FNV-1a of bytes, continuing from `hash` (the offset basis by default).
-std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t hash = 0xcbf29ce484222325ULL);
 // The checksum as the manifest writes it: "fnv1a64:" and 16 lower-case hex digits.
 std::string checksum_string(std::uint64_t hash);
 

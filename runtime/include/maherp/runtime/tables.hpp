@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "maherp/allen/relation.hpp"
+
 namespace maherp::runtime {
 
 inline constexpr std::string_view tables_format_name = "maherp.tables";
@@ -20,21 +22,21 @@ inline constexpr int tables_format_version = 1;
 // Allen relations as 13-bit masks, bit k = basic relation k, numbered as in the interfaces spec:
 //   0 before  1 meets  2 overlaps  3 starts  4 during  5 finishes  6 equals
 //   7 after   8 met_by 9 overlapped_by 10 started_by 11 contains 12 finished_by
-using relation_mask = std::uint16_t;
-inline constexpr relation_mask all_relations = 0x1FFF;
-inline constexpr int relation_count = 13;
-inline constexpr relation_mask equals_mask = relation_mask{1} << 6;
+// The algebra is the base library's (maherp/allen/relation.hpp); these are its names here.
+using relation_mask = allen::mask;
+inline constexpr relation_mask all_relations = allen::all_mask;
+inline constexpr int relation_count = allen::basic_count;
+inline constexpr relation_mask equals_mask = allen::equals_mask;
 
-// converse(r) = { b' : b in r } where i b j iff j b' i: bit k <-> bit k + 7 for k < 6, equals
-// fixed.
-relation_mask converse_mask(relation_mask r);
+// converse(r) = { b' : b in r } where i b j iff j b' i.
+using allen::converse_mask;
 
 // The basic relation (0..12) between [s1, e1) and [s2, e2) (s1 < e1, s2 < e2), decided on the
 // continuous endpoints as in section 1 of the language spec: consecutive segments meet.
-int basic_relation_between(std::int64_t s1, std::int64_t e1, std::int64_t s2, std::int64_t e2);
+using allen::basic_relation_between;
 
-// The name of basic relation k ("before", ..., "finished_by").
-std::string_view relation_name(int k);
+// The name of basic relation k ("before", ..., "finished_by"; "?" for other k).
+using allen::relation_name;
 
 // A discretised duration distribution over whole samples d in [min, max]; every vector has
 // max - min + 1 entries, entry k for d = min + k.

@@ -15,6 +15,9 @@
 
 namespace maherp::sim {
 
+// The sample period of every reach and data set: 250 Hz.
+inline constexpr double sample_period = 0.004;  // s
+
 struct reach_weights {
   double effort = 1.0;        // w_e, per s
   double residual = 1.0;      // w_r, per (N m)^2 s
@@ -31,7 +34,7 @@ struct reach_problem {
   state x0 = state::Zero();
   vec3 target = vec3::Zero();
   int steps = 250;     // controls; the trajectory has steps + 1 samples
-  double dt = 0.004;   // s
+  double dt = sample_period;  // s
   reach_weights weights;
 };
 

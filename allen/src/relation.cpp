@@ -1,10 +1,9 @@
-// Derives converse and composition of Allen's relations from endpoints and builds the union tables.
-#include "maherp/compiler/allen/relation.hpp"
+// Derives converse and composition of Allen's relations from endpoints, at compile time.
+#include "maherp/allen/relation.hpp"
 
 #include <cctype>
-#include <vector>
 
-namespace maherp::compiler::allen {
+namespace maherp::allen {
 namespace {
 
 constexpr std::array<std::string_view, basic_count> long_names = {
@@ -16,15 +15,42 @@ constexpr std::array<std::string_view, basic_count> short_names = {
 // Every configuration of three intervals shows up among intervals with integer endpoints 0..5:
 // three intervals have at most six distinct endpoints, and only their order matters.
 constexpr int endpoint_values = 6;
+constexpr int interval_count = endpoint_values * (endpoint_values - 1) / 2;
 
-algebra_tables build() {
+// Fills a union sub-table t[a * b_count + b] = a∘b for a < a_count, b < b_count, where a stands
+// for the bits a << a_shift and b for b << b_shift. Composition distributes over union, so an
+// entry is the union of two smaller ones: splitting off the lowest member of a (or, for a basic
+// a, of b). Rows and columns are visited in increasing order, so both parts are already there.
+template <std::size_t size>
+constexpr void fill_union_table(std::array<std::uint16_t, size>& t, unsigned a_count,
+                                unsigned a_shift, unsigned b_count, unsigned b_shift,
+                                const algebra_tables& base) {
+  for (unsigned a = 0; a < a_count; ++a)
+    for (unsigned b = 0; b < b_count; ++b) {
+      std::uint16_t v = 0;
+      if (a != 0 && b != 0) {
+        const unsigned a_rest = a & (a - 1), b_rest = b & (b - 1);
+        if (a_rest != 0) {
+          v = static_cast<std::uint16_t>(t[a_rest * b_count + b] | t[(a & ~a_rest) * b_count + b]);
+        } else {
+          const int x = std::countr_zero(a) + static_cast<int>(a_shift);
+          const int y = std::countr_zero(b) + static_cast<int>(b_shift);
+          v = static_cast<std::uint16_t>(t[a * b_count + b_rest] | base.basic_composition[x][y]);
+        }
+      }
+      t[a * b_count + b] = v;
+    }
+}
+
+constexpr algebra_tables build() {
   algebra_tables t{};
   struct interval {
     int s, e;
   };
-  std::vector<interval> intervals;
+  std::array<interval, interval_count> intervals{};
+  std::size_t count = 0;
   for (int s = 0; s < endpoint_values; ++s)
-    for (int e = s + 1; e < endpoint_values; ++e) intervals.push_back({s, e});
+    for (int e = s + 1; e < endpoint_values; ++e) intervals[count++] = {s, e};
 
   // Converse: i b j  =>  j converse(b) i.
   for (const auto& x : intervals)
@@ -33,40 +59,25 @@ algebra_tables build() {
       t.basic_converse[b] = static_cast<std::uint8_t>(relation_between(y.s, y.e, x.s, x.e));
     }
   // Composition of basics: b∘c = { rel(x, z) : rel(x, y) = b, rel(y, z) = c }.
-  for (auto& row : t.basic_composition) row.fill(0);
   for (const auto& x : intervals)
     for (const auto& y : intervals) {
       const auto b = static_cast<int>(relation_between(x.s, x.e, y.s, y.e));
       for (const auto& z : intervals) {
         const auto c = static_cast<int>(relation_between(y.s, y.e, z.s, z.e));
-        t.basic_composition[b][c] |= static_cast<std::uint16_t>(
-            1u << static_cast<int>(relation_between(x.s, x.e, z.s, z.e)));
+        t.basic_composition[b][c] = static_cast<std::uint16_t>(
+            t.basic_composition[b][c] | 1u << static_cast<int>(relation_between(x.s, x.e, z.s, z.e)));
       }
     }
 
-  // Union tables: composition distributes over union, so each sub-table entry is the union of
-  // the basic compositions of its members.
-  auto union_of = [&](unsigned r_bits, unsigned q_bits) {
-    std::uint16_t out = 0;
-    for (int b = 0; b < basic_count; ++b) {
-      if (!((r_bits >> b) & 1u)) continue;
-      for (int c = 0; c < basic_count; ++c)
-        if ((q_bits >> c) & 1u) out |= t.basic_composition[b][c];
-    }
-    return out;
-  };
-  for (unsigned a = 0; a < 128; ++a) {
-    for (unsigned b = 0; b < 128; ++b) t.ll[a * 128 + b] = union_of(a, b);
-    for (unsigned b = 0; b < 64; ++b) t.lh[a * 64 + b] = union_of(a, b << 7);
-  }
-  for (unsigned a = 0; a < 64; ++a) {
-    for (unsigned b = 0; b < 128; ++b) t.hl[a * 128 + b] = union_of(a << 7, b);
-    for (unsigned b = 0; b < 64; ++b) t.hh[a * 64 + b] = union_of(a << 7, b << 7);
-  }
+  fill_union_table(t.ll, 128, 0, 128, 0, t);
+  fill_union_table(t.lh, 128, 0, 64, 7, t);
+  fill_union_table(t.hl, 64, 7, 128, 0, t);
+  fill_union_table(t.hh, 64, 7, 64, 7, t);
+
   auto converse_of = [&](unsigned bits) {
     std::uint16_t out = 0;
     for (int b = 0; b < basic_count; ++b)
-      if ((bits >> b) & 1u) out |= static_cast<std::uint16_t>(1u << t.basic_converse[b]);
+      if ((bits >> b) & 1u) out = static_cast<std::uint16_t>(out | 1u << t.basic_converse[b]);
     return out;
   };
   for (unsigned a = 0; a < 128; ++a) t.converse_low[a] = converse_of(a);
@@ -76,16 +87,18 @@ algebra_tables build() {
 
 }  // namespace
 
-const algebra_tables& algebra() {
-  static const algebra_tables tables = build();
-  return tables;
-}
+// Constant data in the binary: no code runs to build it.
+constinit const algebra_tables detail::tables = build();
 
 std::string_view long_name(basic b) {
   return long_names[static_cast<int>(b)];
 }
 std::string_view short_name(basic b) {
   return short_names[static_cast<int>(b)];
+}
+std::string_view relation_name(int k) {
+  return k >= 0 && k < basic_count ? long_names[static_cast<std::size_t>(k)]
+                                   : std::string_view("?");
 }
 
 std::optional<basic> parse_basic(std::string_view name) {
@@ -134,4 +147,4 @@ std::optional<relation> parse_relation(std::string_view text) {
   return out;
 }
 
-}  // namespace maherp::compiler::allen
+}  // namespace maherp::allen
