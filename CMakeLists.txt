@@ -25,12 +25,21 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(pegtl 3 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(PNG REQUIRED)
-# The libraries draw with OpenCV but encode PNG with libpng: linking OpenCV's image codecs (and
-# through them GDAL, GDCM and more) would add tens of milliseconds to every start of the tool.
-# Only the tests, which decode the charts they check, link the codecs.
-set(MAHERP_OPENCV_DRAW_LIBS opencv_core opencv_imgproc)
+# OpenCV draws the timeline charts and the simulator's previews; nothing else needs it, so a build
+# without both looks for no OpenCV at all.
+set(MAHERP_USES_OPENCV OFF)
+if(MAHERP_BUILD_TIMELINE OR (MAHERP_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt))
+  set(MAHERP_USES_OPENCV ON)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  # The libraries draw with OpenCV but encode PNG with libpng: linking OpenCV's image codecs (and
+  # through them GDAL, GDCM and more) would add tens of milliseconds to every start of the tool.
+  # Only the tests, which decode the charts they check, link the codecs.
+  set(MAHERP_OPENCV_DRAW_LIBS opencv_core opencv_imgproc)
+endif()
+
+# The version, from project() above, for the code that prints or records it.
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/maherp/version.hpp @ONLY)
 
 add_subdirectory(allen)
 add_subdirectory(grammar)
@@ -55,6 +64,7 @@ if(MAHERP_BUILD_FUZZ)
 endif()
 
 # Package export: downstream projects do find_package(maherp) and link maherp::runtime.
+get_property(MAHERP_EXPORTED_PARTS GLOBAL PROPERTY MAHERP_EXPORTED_PARTS)
 install(EXPORT maherpTargets NAMESPACE maherp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maherp)
 configure_package_config_file(cmake/maherpConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/maherpConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maherp)

@@ -10,6 +10,7 @@ endforeach()
 foreach(src ${bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE ${bench_libs} benchmark::benchmark benchmark::benchmark_main fmt::fmt)
+  target_link_libraries(${name} PRIVATE ${bench_libs} benchmark::benchmark benchmark::benchmark_main fmt::fmt
+    nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE MAHERP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -10,6 +10,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "maherp/version.hpp"
 
 namespace maherp::cli {
 namespace {
@@ -51,7 +52,7 @@ int main(int argc, char** argv) {
     return exit_ok;
   }
   if (args[0] == "--version") {
-    std::cout << "maherp 0.1.0\n";
+    std::cout << "maherp " << maherp::version << "\n";
     return exit_ok;
   }
   const auto& commands = registry();

@@ -26,6 +26,7 @@ function(maherp_library)
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY ${ARG_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  set_property(GLOBAL APPEND PROPERTY MAHERP_EXPORTED_PARTS ${ARG_NAME})
 endfunction()
 
 function(maherp_warnings target)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs maherp to a temporary prefix, builds examples/load_tables against the installed package
-# (find_package(maherp), maherp::runtime) and runs it on a compiled task: install/export keep working.
+# (find_package(maherp REQUIRED COMPONENTS runtime), maherp::runtime) and runs it on a compiled
+# task, then checks that a runtime-only consumer gets no OpenCV: install/export keep working.
 #
 # usage: scripts/test-install.sh [BUILD_DIR]   (default build/dev; it must be configured and built,
 #                                               including the maherp executable)
@@ -28,4 +29,49 @@ if "$tmp/example/load_tables" "$tmp/bad.json" 2> "$tmp/err.txt"; then
   exit 1
 fi
 grep -q '/format' "$tmp/err.txt"
-echo "test-install: ok ($(head -1 "$tmp/out.txt"))"
+
+# A consumer that asks for the runtime alone (as a robot application does) needs no OpenCV: the
+# package does not look it up, the consumer's include path has no OpenCV headers, and asking for
+# a part that does not exist fails.
+mkdir -p "$tmp/runtime_only"
+cat > "$tmp/runtime_only/CMakeLists.txt" <<'CMAKE'
+cmake_minimum_required(VERSION 3.25)
+project(runtime_only LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(maherp REQUIRED COMPONENTS runtime)
+if(NOT maherp_runtime_FOUND)
+  message(FATAL_ERROR "maherp_runtime_FOUND is not set")
+endif()
+if(OpenCV_FOUND OR TARGET opencv_core)
+  message(FATAL_ERROR "find_package(maherp COMPONENTS runtime) looked up OpenCV")
+endif()
+add_executable(probe probe.cpp)
+target_link_libraries(probe PRIVATE maherp::runtime)
+CMAKE
+cat > "$tmp/runtime_only/probe.cpp" <<'CPP'
+#include <cstdio>
+#include "maherp/runtime/tables.hpp"
+#if __has_include(<opencv2/core.hpp>)
+#error "OpenCV headers are on the include path of a runtime-only consumer"
+#endif
+int main() {
+  // before (bit 0) and after (bit 7) are each other's converse
+  std::printf("%d\n", maherp::runtime::converse_mask(1) == (1 << 7) ? 0 : 1);
+  return maherp::runtime::converse_mask(1) == (1 << 7) ? 0 : 1;
+}
+CPP
+cmake -S "$tmp/runtime_only" -B "$tmp/runtime_only/build" -G Ninja -DCMAKE_PREFIX_PATH="$tmp/prefix" \
+  -DCMAKE_BUILD_TYPE=Release -DCMAKE_EXPORT_COMPILE_COMMANDS=ON > "$tmp/runtime_only.log"
+if grep -qi opencv "$tmp/runtime_only/build/compile_commands.json"; then
+  echo "test-install: OpenCV on the compile line of a runtime-only consumer" >&2
+  exit 1
+fi
+cmake --build "$tmp/runtime_only/build" > "$tmp/runtime_only_build.log"
+"$tmp/runtime_only/build/probe" > /dev/null
+sed -i 's/COMPONENTS runtime)/COMPONENTS runtime no_such_part)/' "$tmp/runtime_only/CMakeLists.txt"
+if cmake -S "$tmp/runtime_only" -B "$tmp/runtime_only/build2" -G Ninja -DCMAKE_PREFIX_PATH="$tmp/prefix" \
+  > "$tmp/runtime_only2.log" 2>&1; then
+  echo "test-install: a component that does not exist was found" >&2
+  exit 1
+fi
+echo "test-install: ok ($(head -1 "$tmp/out.txt"); runtime-only consumer without OpenCV)"

@@ -9,7 +9,7 @@ project(load_tables LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-find_package(maherp REQUIRED)
+find_package(maherp REQUIRED COMPONENTS runtime)
 
 add_executable(load_tables main.cpp)
 target_link_libraries(load_tables PRIVATE maherp::runtime)

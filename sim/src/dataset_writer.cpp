@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "maherp/runtime/dataset.hpp"
+#include "maherp/version.hpp"
 
 namespace maherp::sim {
 namespace {
@@ -298,7 +299,7 @@ std::optional<std::string> write_dataset(const fs::path& out, const arm_model& a
   json manifest = {
       {"format", std::string(runtime::dataset_format)},
       {"version", runtime::dataset_version},
-      {"generator", "maherp simulate 0.1.0"},
+      {"generator", fmt::format("maherp simulate {}", maherp::version)},
       {"dt", sample_period},
       {"samples", samples},
       {"joints", {"q1", "q2", "q3"}},
