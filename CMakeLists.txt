@@ -36,6 +36,38 @@ if(MAHERP_BUILD_TIMELINE OR (MAHERP_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_
   # through them GDAL, GDCM and more) would add tens of milliseconds to every start of the tool.
   # Only the tests, which decode the charts they check, link the codecs.
   set(MAHERP_OPENCV_DRAW_LIBS opencv_core opencv_imgproc)
+  # Linked as shared libraries, OpenCV's core and its dependencies (LAPACK and OpenBLAS, TBB, GLX
+  # and X11) cost about 6 ms of dynamic loading and relocation at every start of the tool, most
+  # of a run that prints --help or decides a small network. Debian's libopencv-*-dev ship the static
+  # archives too: linked from those, only the drawing code that is used comes in, and no LAPACK.
+  # Only executables with the property MAHERP_STATIC_OPENCV (the maherp tool) link the archives;
+  # the others (the tests, which also load OpenCV's shared image codecs) keep the shared libraries,
+  # so that no program holds two copies of OpenCV.
+  option(MAHERP_STATIC_OPENCV "Link OpenCV's drawing modules statically into the maherp tool" ON)
+  if(MAHERP_STATIC_OPENCV)
+    find_library(MAHERP_OPENCV_IMGPROC_ARCHIVE NAMES libopencv_imgproc.a)
+    find_library(MAHERP_OPENCV_CORE_ARCHIVE NAMES libopencv_core.a)
+    find_library(MAHERP_TBB_LIBRARY NAMES tbb)
+    find_library(MAHERP_GLX_LIBRARY NAMES GLX)
+    find_package(ZLIB)
+    if(MAHERP_OPENCV_IMGPROC_ARCHIVE AND MAHERP_OPENCV_CORE_ARCHIVE AND MAHERP_TBB_LIBRARY
+       AND MAHERP_GLX_LIBRARY AND ZLIB_FOUND)
+      set(static_opencv "$<BOOL:$<TARGET_PROPERTY:MAHERP_STATIC_OPENCV>>")
+      set(MAHERP_OPENCV_DRAW_LIBS)
+      foreach(lib opencv_core opencv_imgproc)
+        list(APPEND MAHERP_OPENCV_DRAW_LIBS "$<$<NOT:${static_opencv}>:${lib}>")
+      endforeach()
+      # what the archives' objects used here refer to: zlib (persistence), TBB (parallel_for),
+      # GLX (the OpenGL interop of cv::_InputArray)
+      foreach(lib ${MAHERP_OPENCV_IMGPROC_ARCHIVE} ${MAHERP_OPENCV_CORE_ARCHIVE} ${ZLIB_LIBRARIES}
+              ${MAHERP_TBB_LIBRARY} ${MAHERP_GLX_LIBRARY} ${CMAKE_DL_LIBS})
+        list(APPEND MAHERP_OPENCV_DRAW_LIBS "$<${static_opencv}:${lib}>")
+      endforeach()
+      set(MAHERP_STATIC_OPENCV_FOUND ON)
+    else()
+      message(STATUS "maherp: OpenCV's static archives not found; linking it as shared libraries")
+    endif()
+  endif()
 endif()
 
 # The version, from project() above, for the code that prints or records it.
@@ -50,6 +82,9 @@ if(MAHERP_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
 endif()
 if(MAHERP_BUILD_CLI)
   add_subdirectory(cli)
+  if(MAHERP_STATIC_OPENCV_FOUND)
+    set_property(TARGET maherp PROPERTY MAHERP_STATIC_OPENCV ON)
+  endif()
 endif()
 
 if(MAHERP_BUILD_TESTS)

@@ -40,18 +40,28 @@ std::uint16_t literal_mask(op o, int x, int y) {
 }
 
 // Members of the class defined by clause satisfaction sets `clauses`: R is a member iff R equals
-// the intersection of all clause sets that contain R. The empty relation is always a member (the
-// empty clause, or contradictory literals, define it).
+// the intersection of all clause sets that contain R, that is, iff R is the intersection of some
+// clause sets (the universal relation being the intersection of none). So the members are the
+// closure of {universal} under intersection with a clause, found by a worklist in
+// O(members · clauses) rather than by testing all 8192 relations. The empty relation is always a
+// member (the empty clause, or contradictory literals, define it).
 std::bitset<relation_count> members_of(std::vector<std::uint16_t> clauses) {
   std::sort(clauses.begin(), clauses.end());
   clauses.erase(std::unique(clauses.begin(), clauses.end()), clauses.end());
   std::bitset<relation_count> out;
   out.set(0);
-  for (unsigned r = 1; r < relation_count; ++r) {
-    unsigned hull = relation::all_bits;
-    for (auto c : clauses)
-      if ((c & r) == r) hull &= c;
-    if (hull == r) out.set(r);
+  out.set(relation::all_bits);
+  std::vector<std::uint16_t> work{relation::all_bits};
+  while (!work.empty()) {
+    const std::uint16_t r = work.back();
+    work.pop_back();
+    for (auto c : clauses) {
+      const auto m = static_cast<std::uint16_t>(r & c & relation::all_bits);
+      if (!out.test(m)) {
+        out.set(m);
+        work.push_back(m);
+      }
+    }
   }
   return out;
 }
