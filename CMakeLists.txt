@@ -48,19 +48,19 @@ if(MAHERP_BUILD_TIMELINE OR (MAHERP_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_
     find_library(MAHERP_OPENCV_IMGPROC_ARCHIVE NAMES libopencv_imgproc.a)
     find_library(MAHERP_OPENCV_CORE_ARCHIVE NAMES libopencv_core.a)
     find_library(MAHERP_TBB_LIBRARY NAMES tbb)
-    find_library(MAHERP_GLX_LIBRARY NAMES GLX)
     find_package(ZLIB)
     if(MAHERP_OPENCV_IMGPROC_ARCHIVE AND MAHERP_OPENCV_CORE_ARCHIVE AND MAHERP_TBB_LIBRARY
-       AND MAHERP_GLX_LIBRARY AND ZLIB_FOUND)
+       AND ZLIB_FOUND)
       set(static_opencv "$<BOOL:$<TARGET_PROPERTY:MAHERP_STATIC_OPENCV>>")
       set(MAHERP_OPENCV_DRAW_LIBS)
       foreach(lib opencv_core opencv_imgproc)
         list(APPEND MAHERP_OPENCV_DRAW_LIBS "$<$<NOT:${static_opencv}>:${lib}>")
       endforeach()
-      # what the archives' objects used here refer to: zlib (persistence), TBB (parallel_for),
-      # GLX (the OpenGL interop of cv::_InputArray)
+      # what the archives' objects used here refer to: zlib (persistence), TBB (parallel_for);
+      # and GLX (the OpenGL interop of cv::_InputArray), which the tool gets from
+      # cli/static_opencv/no_glx.cpp instead
       foreach(lib ${MAHERP_OPENCV_IMGPROC_ARCHIVE} ${MAHERP_OPENCV_CORE_ARCHIVE} ${ZLIB_LIBRARIES}
-              ${MAHERP_TBB_LIBRARY} ${MAHERP_GLX_LIBRARY} ${CMAKE_DL_LIBS})
+              ${MAHERP_TBB_LIBRARY} ${CMAKE_DL_LIBS})
         list(APPEND MAHERP_OPENCV_DRAW_LIBS "$<${static_opencv}:${lib}>")
       endforeach()
       set(MAHERP_STATIC_OPENCV_FOUND ON)
@@ -84,6 +84,7 @@ if(MAHERP_BUILD_CLI)
   add_subdirectory(cli)
   if(MAHERP_STATIC_OPENCV_FOUND)
     set_property(TARGET maherp PROPERTY MAHERP_STATIC_OPENCV ON)
+    target_sources(maherp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli/static_opencv/no_glx.cpp)
   endif()
 endif()
 
