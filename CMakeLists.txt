@@ -26,13 +26,55 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(pegtl 3 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(PNG REQUIRED)
-# The libraries draw with OpenCV but encode PNG with libpng: linking OpenCV's image codecs (and
-# through them GDAL, GDCM and more) would add tens of milliseconds to every start of the tool.
-# Only the tests, which decode the charts they check, link the codecs.
-set(MAHERP_OPENCV_DRAW_LIBS opencv_core opencv_imgproc)
+# OpenCV draws the timeline charts and the simulator's previews; nothing else needs it, so a build
+# without both looks for no OpenCV at all.
+set(MAHERP_USES_OPENCV OFF)
+if(MAHERP_BUILD_TIMELINE OR (MAHERP_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt))
+  set(MAHERP_USES_OPENCV ON)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  # The libraries draw with OpenCV but encode PNG with libpng: linking OpenCV's image codecs (and
+  # through them GDAL, GDCM and more) would add tens of milliseconds to every start of the tool.
+  # Only the tests, which decode the charts they check, link the codecs.
+  set(MAHERP_OPENCV_DRAW_LIBS opencv_core opencv_imgproc)
+  # Linked as shared libraries, OpenCV's core and its dependencies (LAPACK and OpenBLAS, TBB, GLX
+  # and X11) cost about 6 ms of dynamic loading and relocation at every start of the tool, most
+  # of a run that prints --help or decides a small network. Debian's libopencv-*-dev ship the static
+  # archives too: linked from those, only the drawing code that is used comes in, and no LAPACK.
+  # Only executables with the property MAHERP_STATIC_OPENCV (the maherp tool) link the archives;
+  # the others (the tests, which also load OpenCV's shared image codecs) keep the shared libraries,
+  # so that no program holds two copies of OpenCV.
+  option(MAHERP_STATIC_OPENCV "Link OpenCV's drawing modules statically into the maherp tool" ON)
+  if(MAHERP_STATIC_OPENCV)
+    find_library(MAHERP_OPENCV_IMGPROC_ARCHIVE NAMES libopencv_imgproc.a)
+    find_library(MAHERP_OPENCV_CORE_ARCHIVE NAMES libopencv_core.a)
+    find_library(MAHERP_TBB_LIBRARY NAMES tbb)
+    find_package(ZLIB)
+    if(MAHERP_OPENCV_IMGPROC_ARCHIVE AND MAHERP_OPENCV_CORE_ARCHIVE AND MAHERP_TBB_LIBRARY
+       AND ZLIB_FOUND)
+      set(static_opencv "$<BOOL:$<TARGET_PROPERTY:MAHERP_STATIC_OPENCV>>")
+      set(MAHERP_OPENCV_DRAW_LIBS)
+      foreach(lib opencv_core opencv_imgproc)
+        list(APPEND MAHERP_OPENCV_DRAW_LIBS "$<$<NOT:${static_opencv}>:${lib}>")
+      endforeach()
+      # what the archives' objects used here refer to: zlib (persistence), TBB (parallel_for);
+      # and GLX (the OpenGL interop of cv::_InputArray), which the tool gets from
+      # cli/static_opencv/no_glx.cpp instead
+      foreach(lib ${MAHERP_OPENCV_IMGPROC_ARCHIVE} ${MAHERP_OPENCV_CORE_ARCHIVE} ${ZLIB_LIBRARIES}
+              ${MAHERP_TBB_LIBRARY} ${CMAKE_DL_LIBS})
+        list(APPEND MAHERP_OPENCV_DRAW_LIBS "$<${static_opencv}:${lib}>")
+      endforeach()
+      set(MAHERP_STATIC_OPENCV_FOUND ON)
+    else()
+      message(STATUS "maherp: OpenCV's static archives not found; linking it as shared libraries")
+    endif()
+  endif()
+endif()
 
+# The version, from project() above, for the code that prints or records it.
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/maherp/version.hpp @ONLY)
+
+add_subdirectory(allen)
 add_subdirectory(grammar)
 add_subdirectory(compiler)
 add_subdirectory(runtime)
@@ -42,6 +84,10 @@ if(MAHERP_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
 endif()
 if(MAHERP_BUILD_CLI)
   add_subdirectory(cli)
+  if(MAHERP_STATIC_OPENCV_FOUND)
+    set_property(TARGET maherp PROPERTY MAHERP_STATIC_OPENCV ON)
+    target_sources(maherp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli/static_opencv/no_glx.cpp)
+  endif()
 endif()
 if(MAHERP_BUILD_TRAINING)
   add_subdirectory(training)
@@ -59,6 +105,7 @@ if(MAHERP_BUILD_FUZZ)
 endif()
 
 # Package export: downstream projects do find_package(maherp) and link maherp::runtime.
+get_property(MAHERP_EXPORTED_PARTS GLOBAL PROPERTY MAHERP_EXPORTED_PARTS)
 install(EXPORT maherpTargets NAMESPACE maherp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maherp)
 configure_package_config_file(cmake/maherpConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/maherpConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maherp)

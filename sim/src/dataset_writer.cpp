@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "maherp/runtime/dataset.hpp"
+#include "maherp/version.hpp"
 
 namespace maherp::sim {
 namespace {
@@ -298,8 +299,8 @@ std::optional<std::string> write_dataset(const fs::path& out, const arm_model& a
   json manifest = {
       {"format", std::string(runtime::dataset_format)},
       {"version", runtime::dataset_version},
-      {"generator", "maherp simulate 0.1.0"},
-      {"dt", 0.004},
+      {"generator", fmt::format("maherp simulate {}", maherp::version)},
+      {"dt", sample_period},
       {"samples", samples},
       {"joints", {"q1", "q2", "q3"}},
       {"frame", "shoulder frame: origin at the glenohumeral joint, x forward, y left, z up; metres, radians"},
