@@ -217,7 +217,11 @@ TEST(Closure, IncrementalEqualsFull) {
 // revision, on full and incremental closures of sizes around the 16- and 32-pair blocks, and the
 // same trail. All are also compared with the naive fixpoint above.
 void vector_kernel_matches_portable(closure_kernel kernel) {
-  if (!path_consistency::kernel_available(kernel)) GTEST_SKIP() << "not on this processor";
+  // A skip, not a pass: CTest lists it as "Skipped" and GoogleTest prints the reason.
+  if (!path_consistency::kernel_available(kernel))
+    GTEST_SKIP() << "the " << kernel_name(kernel)
+                 << " closure kernel is not available on this processor (or build): its comparison "
+                    "with the portable loop did not run";
   std::mt19937 rng(11 + static_cast<unsigned>(kernel));
   int inconsistent = 0, consistent = 0;
   for (int k = 0; k < 300; ++k) {

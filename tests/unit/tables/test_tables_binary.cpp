@@ -39,6 +39,16 @@ const char* tiny_task = R"(task tiny {
 }
 )";
 
+// One label whose pmf has zeros inside its support (uniform mass ends before the `within` bound).
+const char* zero_mass_task = R"(task zero_mass {
+  sampling 10 Hz;
+  level 0 movement {
+    label a duration uniform(0.1 s, 0.3 s) within [0.1 s, 0.5 s];
+  }
+  transitions { initial : a 1; a -> end 1; }
+}
+)";
+
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream ss;
@@ -397,19 +407,20 @@ TEST(tables_binary, log_arrays_must_agree_with_their_probabilities) {
   t.labels[1].duration.log_pmf[0] = std::log10(t.labels[1].duration.pmf[0]);  // not ln
   EXPECT_EQ(problem_of(write_tables_binary(t)).location, "/labels/1/duration/log_pmf/0");
 
-  // A zero probability needs -infinity exactly, and -infinity needs a zero probability.
-  t = good;
-  bool found_zero = false;
-  for (auto& l : t.labels) {
-    for (std::size_t k = 0; k < l.duration.size() && !found_zero; ++k) {
-      if (l.duration.pmf[k] == 0) {
-        l.duration.log_pmf[k] = -800;
-        found_zero = true;
-      }
-    }
-  }
-  if (found_zero) {
-    EXPECT_NE(problem_of(write_tables_binary(t)).reason.find("-infinity"), std::string::npos);
+  // A zero probability needs -infinity exactly, and -infinity needs a zero probability. A uniform
+  // duration on [0.1 s, 0.3 s] within [0.1 s, 0.5 s] at 10 Hz has no mass on 4 and 5 samples.
+  {
+    auto z = tables_of(zero_mass_task);
+    ASSERT_EQ(z.labels.size(), 1u);
+    auto& d = z.labels[0].duration;
+    ASSERT_EQ(d.size(), 5u);
+    ASSERT_EQ(d.pmf[3], 0.0);
+    ASSERT_EQ(d.log_pmf[3], -std::numeric_limits<double>::infinity());
+    ASSERT_TRUE(load_tables_binary(write_tables_binary(z)).value);
+    d.log_pmf[3] = -800;  // finite but below any double's log: still not a zero's log
+    const auto p = problem_of(write_tables_binary(z));
+    EXPECT_EQ(p.location, "/labels/0/duration/log_pmf/3");
+    EXPECT_NE(p.reason.find("-infinity"), std::string::npos) << p.reason;
   }
   t = good;
   t.labels[0].duration.log_pmf[0] = -std::numeric_limits<double>::infinity();
