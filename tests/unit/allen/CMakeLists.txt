@@ -25,9 +25,14 @@ if(TARGET maherp)
   add_test(NAME allen_cli_unreadable
     COMMAND sh -c "\"$0\" allen /nonexistent/file.csp; test $? -eq 2" $<TARGET_FILE:maherp>)
   set_tests_properties(allen_cli_unreadable PROPERTIES LABELS unit)
+  # --generate written and read back: two networks whose verdicts brute force gives
+  # (Solver.GeneratedNetworksOfTheCliTests), one inconsistent and one consistent.
   add_test(NAME allen_cli_generate_roundtrip
-    COMMAND sh -c "\"$0\" allen --generate --nodes 30 --degree 8 --seed 4 | \"$0\" allen /dev/stdin" $<TARGET_FILE:maherp>)
-  set_tests_properties(allen_cli_generate_roundtrip PROPERTIES PASS_REGULAR_EXPRESSION "^(consistent|inconsistent)\nnetwork: A\\(n=30,d=8,s=6.5\\) seed=4" LABELS unit)
+    COMMAND sh -c "\"$0\" allen --generate --nodes 6 --degree 5 --size 3 --seed 1 | \"$0\" allen /dev/stdin" $<TARGET_FILE:maherp>)
+  set_tests_properties(allen_cli_generate_roundtrip PROPERTIES PASS_REGULAR_EXPRESSION "^inconsistent\nnetwork: A\\(n=6,d=5,s=3\\) seed=1" LABELS unit)
+  add_test(NAME allen_cli_generate_roundtrip_consistent
+    COMMAND sh -c "\"$0\" allen --generate --nodes 6 --degree 3 --seed 4 | \"$0\" allen /dev/stdin" $<TARGET_FILE:maherp>)
+  set_tests_properties(allen_cli_generate_roundtrip_consistent PROPERTIES PASS_REGULAR_EXPRESSION "^consistent\nnetwork: A\\(n=6,d=3,s=6.5\\) seed=4" LABELS unit)
 endif()
 if(TARGET maherp)
   # --restarts: the same verdict as without (Allen's network needs search), restarts counted;

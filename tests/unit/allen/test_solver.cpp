@@ -70,17 +70,29 @@ TEST(Closure, TransitivityOfBefore) {
   EXPECT_EQ(net.at(2, 0), relation(basic::after));
 }
 
+// The emptied edge lies in the only inconsistent part of the network, and its triangle is the
+// conflict: the relation of (from, to) shares nothing with the composition through `via`.
 TEST(Closure, ReportsTheEmptiedEdge) {
-  network net(3);
+  // Intervals 0 and 1 consistent (0 before 1), unrelated to 2, 3, 4, which form a cycle of
+  // `before`. Universal pairs stay universal (the composition of `any` with a non-empty relation
+  // is `any`), so closure can only empty a pair of {2, 3, 4}.
+  network net(5);
   net.set(0, 1, basic::before);
-  net.set(1, 2, basic::before);
-  net.set(2, 0, basic::before);
+  net.set(2, 3, basic::before);
+  net.set(3, 4, basic::before);
+  net.set(4, 2, basic::before);
+  const network input = net;
   const auto r = close(net);
-  EXPECT_FALSE(r.consistent);
-  EXPECT_GE(r.via, 0);
+  ASSERT_FALSE(r.consistent);
   EXPECT_LT(r.empty.from, r.empty.to);
-  EXPECT_NE(r.via, r.empty.from);
-  EXPECT_NE(r.via, r.empty.to);
+  const auto in_cycle = [](int v) { return v >= 2 && v <= 4; };
+  EXPECT_TRUE(in_cycle(r.empty.from)) << r.empty.from;
+  EXPECT_TRUE(in_cycle(r.empty.to)) << r.empty.to;
+  ASSERT_TRUE(in_cycle(r.via)) << r.via;
+  EXPECT_EQ(r.empty.from + r.empty.to + r.via, 2 + 3 + 4);  // the third interval of the cycle
+  // Each relation of the cycle is basic, so closure refined nothing before the conflict.
+  const relation through = compose(input.at(r.empty.from, r.via), input.at(r.via, r.empty.to));
+  EXPECT_TRUE((input.at(r.empty.from, r.empty.to) & through).is_empty());
 }
 
 TEST(Closure, DiagonalWithoutEqualsIsInconsistent) {
@@ -340,12 +352,23 @@ TEST(Solver, AgreesWithBruteForceOnRandomNetworks) {
       ASSERT_EQ(r.result == verdict::consistent, truth)
           << "split " << static_cast<int>(c) << " case " << k;
       if (truth) expect_witness(net, r.scenario);
-      if (c == split_class::ord_horn && !truth && r.root.consistent) ++pc_wrong;
+      // The search's root closure is path consistency: the naive fixpoint's verdict.
+      if (c == split_class::ord_horn) {
+        network slow = net;
+        ASSERT_EQ(r.root.consistent, naive_closure(slow)) << "case " << k;
+        if (!truth && r.root.consistent) ++pc_wrong;
+      }
+      // Path consistency never rejects a consistent network.
+      if (truth) ASSERT_TRUE(r.root.consistent) << "case " << k;
     }
     truth ? ++consistent : ++inconsistent;
   }
   EXPECT_GT(consistent, 200);
   EXPECT_GT(inconsistent, 200);
+  // The cases where closure alone is wrong (path consistent, yet inconsistent by brute force;
+  // rare on 3 to 5 intervals, see Allen1983IsPathConsistentButInconsistent for one) are asserted
+  // above case by case: the root closure agrees with the naive fixpoint, the verdict with brute
+  // force.
   RecordProperty("closure_incomplete_cases", pc_wrong);
 }
 
@@ -375,22 +398,86 @@ TEST(Solver, RestartsKeepTheVerdict) {
   EXPECT_GT(restarts, 0u);
 }
 
-TEST(Solver, LargerRandomNetworksGiveValidWitnesses) {
+// A network of n intervals with a planted solution: random endpoints (small integers, so that
+// equal endpoints and thus every relation occur), each pair constrained with probability
+// `density` by the planted relation plus random other basic relations. Consistent by construction.
+network planted_network(std::mt19937& rng, int n, double density, double extra) {
+  std::vector<int> s(static_cast<std::size_t>(n)), e(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    s[static_cast<std::size_t>(i)] = static_cast<int>(rng() % 12);
+    e[static_cast<std::size_t>(i)] = s[static_cast<std::size_t>(i)] + 1 + static_cast<int>(rng() % 6);
+  }
+  std::uniform_real_distribution<double> u(0, 1);
+  network net(n);
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      if (u(rng) >= density) continue;
+      const int b = reference::relation_of(s[static_cast<std::size_t>(i)], e[static_cast<std::size_t>(i)],
+                                           s[static_cast<std::size_t>(j)], e[static_cast<std::size_t>(j)]);
+      relation r(static_cast<basic>(b));
+      for (int x = 0; x < 13; ++x)
+        if (u(rng) < extra) r |= static_cast<basic>(x);
+      net.set(i, j, r);
+    }
+  return net;
+}
+
+void expect_valid_witness(const network& net, const solve_result& r) {
+  ASSERT_TRUE(r.scenario.is_atomic());
+  network s = r.scenario;
+  ASSERT_TRUE(close(s).consistent);
+  ASSERT_EQ(s, r.scenario);  // an atomic closed network is consistent (basic relations are ORD-Horn)
+  for (int i = 0; i < net.size(); ++i)
+    for (int j = 0; j < net.size(); ++j) ASSERT_TRUE(net.at(i, j).includes(r.scenario.at(i, j)));
+}
+
+TEST(Solver, LargerNetworksWithKnownAnswers) {
+  // Planted solutions: the verdict must be consistent, with a valid witness.
   std::mt19937 rng(99);
+  for (int k = 0; k < 30; ++k) {
+    const network net = planted_network(rng, 30, k % 2 ? 0.3 : 0.9, k % 3 ? 0.45 : 0.2);
+    const auto r = solve(net);
+    ASSERT_EQ(r.result, verdict::consistent) << "case " << k;
+    expect_valid_witness(net, r);
+  }
+  // The same with Allen's path-consistent but inconsistent network on four of the intervals
+  // (unconstrained against the others): the verdict must be inconsistent, though closure alone
+  // finds no empty relation.
+  const network allen = allen_1983();
+  for (int k = 0; k < 30; ++k) {
+    network net = planted_network(rng, 30, 0.3, 0.45);
+    std::vector<int> at(30);
+    for (int i = 0; i < 30; ++i) at[static_cast<std::size_t>(i)] = i;
+    std::shuffle(at.begin(), at.end(), rng);
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 30; ++b)
+        if (b != at[static_cast<std::size_t>(a)]) net.set(at[static_cast<std::size_t>(a)], b, relation::universal());
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b)
+        if (a != b) net.set(at[static_cast<std::size_t>(a)], at[static_cast<std::size_t>(b)], allen.at(a, b));
+    const auto r = solve(net);
+    EXPECT_TRUE(r.root.consistent) << "case " << k;
+    ASSERT_EQ(r.result, verdict::inconsistent) << "case " << k;
+  }
+  // Random networks: whatever the verdict, a consistent one has a valid witness.
+  int consistent = 0;
   for (int k = 0; k < 30; ++k) {
     const network net = random_network(rng, 30, 0.3, 6.5);
     const auto r = solve(net);
     ASSERT_NE(r.result, verdict::unknown);
     if (r.result == verdict::consistent) {
-      ASSERT_TRUE(r.scenario.is_atomic());
-      network s = r.scenario;
-      ASSERT_TRUE(close(s).consistent);
-      ASSERT_EQ(
-          s, r.scenario);  // an atomic closed network is consistent (basic relations are ORD-Horn)
-      for (int i = 0; i < 30; ++i)
-        for (int j = 0; j < 30; ++j) ASSERT_TRUE(net.at(i, j).includes(r.scenario.at(i, j)));
+      expect_valid_witness(net, r);
+      ++consistent;
     }
   }
+  EXPECT_GT(consistent, 0);
+}
+
+// The networks that the `maherp allen --generate` round-trip tests decide (tests/unit/allen/
+// CMakeLists.txt), decided here by brute force: their expected verdicts.
+TEST(Solver, GeneratedNetworksOfTheCliTests) {
+  EXPECT_FALSE(reference::brute_force_consistent(to_brute(generate({6, 5, 3, 1}))));
+  EXPECT_TRUE(reference::brute_force_consistent(to_brute(generate({6, 3, 6.5, 4}))));
 }
 
 TEST(Solver, TimeLimitGivesUnknown) {
