@@ -19,6 +19,53 @@ TEST(random_source, splitmix64_reference_value) {
   EXPECT_EQ(runtime::splitmix64(state), 0x6e789e6aa1b965f4ull);
 }
 
+// The published outputs (the reference C implementations' values, as the rand_xoshiro crate's
+// `reference` tests list them): splitmix64 from 1477776061723855037, xoshiro256** from the state
+// {1, 2, 3, 4}. A minimal xoshiro256** written here from the paper is checked against them, then
+// random_source(seed) against it, seeded as documented by four splitmix64 outputs.
+struct reference_xoshiro256ss {
+  std::uint64_t s[4];
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::uint64_t next() {
+    const std::uint64_t out = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
+    s[2] ^= s[0], s[3] ^= s[1], s[1] ^= s[2], s[0] ^= s[3], s[2] ^= t, s[3] = rotl(s[3], 45);
+    return out;
+  }
+};
+
+TEST(random_source, splitmix64_published_outputs) {
+  std::uint64_t state = 1477776061723855037ull;
+  for (const std::uint64_t want : {1985237415132408290ull, 2979275885539914483ull,
+                                   13511426838097143398ull, 8488337342461049707ull,
+                                   15141737807933549159ull})
+    EXPECT_EQ(runtime::splitmix64(state), want);
+}
+
+TEST(random_source, xoshiro256ss_published_outputs) {
+  reference_xoshiro256ss ref{{1, 2, 3, 4}};
+  for (const std::uint64_t want :
+       {11520ull, 0ull, 1509978240ull, 1215971899390074240ull, 1216172134540287360ull,
+        607988272756665600ull, 16172922978634559625ull, 8476171486693032832ull,
+        10595114339597558777ull, 2904607092377533576ull})
+    ASSERT_EQ(ref.next(), want);
+  // random_source(seed): the state is splitmix64's first four outputs from the seed.
+  for (const std::uint64_t seed : {0ull, 1ull, 42ull, 0xdeadbeefcafef00dull}) {
+    std::uint64_t st = seed;
+    reference_xoshiro256ss expected{};
+    for (auto& w : expected.s) w = runtime::splitmix64(st);
+    runtime::random_source rng(seed);
+    for (int k = 0; k < 1000; ++k) ASSERT_EQ(rng.next(), expected.next()) << "seed " << seed;
+    // uniform(): the top 53 bits times 2^-53
+    for (int k = 0; k < 100; ++k)
+      ASSERT_EQ(rng.uniform(), static_cast<double>(expected.next() >> 11) * 0x1.0p-53);
+  }
+  // Seed 0: the state is splitmix64's published first outputs from 0.
+  reference_xoshiro256ss zero{{0xe220a8397b1dcdafull, 0x6e789e6aa1b965f4ull, 0x06c45d188009454full,
+                               0xf88bb8a8724c81ecull}};
+  runtime::random_source rng0(0);
+  for (int k = 0; k < 10; ++k) ASSERT_EQ(rng0.next(), zero.next());
+}
+
 TEST(random_source, uniform_and_discrete) {
   runtime::random_source rng(42);
   double lo = 1, hi = 0, sum = 0;
