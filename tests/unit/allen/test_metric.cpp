@@ -1,8 +1,10 @@
 // Tests of the endpoint STP: translation of relations, durations, hull bounds, negative cycles.
 #include "maherp/compiler/allen/metric.hpp"
+#include "maherp/compiler/allen/subclasses.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "reference.hpp"
@@ -66,7 +68,17 @@ TEST(Metric, HullUpperBoundGivesANegativeCycle) {
   EXPECT_LT(sum, 0);
   EXPECT_TRUE(has_hull);
   EXPECT_EQ(durations, 3);
-  EXPECT_EQ(describe(r.negative_cycle.front(), 3).empty(), false);
+  // Variables and constraints in words, as metric.hpp documents them.
+  EXPECT_EQ(variable_name(2 * 1, 3), "s1");
+  EXPECT_EQ(variable_name(2 * 2 + 1, 3), "e2");
+  EXPECT_EQ(variable_name(2 * 3, 3), "hull_start");
+  EXPECT_EQ(variable_name(2 * 3 + 1, 3), "hull_end");
+  difference_constraint c;
+  c.from = 2 * 1;   // s1
+  c.to = 2 * 0 + 1; // e0: e0 - s1 <= -1 is `before` between 0 and 1
+  c.bound = -1;
+  c.origin = {constraint_origin::kind::relation, 0, 1};
+  EXPECT_EQ(describe(c, 3), "e0 - s1 <= -1 (relation of 0 to 1)");
 }
 
 TEST(Metric, HullLowerBoundIsExact) {
@@ -168,6 +180,119 @@ TEST(Metric, AgreesWithBruteForceOnSmallScenarios) {
   }
   EXPECT_GT(feasible, 30);
   EXPECT_GT(infeasible, 30);
+}
+
+// Brute force over integer endpoint times for networks of 4 to 6 intervals with convex relations
+// (where the STP is exact), durations and a hull bound [lo, hi]: every solution, shifted so that
+// its earliest start is 0, has all endpoints in 0..hi, so enumerating the intervals one by one
+// over that range finds every solution. It gives the verdict and the smallest and largest hull.
+struct brute_metric {
+  bool feasible = false;
+  std::int64_t min_hull = 0, max_hull = 0;
+};
+
+brute_metric brute_force_metric(const network& net, const metric_constraints& m) {
+  const int n = net.size();
+  const std::int64_t T = m.hull->hi;
+  std::vector<std::int64_t> s(static_cast<std::size_t>(n)), e(static_cast<std::size_t>(n));
+  brute_metric out;
+  out.min_hull = unbounded;
+  auto place = [&](auto&& self, int k, std::int64_t lo, std::int64_t hi) -> void {
+    if (k == n) {
+      if (lo != 0) return;  // count each solution once, in its shifted form
+      const std::int64_t h = hi - lo;
+      if (h < m.hull->lo || h > m.hull->hi) return;
+      out.feasible = true;
+      out.min_hull = std::min(out.min_hull, h);
+      out.max_hull = std::max(out.max_hull, h);
+      return;
+    }
+    const auto& d = m.durations[static_cast<std::size_t>(k)];
+    for (std::int64_t a = 0; a < T; ++a)
+      for (std::int64_t b = a + std::max<std::int64_t>(1, d.lo); b <= T && b - a <= d.hi; ++b) {
+        const std::int64_t nlo = std::min(lo, a), nhi = std::max(hi, b);
+        if (nhi - nlo > m.hull->hi) continue;
+        bool ok = true;
+        for (int q = 0; q < k && ok; ++q)
+          ok = net.at(q, k).contains(static_cast<basic>(reference::relation_of(
+              s[static_cast<std::size_t>(q)], e[static_cast<std::size_t>(q)], a, b)));
+        if (!ok) continue;
+        s[static_cast<std::size_t>(k)] = a;
+        e[static_cast<std::size_t>(k)] = b;
+        self(self, k + 1, nlo, nhi);
+      }
+  };
+  place(place, 0, unbounded, -unbounded);
+  return out;
+}
+
+TEST(Metric, AgreesWithBruteForceOnNetworksOfUpToSixIntervals) {
+  std::mt19937 rng(21);
+  int feasible = 0, infeasible = 0, widened = 0;
+  for (int k = 0; k < 300; ++k) {
+    const int n = 4 + k % 3;
+    // Relations read off random integer intervals (realisable), some widened by a neighbour
+    // relation when the result stays convex.
+    std::vector<int> s(static_cast<std::size_t>(n)), e(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      s[static_cast<std::size_t>(i)] = static_cast<int>(rng() % 6);
+      e[static_cast<std::size_t>(i)] = s[static_cast<std::size_t>(i)] + 1 + static_cast<int>(rng() % 3);
+    }
+    network net(n);
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) {
+        relation r(static_cast<basic>(reference::relation_of(
+            s[static_cast<std::size_t>(i)], e[static_cast<std::size_t>(i)],
+            s[static_cast<std::size_t>(j)], e[static_cast<std::size_t>(j)])));
+        if (k % 2) {
+          const relation wider = r | static_cast<basic>(rng() % 13);
+          if (is_convex(wider) && wider != r) {
+            r = wider;
+            ++widened;
+          }
+        }
+        net.set(i, j, r);
+      }
+    metric_constraints m;
+    for (int i = 0; i < n; ++i) {
+      const std::int64_t lo = 1 + rng() % 3;
+      m.durations.push_back(
+          {lo, rng() % 4 == 0 ? unbounded : lo + static_cast<std::int64_t>(rng() % 3)});
+    }
+    m.hull = sample_range{static_cast<std::int64_t>(1 + rng() % 10),
+                          static_cast<std::int64_t>(4 + rng() % 9)};
+    const brute_metric truth = brute_force_metric(net, m);
+    const auto r = solve_metric(net, m);
+    ASSERT_EQ(r.consistent, truth.feasible) << "case " << k;
+    if (!truth.feasible) {
+      ++infeasible;
+      continue;
+    }
+    ++feasible;
+    EXPECT_EQ(r.min_hull, truth.min_hull) << "case " << k;
+    EXPECT_EQ(r.max_hull, truth.max_hull) << "case " << k;
+    // the schedule satisfies every constraint
+    std::int64_t lo = unbounded, hi = -unbounded;
+    ASSERT_EQ(r.times.size(), static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const auto& t = r.times[static_cast<std::size_t>(i)];
+      ASSERT_GE(t.end - t.start, m.durations[static_cast<std::size_t>(i)].lo);
+      ASSERT_LE(t.end - t.start, m.durations[static_cast<std::size_t>(i)].hi);
+      lo = std::min(lo, t.start);
+      hi = std::max(hi, t.end);
+      for (int j = i + 1; j < n; ++j)
+        ASSERT_TRUE(net.at(i, j).contains(static_cast<basic>(reference::relation_of(
+            t.start, t.end, r.times[static_cast<std::size_t>(j)].start,
+            r.times[static_cast<std::size_t>(j)].end))))
+            << "case " << k;
+    }
+    EXPECT_EQ(lo, 0);
+    EXPECT_GE(hi - lo, m.hull->lo);
+    EXPECT_LE(hi - lo, m.hull->hi);
+  }
+  EXPECT_GT(feasible, 60);
+  EXPECT_GT(infeasible, 60);
+  EXPECT_GT(widened, 60);
 }
 
 }  // namespace
