@@ -4,10 +4,12 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "helpers.hpp"
 #include "maherp/compiler/allen/relation.hpp"
 #include "maherp/runtime/sampler.hpp"
+#include "../allen/reference.hpp"
 
 namespace maherp::tables_test {
 namespace {
@@ -272,6 +274,191 @@ TEST(sampler, cross_stream_and_higher_level_instances) {
   }
   EXPECT_GT(found, 100u);
   EXPECT_GT(top, 10u);
+}
+
+// The composite-instance search of docs/tables.md ("Composite instances") by brute force: at each
+// anchor (intervals sorted by start, end, stream, label), composite and anchor slot, every
+// assignment of unused later intervals to the other slots is enumerated and the first in
+// depth-first order (lexicographic in slot order, candidates in sort order) that satisfies the
+// relations, the hard admissible masks, the hard composition rules and the hull bounds is taken.
+// The relation test is written here from the tables' fields, not with the sampler's helper.
+struct reference_instance {
+  int label = 0;
+  int level = 0;
+  std::vector<int> children;  // indices into the sample's intervals, by slot
+};
+
+bool reference_pair_allowed(const runtime::tables& t, const runtime::composite_table& c,
+                            std::size_t i, std::size_t j, const runtime::sampled_interval& x,
+                            const runtime::sampled_interval& y) {
+  const int k = compiler::allen::reference::relation_of(x.start, x.end, y.start, y.end);
+  const auto converse = [](int b) { return b == 6 ? 6 : (b < 6 ? b + 7 : b - 7); };
+  if (!((c.relations[i * c.slots.size() + j] >> k) & 1)) return false;
+  const auto L = t.labels.size();
+  if (!((t.admissible.masks[static_cast<std::size_t>(x.label) * L + static_cast<std::size_t>(y.label)] >> k) & 1))
+    return false;
+  for (const auto& rule : t.levels[static_cast<std::size_t>(c.level)].composition) {
+    if (rule.confidence < 1) continue;  // soft rules do not restrict instances
+    if (rule.a == x.label && rule.b == y.label && !((rule.relations >> k) & 1)) return false;
+    if (rule.a == y.label && rule.b == x.label && !((rule.relations >> converse(k)) & 1)) return false;
+  }
+  return true;
+}
+
+// Whether `pick` (positions into `order`, by slot) is an instance of c.
+bool reference_fits(const runtime::tables& t, const runtime::composite_table& c,
+                    const std::vector<runtime::sampled_interval>& all, const std::vector<int>& order,
+                    const std::vector<std::size_t>& pick) {
+  std::int64_t lo = INT64_MAX, hi = INT64_MIN;
+  for (std::size_t i = 0; i < pick.size(); ++i) {
+    const auto& x = all[static_cast<std::size_t>(order[pick[i]])];
+    const auto& alts = c.slots[i].labels;
+    if (std::find(alts.begin(), alts.end(), x.label) == alts.end()) return false;
+    for (std::size_t j = 0; j < i; ++j) {
+      if (pick[j] == pick[i]) return false;
+      const auto& y = all[static_cast<std::size_t>(order[pick[j]])];
+      if (!reference_pair_allowed(t, c, i, j, x, y) || !reference_pair_allowed(t, c, j, i, y, x))
+        return false;
+    }
+    lo = std::min(lo, x.start);
+    hi = std::max(hi, x.end);
+  }
+  return hi - lo >= c.duration_min && hi - lo <= c.duration_max;
+}
+
+// Calls visit(pick) for every assignment of positions in [first, m) to the slots other than
+// `fixed` (which holds `fixed_at`), in lexicographic order of slot order; stops when visit does.
+template <class F>
+bool each_assignment(std::size_t slots, std::size_t fixed, std::size_t fixed_at, std::size_t first,
+                     std::size_t m, std::vector<std::size_t>& pick, std::size_t slot, F&& visit) {
+  if (slot == slots) return visit(pick);
+  if (slot == fixed) {
+    pick[slot] = fixed_at;
+    return each_assignment(slots, fixed, fixed_at, first, m, pick, slot + 1, visit);
+  }
+  for (std::size_t q = first; q < m; ++q) {
+    pick[slot] = q;
+    if (each_assignment(slots, fixed, fixed_at, first, m, pick, slot + 1, visit)) return true;
+  }
+  return false;
+}
+
+struct reference_search {
+  std::vector<reference_instance> instances;
+  bool maximal = true;  // no unused intervals of a level form an instance at the end
+};
+
+reference_search reference_composites(const runtime::tables& t,
+                                      std::vector<runtime::sampled_interval> all) {
+  reference_search out;
+  int max_level = 0;
+  for (const auto& c : t.composites) max_level = std::max(max_level, c.level);
+  for (int h = 1; h <= max_level; ++h) {
+    std::vector<int> order;
+    for (std::size_t k = 0; k < all.size(); ++k)
+      if (all[k].level == h - 1) order.push_back(static_cast<int>(k));
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      const auto &x = all[static_cast<std::size_t>(a)], &y = all[static_cast<std::size_t>(b)];
+      return std::tie(x.start, x.end, x.stream, x.label) < std::tie(y.start, y.end, y.stream, y.label);
+    });
+    const std::size_t m = order.size();
+    std::vector<bool> used(m, false);
+    const auto unused = [&](const std::vector<std::size_t>& pick) {
+      for (std::size_t q : pick)
+        if (used[q]) return false;
+      return true;
+    };
+    for (std::size_t a = 0; a < m; ++a) {
+      bool taken = false;
+      for (const auto& c : t.composites) {
+        if (c.level != h || taken) continue;
+        for (std::size_t slot = 0; slot < c.slots.size() && !taken && !used[a]; ++slot) {
+          std::vector<std::size_t> pick(c.slots.size());
+          taken = each_assignment(c.slots.size(), slot, a, a + 1, m, pick, 0, [&](auto& p) {
+            if (!unused(p) || !reference_fits(t, c, all, order, p)) return false;
+            reference_instance x{c.label, h, {}};
+            runtime::sampled_interval hull;
+            hull.label = c.label;
+            hull.level = h;
+            hull.start = INT64_MAX;
+            hull.end = INT64_MIN;
+            for (std::size_t q : p) {
+              used[q] = true;
+              x.children.push_back(order[q]);
+              hull.start = std::min(hull.start, all[static_cast<std::size_t>(order[q])].start);
+              hull.end = std::max(hull.end, all[static_cast<std::size_t>(order[q])].end);
+              hull.children.push_back(order[q]);
+            }
+            out.instances.push_back(x);
+            all.push_back(hull);
+            return true;
+          });
+        }
+      }
+    }
+    // Maximality: no assignment of unused intervals (any earliest one as anchor) is an instance.
+    for (const auto& c : t.composites) {
+      if (c.level != h) continue;
+      std::vector<std::size_t> pick(c.slots.size());
+      if (each_assignment(c.slots.size(), c.slots.size(), 0, 0, m, pick, 0, [&](auto& p) {
+            return unused(p) && reference_fits(t, c, all, order, p);
+          }))
+        out.maximal = false;
+    }
+  }
+  return out;
+}
+
+TEST(sampler, composite_instances_equal_a_brute_force_search) {
+  // Two streams; level 1: a same-stream composite and a cross-stream one restricted by a hard
+  // admissible rule; level 2: a composite of level-1 instances restricted by a hard composition
+  // rule. Short timelines keep the enumeration small and every search within its budget.
+  auto t = tables_of(R"(task nest {
+    sampling 10 Hz;
+    streams left, right;
+    level 0 movement {
+      label p, q on left duration uniform(0.1 s, 0.4 s);
+      label h, k on right duration uniform(0.2 s, 0.6 s);
+    }
+    level 1 action {
+      composite pair { x: p; y: q | p; x meets y; }
+      composite cross { x: p | q; y: h | k; x during | overlaps | starts | finishes y; duration within [0.2 s, 0.8 s]; }
+    }
+    level 2 activity {
+      composite two { u: pair; v: pair | cross; u before | meets | overlaps v; duration within [0.5 s, 2 s]; }
+      composition { pair, cross : before | meets; }
+    }
+    admissible { p, k : before | meets | after | met_by; }
+    transitions on left { initial : p 0.5 | q 0.5; p -> q 0.5 | p 0.4 | end 0.1; q -> p 0.6 | q 0.3 | end 0.1; }
+    transitions on right { initial : h 1; h -> k 0.6 | h 0.3 | end 0.1; k -> h 0.9 | end 0.1; }
+  })");
+  ASSERT_EQ(t.composites.size(), 3u);
+  std::size_t level1 = 0, level2 = 0, cross = 0;
+  for (std::uint64_t seed = 0; seed < 300; ++seed) {
+    const auto r = draw(t, seed, 50);
+    ASSERT_EQ(r.budget_exhausted, 0u);
+    std::vector<runtime::sampled_interval> segments;
+    for (const auto& x : r.intervals)
+      if (x.level == 0) segments.push_back(x);
+    ASSERT_EQ(segments.size() + 0, static_cast<std::size_t>(std::count_if(
+        r.intervals.begin(), r.intervals.end(), [](const auto& x) { return x.level == 0; })));
+    // level-0 segments come first, so the reference's indices are the sample's
+    for (std::size_t k = 0; k < segments.size(); ++k) ASSERT_EQ(r.intervals[k].level, 0);
+    const auto ref = reference_composites(t, segments);
+    EXPECT_TRUE(ref.maximal) << "seed " << seed;
+    ASSERT_EQ(r.intervals.size(), segments.size() + ref.instances.size()) << "seed " << seed;
+    for (std::size_t k = 0; k < ref.instances.size(); ++k) {
+      const auto& x = r.intervals[segments.size() + k];
+      EXPECT_EQ(x.label, ref.instances[k].label) << "seed " << seed << " instance " << k;
+      EXPECT_EQ(x.level, ref.instances[k].level) << "seed " << seed << " instance " << k;
+      EXPECT_EQ(x.children, ref.instances[k].children) << "seed " << seed << " instance " << k;
+      (x.level == 1 ? level1 : level2)++;
+      cross += t.labels[static_cast<std::size_t>(x.label)].name == "cross";
+    }
+  }
+  EXPECT_GT(level1, 300u);
+  EXPECT_GT(level2, 50u);
+  EXPECT_GT(cross, 50u);
 }
 
 TEST(sampler, same_seed_same_bytes_and_seeds_differ) {
