@@ -98,6 +98,60 @@ TEST(Reach, ReportsNonConvergenceInsteadOfHidingIt) {
   EXPECT_LE(kept.final_error, 0.002);
 }
 
+// The reach's cost J(u) = total(rollout(u), u), the dynamics stepped by RK4 as the solver does.
+double reach_cost_of(const arm_model& arm, const reach_problem& pb, const std::vector<control>& u) {
+  std::vector<state> x{pb.x0};
+  for (const control& uk : u) x.push_back(arm.step(x.back(), uk, pb.dt));
+  return reach_cost(arm, pb).total(x, u);
+}
+
+// iLQR on the arm: the cost never increases from one iteration to the next (a step is only
+// accepted when it lowers the cost), and at the solution the cost's gradient, by central finite
+// differences through the rollout, is near zero for every control away from its bounds (a
+// control at a bound may have a gradient pointing out of the box).
+TEST(Reach, CostDecreasesAndGradientVanishesOnFreeControls) {
+  arm_model arm;
+  reach_problem pb;
+  pb.x0 = arm.rest_state(generation_options::default_initial_posture(), 1.0);
+  pb.target = arm.wrist(generation_options::default_initial_posture()) + vec3(0.03, 0.02, -0.02);
+  pb.steps = 60;
+  pb.dt = 0.005;
+  solver_options opt;
+  std::vector<double> costs;
+  opt.trace = [&](int, double cost, double, double) { costs.push_back(cost); };
+  const reach_solution s = solve_reach(arm, pb, opt);
+  ASSERT_TRUE(s.converged) << s.status;
+  ASSERT_GE(costs.size(), 2u);
+  for (std::size_t k = 1; k < costs.size(); ++k) EXPECT_LE(costs[k], costs[k - 1]) << "iteration " << k;
+  EXPECT_NEAR(reach_cost_of(arm, pb, s.u), s.cost, 1e-9 * s.cost);
+  EXPECT_LT(s.cost, costs.front());
+
+  // At the solution every control away from its bounds has a small gradient. Measured: 0.027 at
+  // most (on the last controls, while the solver's steps have become tiny; the cost is 0.027 and
+  // an excitation's own effort gradient is 2 dt w_e u, about 1e-3); the bound is 0.1, and an
+  // effort gradient wrong by a factor of 2 in the backward pass leaves 0.6.
+  const control lo = control_lower(arm), hi = control_upper(arm);
+  auto gradient = [&](const std::vector<control>& u, int k, int m) {
+    const double h = 1e-6;
+    auto up = u, down = u;
+    up[static_cast<std::size_t>(k)][m] += h;
+    down[static_cast<std::size_t>(k)][m] -= h;
+    return (reach_cost_of(arm, pb, up) - reach_cost_of(arm, pb, down)) / (2 * h);
+  };
+  double worst = 0;
+  int free = 0;
+  for (int k = 0; k < pb.steps; k += 3)
+    for (int m = 0; m < n_control; ++m) {
+      const double v = s.u[static_cast<std::size_t>(k)][m];
+      if (v - lo[m] < 1e-3 || hi[m] - v < 1e-3) continue;
+      worst = std::max(worst, std::abs(gradient(s.u, k, m)));
+      ++free;
+    }
+  EXPECT_GT(free, 20);
+  EXPECT_LT(worst, 0.1) << "largest gradient on a free control";
+  RecordProperty("largest_free_gradient", std::to_string(worst));
+}
+
 TEST(Reach, ValidateRejectsBadOptions) {
   arm_model arm;
   generation_options o;
