@@ -9,8 +9,17 @@
 # The exit status must be 1 when an error is printed and 0 otherwise; anything else (2, 3, a
 # crash) always fails.
 #
+# Independently of the expected files, each X.task carries marks, comments written by hand:
+#   // error CODE           the output has error[CODE] at the line the mark is on
+#   // warning CODE         the same for warning[CODE]
+#   ... at line N           (after the code) at line N instead (a line that cannot hold a comment)
+#   ..., no output          the diagnostic is not printed with the file's check-flags (e.g. -q
+#                           hides warnings), but is at that line without them
+# The code in the file name must have a mark, and an empty output needs a "no output" mark.
+#
 # With MAHERP_UPDATE_EXPECTED=1 the expected files are rewritten from the actual output instead
-# (X.json.expected only when it exists: create it empty to start one); review the diff.
+# (X.json.expected only when it exists: create it empty to start one); review the diff. The marks
+# are still checked.
 set -u
 
 if [ $# -lt 1 ]; then
@@ -44,6 +53,51 @@ fail() {
   failed=1
 }
 
+# check_marks FILE TEXT-OUTPUT [FLAGS...]: the marks of FILE (see the header) against its output.
+check_marks() {
+  local file=$1 text=$2 name code marks line rest mark_line kind mcode named=0 quiet=0
+  shift 2
+  name=$(basename "$file" .task)
+  code=${name%%-*}
+  marks=$(grep -anoE '// (error|warning) [EW][0-9]{4}( at line [0-9]+)?(, no output)?' "$file")
+  while IFS= read -r line; do
+    [ -n "$line" ] || continue
+    mark_line=${line%%:*}
+    rest=${line#*:// }
+    kind=${rest%% *}
+    rest=${rest#* }
+    mcode=${rest:0:5}
+    case "$rest" in *" at line "*) mark_line=$(sed -E 's/.* at line ([0-9]+).*/\1/' <<< "$rest") ;; esac
+    [ "$mcode" = "$code" ] && named=1
+    local want="^$file:$mark_line:[0-9]+: $kind\\[$mcode\\]"
+    case "$rest" in
+      *", no output"*)
+        quiet=1
+        if grep -qE "^$file:$mark_line:[0-9]+: [a-z]+\\[$mcode\\]" "$text"; then
+          fail "$file" "$kind $mcode at line $mark_line is marked 'no output' but is printed"
+        fi
+        local plain
+        plain=$(mktemp "$tmp/plain.XXXXXX")
+        "$maherp" check "$file" > "$plain" 2>&1
+        if ! grep -qE "$want" "$plain"; then
+          fail "$file" "without its check-flags, no $kind[$mcode] at line $mark_line (marked 'no output')"
+        fi
+        ;;
+      *)
+        if ! grep -qE "$want" "$text"; then
+          fail "$file" "no $kind[$mcode] at line $mark_line, as its mark says"
+        fi
+        ;;
+    esac
+  done <<< "$marks"
+  if [ "$named" = 0 ]; then
+    fail "$file" "no '// error $code' or '// warning $code' mark for the code its name gives"
+  fi
+  if [ ! -s "$text" ] && [ "$quiet" = 0 ]; then
+    fail "$file" "the output is empty but no mark says 'no output'"
+  fi
+}
+
 for f in "${files[@]}"; do
   if [ ! -f "$f" ]; then
     fail "$f" "no such file"
@@ -63,6 +117,8 @@ for f in "${files[@]}"; do
   if [ "$rc" -ne "$want" ]; then
     fail "$f" "exit status $rc, expected $want"
   fi
+  check_marks "$f" "$tmp/text" "${flags[@]}"
+
   if [ "$update" = 1 ]; then
     if ! cmp -s "$tmp/text" "$expected"; then
       cp "$tmp/text" "$expected"
