@@ -9,7 +9,9 @@
 #include <string>
 
 #include "maherp/runtime/intervals.hpp"
+#include "maherp/timeline/palette.hpp"
 #include "maherp/timeline/timeline.hpp"
+#include "png_helpers.hpp"
 
 namespace maherp::timeline {
 namespace {
@@ -118,6 +120,47 @@ TEST_F(render_cli, time_units_are_read) {
   std::string sa((std::istreambuf_iterator<char>(fa)), {}),
       sb((std::istreambuf_iterator<char>(fb)), {});
   EXPECT_EQ(sa, sb);
+}
+
+// --from/--to move the time axis: in the crop [0.5 s, 2.5 s] the ticks of 1 s and 2 s lie a
+// quarter and three quarters across the plot, columns computed here from the plot rectangle
+// alone; without the crop the 2 s tick is elsewhere.
+TEST_F(render_cli, from_and_to_set_the_time_axis) {
+  auto r = run_render("'" + example + "' -o '" + path("crop.png") + "' --width 1200 --from 0.5 --to 2.5");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto full = run_render("'" + example + "' -o '" + path("full.png") + "' --width 1200");
+  ASSERT_EQ(full.status, 0) << full.err;
+  const auto read = [&](const char* name) {
+    std::ifstream in(path(name), std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const cv::Mat crop = testing::decode(read("crop.png")), whole = testing::decode(read("full.png"));
+  ASSERT_FALSE(crop.empty());
+  ASSERT_FALSE(whole.empty());
+
+  auto file = runtime::read_intervals_file(example);
+  ASSERT_TRUE(file.file);
+  // Only the geometry is taken from the layout: the plot rectangle and the axis row.
+  const auto layout = compute_layout(*file.file, {.width = 1200, .from = 0.5, .to = 2.5});
+  ASSERT_TRUE(layout);
+  ASSERT_EQ(layout->rows.size(), 1u);
+  const row_layout& row = layout->rows[0];
+  const auto column = [&](double t) {
+    return row.plot.x + static_cast<int>(std::floor((t - 0.5) * row.plot.width / 2.0 + 1e-9));
+  };
+  const int y = row.axis_y + 2;  // inside the tick marks, below the axis line
+  EXPECT_TRUE(testing::same_colour(testing::pixel(crop, column(1.0), y), axis_colour));
+  EXPECT_TRUE(testing::same_colour(testing::pixel(crop, column(2.0), y), axis_colour));
+  // halfway between ticks (the step divides 1 s, at most 0.5 s here) there is no tick
+  EXPECT_TRUE(testing::same_colour(testing::pixel(crop, column(2.0) + 3, y), background));
+
+  const auto whole_layout = compute_layout(*file.file, {.width = 1200});
+  ASSERT_TRUE(whole_layout);
+  const row_layout& first = whole_layout->rows[0];
+  ASSERT_LT(first.t0, 0.5);
+  EXPECT_NE(first.column_of(2.0), column(2.0));  // the uncropped axis puts 2 s elsewhere
+  EXPECT_TRUE(testing::same_colour(testing::pixel(whole, first.column_of(2.0), first.axis_y + 2),
+                                   axis_colour));
 }
 #endif
 
