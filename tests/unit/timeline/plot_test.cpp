@@ -89,11 +89,30 @@ TEST(line_plot, bad_input_is_an_error) {
   EXPECT_FALSE(render_line_plot(p));
   EXPECT_FALSE(render_line_plot(accuracy_plot(), {.width = 100, .height = 100}));
   EXPECT_FALSE(render_line_plot(accuracy_plot(), {.width = 30000, .height = 500}));
-  // No data and non-finite points: drawn, not crashed.
-  EXPECT_TRUE(render_line_plot(line_plot{}));
+  // No data and non-finite points: drawn, not crashed. An empty plot is an image of the default
+  // size; a NaN point leaves the rest of its series and the other series drawn.
+  auto empty = render_line_plot(line_plot{});
+  ASSERT_TRUE(empty) << empty.error;
+  const cv::Mat blank = decode(*empty);
+  EXPECT_EQ(blank.cols, 900);
+  EXPECT_GT(blank.rows, 100);
   p = accuracy_plot();
   p.lines[1].y[3] = std::nan("");
-  EXPECT_TRUE(render_line_plot(p));
+  auto with_nan = render_line_plot(p);
+  ASSERT_TRUE(with_nan) << with_nan.error;
+  const auto layout = compute_line_plot_layout(p);
+  ASSERT_TRUE(layout) << layout.error;
+  const cv::Mat img = decode(*with_nan);
+  const int x = static_cast<int>(layout->x_of(52.5));
+  const auto drawn_near = [&](double yv, std::size_t colour) {
+    const int y = static_cast<int>(std::floor(layout->y_of(yv)));
+    bool found = false;
+    for (int dy = -1; dy <= 1; ++dy)
+      found |= near_colour(pixel(img, x, y + dy), label_colour(colour), 10);
+    return found;
+  };
+  EXPECT_TRUE(drawn_near(0.5, 0));
+  EXPECT_TRUE(drawn_near(0.2 + 0.007 * 52.5, 1));
 }
 
 confusion_matrix three_classes() {

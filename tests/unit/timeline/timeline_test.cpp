@@ -426,7 +426,21 @@ TEST(timeline_render, huge_spans_fail_cleanly_or_fit_in_one_row) {
   one_row.wrap = false;
   auto png = render_timeline(f, one_row);
   ASSERT_TRUE(png) << png.error;
-  EXPECT_FALSE(decode(*png).empty());
+  const cv::Mat img = decode(*png);
+  ASSERT_FALSE(img.empty());
+  // One row over the whole span: b (label colour 1 at confidence 0.5: opacity 0.6) fills the plot
+  // beyond its first few columns (a quarter of the way, away from its name in the middle); the
+  // image has the layout's size.
+  const auto layout = compute_layout(f, one_row);
+  ASSERT_TRUE(layout) << layout.error;
+  EXPECT_EQ(img.cols, layout->width);
+  EXPECT_EQ(img.rows, layout->height);
+  ASSERT_EQ(layout->rows.size(), 1u);
+  const row_layout& row = layout->rows[0];
+  const rect& lane = row.lanes[0].tracks[0];
+  const double quarter = runtime::intervals_max_sample * f.dt / 4;
+  EXPECT_TRUE(same_colour(pixel(img, row.column_of(quarter), lane.y + lane.height / 2),
+                          blend(label_colour(1), lane_background, 0.6)));
 }
 
 TEST(timeline_render, empty_file_draws_an_empty_chart) {
@@ -435,9 +449,22 @@ TEST(timeline_render, empty_file_draws_an_empty_chart) {
   f.dt = 0.1;
   auto png = render_timeline(f, {});
   ASSERT_TRUE(png) << png.error;
-  EXPECT_FALSE(decode(*png).empty());
+  const cv::Mat img = decode(*png);
+  ASSERT_FALSE(img.empty());
+  // The chart has its axis: the line and tick 0 in the axis colour where the layout puts them.
+  const auto layout = compute_layout(f, {});
+  ASSERT_TRUE(layout) << layout.error;
+  EXPECT_EQ(img.cols, 1600);
+  ASSERT_FALSE(layout->rows.empty());
+  const row_layout& row = layout->rows[0];
+  EXPECT_TRUE(same_colour(pixel(img, row.plot.x + 3, row.axis_y), axis_colour));
+  ASSERT_FALSE(row.ticks.empty());
+  EXPECT_EQ(row.ticks[0].position, row.plot.x);
+  EXPECT_TRUE(same_colour(pixel(img, row.plot.x, row.axis_y + 2), axis_colour));
   f.tracks = {{"truth", {}}};
-  EXPECT_TRUE(render_timeline(f, {}));
+  auto again = render_timeline(f, {});
+  ASSERT_TRUE(again) << again.error;
+  EXPECT_EQ(decode(*again).cols, 1600);
 }
 
 }  // namespace
