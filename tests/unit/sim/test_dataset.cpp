@@ -267,6 +267,61 @@ TEST_F(CorruptDataset, SurvivesArbitraryByteDamageToTheManifest) {
   }
 }
 
+// A frozen data set written by hand from docs/datasets.md (tests/unit/sim/frozen/): one label, two
+// trajectories of three samples, noise levels 0 and 10. The arrays hold q[k][t][j] = k + t/10 +
+// j/100 (D-10: plus 0.001), wrist = q + 0.5, two targets; the checksums are FNV-1a of the bytes.
+// The reader must give back exactly these values, so that a writer and reader that agree on a
+// wrong layout (element order, endianness, split semantics) fail.
+TEST(Dataset, FrozenHandWrittenSetReadsAsDocumented) {
+  const fs::path dir = fs::path(MAHERP_SOURCE_DIR) / "tests/unit/sim/frozen";
+  const auto m = runtime::read_dataset_manifest(dir);
+  ASSERT_TRUE(m) << m.error;
+  EXPECT_EQ(m.value->version, 1);
+  EXPECT_EQ(m.value->dt, 0.004);
+  EXPECT_EQ(m.value->samples, 3u);
+  EXPECT_EQ(m.value->per_label, 2u);
+  EXPECT_EQ(m.value->seed, 7u);
+  EXPECT_EQ(m.value->joints, (std::vector<std::string>{"q1", "q2", "q3"}));
+  EXPECT_EQ(m.value->labels, std::vector<std::string>{"I_to_A"});
+  EXPECT_EQ(m.value->noise_levels, (std::vector<int>{0, 10}));
+  ASSERT_EQ(m.value->datasets.size(), 2u);
+  EXPECT_EQ(m.value->datasets[1].name, "D-10");
+  EXPECT_EQ(m.value->datasets[1].noise, std::vector<int>{10});
+  ASSERT_EQ(m.value->test.size(), 1u);
+  EXPECT_EQ(m.value->test[0], std::vector<std::size_t>{1});
+  const auto* q10 = m.value->find("I_to_A", "q", 10);
+  ASSERT_NE(q10, nullptr);
+  EXPECT_EQ(q10->file, "I_to_A/q_noise10.f64");
+  EXPECT_EQ(q10->dtype, "float64");
+  EXPECT_EQ(q10->shape, (std::vector<std::size_t>{2, 3, 3}));
+  EXPECT_EQ(q10->checksum, "fnv1a64:492ce3c8e0543cac");
+  EXPECT_EQ(runtime::checksum_string(runtime::fnv1a64(slurp(dir / q10->file))), q10->checksum);
+  EXPECT_EQ(runtime::fnv1a64(""), 0xcbf29ce484222325ull);  // the documented offset basis
+  EXPECT_EQ(runtime::fnv1a64("a"), 0xaf63dc4c8601ec8cull);  // FNV-1a 64 of "a" (published)
+
+  for (const int noise : {0, 10}) {
+    SCOPED_TRACE(noise);
+    const auto d = runtime::load_dataset(dir, noise == 0 ? "D-0" : "D-10");
+    ASSERT_TRUE(d) << d.error;
+    EXPECT_EQ(d.value->samples, 3u);
+    const auto* l = d.value->find("I_to_A");
+    ASSERT_NE(l, nullptr);
+    ASSERT_EQ(l->count, 2u);
+    for (std::size_t k = 0; k < 2; ++k)
+      for (std::size_t t = 0; t < 3; ++t)
+        for (std::size_t j = 0; j < 3; ++j) {
+          const double q = static_cast<double>(k) + 0.1 * static_cast<double>(t) +
+                           0.01 * static_cast<double>(j);
+          EXPECT_EQ(l->angle(k, t, j, 3), q + (noise ? 0.001 : 0.0)) << k << "," << t << "," << j;
+          EXPECT_EQ(l->wrist[(k * 3 + t) * 3 + j], 0.5 + q);
+        }
+    EXPECT_EQ(l->target, (std::vector<double>{0.2, -0.3, 0.15, 0.25, -0.3, 0.15}));
+    EXPECT_EQ(l->noise, (std::vector<int>{noise, noise}));
+    EXPECT_EQ(l->source, (std::vector<std::size_t>{0, 1}));
+    EXPECT_EQ(l->test, (std::vector<bool>{false, true}));
+  }
+}
+
 TEST(Dataset, SplitIsDeterministicAndTenPercent) {
   auto a = test_split(1000, 0.1, 1, "I_to_A");
   EXPECT_EQ(a.size(), 100u);
