@@ -182,7 +182,9 @@ TEST(Dataset, WriterNeverLeavesAHalfWrittenSet) {
   generation_result failed = s.result;
   failed.failed = 1;
   fs::path other = scratch("failed");
-  EXPECT_TRUE(write_dataset(other, s.arm, s.gen, failed, write_options{}));
+  const auto refused = write_dataset(other, s.arm, s.gen, failed, write_options{});
+  ASSERT_TRUE(refused);
+  EXPECT_NE(refused->find("1 reaches failed"), std::string::npos) << *refused;
   EXPECT_FALSE(fs::exists(other));
   for (const auto& entry : fs::directory_iterator(other.parent_path()))
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
