@@ -1,19 +1,16 @@
-// iLQR for the reach (Tassa, Erez & Todorov, IROS 2012): Gauss-Newton backward pass, Levenberg-
-// Marquardt regularisation of Quu, backtracking line search on the closed-loop rollout. The control
-// box is an exterior quadratic penalty during the iterations and a projection at the end (see
-// docs/simulation.md, "Why not clamp during the iterations").
+// The reach posed for the generic iLQR solver (ilqr.hpp): the arm's RK4 step, the reach cost with
+// its derivatives, the excitation box (an exterior quadratic penalty in the cost during the
+// iterations, a projection at the end: docs/simulation.md, "Why not clamp during the iterations").
 #include "maherp/sim/reach.hpp"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <limits>
+
+#include "maherp/sim/ilqr.hpp"
 
 namespace maherp::sim {
 
 using control_matrix = Eigen::Matrix<double, n_control, n_control>;
-using step_input_matrix = Eigen::Matrix<double, n_state, n_control>;
 
 control control_lower(const arm_model& arm) {
   control lo;
@@ -144,85 +141,39 @@ double reach_cost::total(const std::vector<state>& x, const std::vector<control>
 
 namespace {
 
-struct workspace {
-  std::vector<state_matrix> fx;
-  std::vector<step_input_matrix> fu;
-  std::vector<state> rate;             // f(x_k, u_k)
-  std::vector<dynamics_jacobian> jac;  // its Jacobians
-  std::vector<control> kff;            // feed-forward steps
-  std::vector<feedback_gain> K;
-  std::vector<state> x_new;
-  std::vector<control> u_new;
-};
-
-// Rolls out u_k = u_ref_k + alpha k_k + K_k (x - x_ref_k) from x0 and returns the cost. The box
-// is a penalty during the iterations, so the rollout does not clamp: the quadratic model then
-// describes the rollout (a clamp would cut the feedback that the Riccati step assumed).
-double rollout(const arm_model& arm, const reach_problem& pb, const reach_cost& cost,
-               const std::vector<state>& x_ref, const std::vector<control>& u_ref,
-               const std::vector<control>* kff, const std::vector<feedback_gain>* K, double alpha,
-               std::vector<state>& x, std::vector<control>& u) {
-  const int n = pb.steps;
-  x.resize(n + 1);
-  u.resize(n);
-  x[0] = pb.x0;
-  double j = 0;
-  for (int k = 0; k < n; ++k) {
-    control uk = u_ref[k];
-    if (kff) uk += alpha * (*kff)[k];
-    if (K) uk += (*K)[k] * (x[k] - x_ref[k]);
-    u[k] = uk;
+// The reach as an iLQR problem: RK4 steps of the arm, the reach cost, the excitation box.
+class reach_ilqr_problem {
+ public:
+  static constexpr int n_x = n_state, n_u = n_control;
+  reach_ilqr_problem(const arm_model& arm, const reach_problem& pb, const reach_cost& cost)
+      : arm_(arm), pb_(pb), cost_(cost), lower_(control_lower(arm)), upper_(control_upper(arm)) {}
+  int steps() const { return pb_.steps; }
+  state x0() const { return pb_.x0; }
+  state next(int, const state& x, const control& u, double& stage_cost) const {
     state rate;
-    x[k + 1] = arm.step(x[k], uk, pb.dt, &rate);
-    j += cost.running(x[k], uk, rate);
-    if (!x[k + 1].allFinite()) return std::numeric_limits<double>::infinity();
+    state x_next = arm_.step(x, u, pb_.dt, &rate);
+    stage_cost = cost_.running(x, u, rate);
+    return x_next;
   }
-  return j + cost.terminal(x[n]);
-}
-
-void linearise(const arm_model& arm, const reach_problem& pb, const std::vector<state>& x,
-               const std::vector<control>& u, workspace& ws) {
-  for (int k = 0; k < pb.steps; ++k)
-    arm.step(x[k], u[k], pb.dt, ws.fx[k], ws.fu[k], &ws.rate[k], &ws.jac[k]);
-}
-
-// The backward pass; false when Quu + mu I is not positive definite somewhere.
-bool backward(const reach_problem& pb, const reach_cost& cost, const std::vector<state>& x,
-              const std::vector<control>& u, double mu, workspace& ws, double& dv1, double& dv2) {
-  state vx, lx;
-  state_matrix vxx, lxx;
-  control lu;
-  control_matrix luu;
-  feedback_gain lux;
-  cost.terminal_derivatives(x[pb.steps], vx, vxx);
-  dv1 = dv2 = 0;
-  for (int k = pb.steps - 1; k >= 0; --k) {
-    cost.running_derivatives(x[k], u[k], ws.rate[k], ws.jac[k], lx, lxx, lu, luu, lux);
-    const state_matrix& fx = ws.fx[k];
-    const step_input_matrix& fu = ws.fu[k];
-    const state_matrix vxx_fx = vxx * fx;
-    const step_input_matrix vxx_fu = vxx * fu;
-    const state qx = lx + fx.transpose() * vx;
-    const control qu = lu + fu.transpose() * vx;
-    const state_matrix qxx = lxx + fx.transpose() * vxx_fx;
-    const control_matrix quu = luu + fu.transpose() * vxx_fu;
-    const feedback_gain qux = lux + fu.transpose() * vxx_fx;
-    control_matrix quu_reg = quu;
-    quu_reg.diagonal().array() += mu;
-    Eigen::LLT<control_matrix> llt(quu_reg);
-    if (llt.info() != Eigen::Success) return false;
-    const control kk = -llt.solve(qu);
-    const feedback_gain K = -llt.solve(qux);
-    ws.kff[k] = kk;
-    ws.K[k] = K;
-    dv1 += kk.dot(qu);
-    dv2 += 0.5 * kk.dot(quu * kk);
-    vx = qx + K.transpose() * (quu * kk) + K.transpose() * qu + qux.transpose() * kk;
-    vxx = qxx + K.transpose() * quu * K + K.transpose() * qux + qux.transpose() * K;
-    vxx = 0.5 * (vxx + vxx.transpose()).eval();
+  void linearise(int, const state& x, const control& u, ilqr_linearisation<n_x, n_u>& l) const {
+    state rate;
+    dynamics_jacobian jac;
+    arm_.step(x, u, pb_.dt, l.fx, l.fu, &rate, &jac);
+    cost_.running_derivatives(x, u, rate, jac, l.lx, l.lxx, l.lu, l.luu, l.lux);
   }
-  return true;
-}
+  double final_cost(const state& x) const { return cost_.terminal(x); }
+  void final_derivatives(const state& x, state& lx, state_matrix& lxx) const {
+    cost_.terminal_derivatives(x, lx, lxx);
+  }
+  control lower() const { return lower_; }
+  control upper() const { return upper_; }
+
+ private:
+  const arm_model& arm_;
+  const reach_problem& pb_;
+  const reach_cost& cost_;
+  control lower_, upper_;
+};
 
 void finish(const arm_model& arm, const reach_problem& pb, reach_solution& s) {
   vec3 q = joint_angles(s.x.back());
@@ -242,147 +193,33 @@ void finish(const arm_model& arm, const reach_problem& pb, reach_solution& s) {
 reach_solution solve_reach(const arm_model& arm, const reach_problem& pb, const solver_options& opt,
                            const reach_solution* warm) {
   reach_cost cost(arm, pb);
-  const control lo = control_lower(arm), hi = control_upper(arm);
+  const reach_ilqr_problem problem(arm, pb, cost);
   const int n = pb.steps;
-  workspace ws;
-  ws.fx.resize(n);
-  ws.fu.resize(n);
-  ws.rate.resize(n);
-  ws.jac.resize(n);
-  ws.kff.assign(n, control::Zero());
-  ws.K.assign(n, feedback_gain::Zero());
-
-  reach_solution s;
   const bool warm_ok = warm && static_cast<int>(warm->u.size()) == n &&
                        static_cast<int>(warm->x.size()) == n + 1;
-  double j;
+  ilqr_result<n_state, n_control> r;
   if (warm_ok) {
+    // The predecessor's locally optimal policy from the new initial state.
     const std::vector<feedback_gain>* K = static_cast<int>(warm->K.size()) == n ? &warm->K : nullptr;
-    j = rollout(arm, pb, cost, warm->x, warm->u, nullptr, K, 0.0, s.x, s.u);
+    r = solve_ilqr(problem, warm->x, warm->u, K, opt);
   } else {
     // Hold the initial posture: excitations equal to the holding activations.
+    const control lo = control_lower(arm), hi = control_upper(arm);
     auto hold = arm.holding_activations(joint_angles(pb.x0), pb.weights.residual);
     control u0;
     u0.head<n_muscles>() = hold.a;
     u0.tail<n_residuals>() = hold.tau_res.cwiseMax(lo.tail<3>()).cwiseMin(hi.tail<3>());
-    std::vector<control> u_ref(n, u0);
-    std::vector<state> x_ref(n + 1, pb.x0);
-    j = rollout(arm, pb, cost, x_ref, u_ref, nullptr, nullptr, 0.0, s.x, s.u);
+    r = solve_ilqr(problem, std::vector<state>(n + 1, pb.x0), std::vector<control>(n, u0), nullptr, opt);
   }
-  if (!std::isfinite(j)) {
-    s.status = "initial rollout diverged";
-    s.cost = j;
-    finish(arm, pb, s);
-    return s;
-  }
-
-  double mu = opt.mu_initial, delta = 1.0;
-  constexpr double delta0 = 1.6;
-  static constexpr std::array<double, 11> alphas = {1.0,    0.5,     0.25,    0.125,   0.0625,  0.03125,
-                                                    0.0156, 0.00781, 0.00391, 0.00195, 0.000977};
-  bool relinearise = true;
-  s.status = "iteration limit reached";
-  int iter = 0;
-  for (; iter < opt.max_iterations; ++iter) {
-    if (relinearise) {
-      linearise(arm, pb, s.x, s.u, ws);
-      relinearise = false;
-    }
-    double dv1 = 0, dv2 = 0;
-    bool ok = false;
-    while (!ok) {
-      ok = backward(pb, cost, s.x, s.u, mu, ws, dv1, dv2);
-      if (!ok) {
-        delta = std::max(delta0, delta * delta0);
-        mu = std::max(opt.mu_min, mu * delta);
-        if (mu > opt.mu_max) break;
-      }
-    }
-    if (!ok) {
-      s.status = "regularisation limit reached in the backward pass";
-      break;
-    }
-    // Feed-forward size relative to the controls (Tassa 2012's stopping test).
-    double gnorm = 0;
-    for (int k = 0; k < n; ++k)
-      gnorm += (ws.kff[k].array().abs() / (s.u[k].array().abs() + 1.0)).maxCoeff();
-    gnorm /= n;
-    if (gnorm < opt.gradient_tolerance && mu < 1e-5) {
-      s.converged = true;
-      s.status = "converged (small steps)";
-      break;
-    }
-    bool accepted = false;
-    double j_new = j, step_taken = 0;
-    for (double alpha : alphas) {
-      step_taken = alpha;
-      j_new = rollout(arm, pb, cost, s.x, s.u, &ws.kff, &ws.K, alpha, ws.x_new, ws.u_new);
-      double expected = -(alpha * dv1 + alpha * alpha * dv2);
-      double actual = j - j_new;
-      double z = expected > 0 ? actual / expected : (actual > 0 ? 1.0 : -1.0);
-      if (std::isfinite(j_new) && z > 1e-4) {
-        accepted = true;
-        break;
-      }
-    }
-    if (opt.trace) opt.trace(iter, accepted ? j_new : j, accepted ? step_taken : 0.0, mu);
-    if (accepted) {
-      double improvement = j - j_new;
-      std::swap(s.x, ws.x_new);
-      std::swap(s.u, ws.u_new);
-      j = j_new;
-      relinearise = true;
-      delta = std::min(1.0 / delta0, delta / delta0);
-      mu = mu * delta;
-      if (mu < opt.mu_min) mu = 0;
-      if (improvement < opt.relative_tolerance * std::abs(j)) {
-        s.converged = true;
-        s.status = "converged (small improvement)";
-        ++iter;
-        break;
-      }
-    } else {
-      delta = std::max(delta0, delta * delta0);
-      mu = std::max(opt.mu_min, mu * delta);
-      if (mu > opt.mu_max) {
-        // No step improves the cost even with strong regularisation: a local optimum to
-        // numerical precision when the expected reduction is negligible.
-        double expected = -(dv1 + dv2);
-        if (expected < opt.relative_tolerance * std::abs(j)) {
-          s.converged = true;
-          s.status = "converged (no improving step)";
-        } else {
-          s.status = "line search failed";
-        }
-        break;
-      }
-    }
-  }
-  s.iterations = iter;
-
-  // Projection onto the box: the kept trajectory is the simulation of the clamped controls, under
-  // the local feedback so that the (tiny) clamp does not let the unstable arm drift.
-  double violation = 0;
-  for (int k = 0; k < n; ++k)
-    violation = std::max(violation, (s.u[k].cwiseMax(lo).cwiseMin(hi) - s.u[k]).cwiseAbs().maxCoeff());
-  s.bound_violation = violation;
-  if (violation > 0) {
-    std::vector<state>& x = ws.x_new;
-    std::vector<control>& u = ws.u_new;
-    x.resize(n + 1);
-    u.resize(n);
-    x[0] = pb.x0;
-    for (int k = 0; k < n; ++k) {
-      u[k] = (s.u[k] + ws.K[k] * (x[k] - s.x[k])).cwiseMax(lo).cwiseMin(hi);
-      x[k + 1] = arm.step(x[k], u[k], pb.dt);
-    }
-    std::swap(s.x, x);
-    std::swap(s.u, u);
-    j = cost.total(s.x, s.u);
-  }
-  s.cost = j;
-  // Gains for warm starts: those of the last backward pass.
-  s.K = ws.K;
+  reach_solution s;
+  s.x = std::move(r.x);
+  s.u = std::move(r.u);
+  s.K = std::move(r.K);
+  s.cost = r.cost;
+  s.iterations = r.iterations;
+  s.converged = r.converged;
+  s.status = std::move(r.status);
+  s.bound_violation = r.bound_violation;
   finish(arm, pb, s);
   return s;
 }

@@ -7,11 +7,11 @@
 // excitations in [0, 1] and residual torques in [-tau_max, tau_max].
 #pragma once
 
-#include <functional>
 #include <string>
 #include <vector>
 
 #include "maherp/sim/arm.hpp"
+#include "maherp/sim/ilqr.hpp"
 
 namespace maherp::sim {
 
@@ -35,16 +35,7 @@ struct reach_problem {
   reach_weights weights;
 };
 
-struct solver_options {
-  int max_iterations = 150;
-  double relative_tolerance = 1e-5;  // converged when the cost improves by less than this fraction
-  double gradient_tolerance = 1e-5;  // ... or the feed-forward steps are this small
-  double mu_initial = 1e-6;
-  double mu_min = 1e-8;
-  double mu_max = 1e10;
-  // Called after each iteration with (iteration, cost, accepted step or 0, mu), when set.
-  std::function<void(int, double, double, double)> trace;
-};
+// solver_options: see ilqr.hpp.
 
 using feedback_gain = Eigen::Matrix<double, n_control, n_state>;
 
