@@ -195,12 +195,13 @@ reach_solution solve_reach(const arm_model& arm, const reach_problem& pb, const 
   reach_cost cost(arm, pb);
   const reach_ilqr_problem problem(arm, pb, cost);
   const int n = pb.steps;
-  const bool warm_ok = warm && static_cast<int>(warm->u.size()) == n &&
-                       static_cast<int>(warm->x.size()) == n + 1;
+  const bool warm_ok =
+      warm && static_cast<int>(warm->u.size()) == n && static_cast<int>(warm->x.size()) == n + 1;
   ilqr_result<n_state, n_control> r;
   if (warm_ok) {
     // The predecessor's locally optimal policy from the new initial state.
-    const std::vector<feedback_gain>* K = static_cast<int>(warm->K.size()) == n ? &warm->K : nullptr;
+    const std::vector<feedback_gain>* K =
+        static_cast<int>(warm->K.size()) == n ? &warm->K : nullptr;
     r = solve_ilqr(problem, warm->x, warm->u, K, opt);
   } else {
     // Hold the initial posture: excitations equal to the holding activations.
@@ -209,7 +210,8 @@ reach_solution solve_reach(const arm_model& arm, const reach_problem& pb, const 
     control u0;
     u0.head<n_muscles>() = hold.a;
     u0.tail<n_residuals>() = hold.tau_res.cwiseMax(lo.tail<3>()).cwiseMin(hi.tail<3>());
-    r = solve_ilqr(problem, std::vector<state>(n + 1, pb.x0), std::vector<control>(n, u0), nullptr, opt);
+    r = solve_ilqr(problem, std::vector<state>(n + 1, pb.x0), std::vector<control>(n, u0), nullptr,
+                   opt);
   }
   reach_solution s;
   s.x = std::move(r.x);

@@ -15,7 +15,8 @@
 //   state_t x0() const;                                  initial state
 //   state_t next(int k, const state_t& x, const control_t& u, double& stage_cost) const;
 //                                                        f(x, u), with l(x, u) in stage_cost
-//   void linearise(int k, const state_t& x, const control_t& u, ilqr_linearisation<n_x, n_u>&) const;
+//   void linearise(int k, const state_t& x, const control_t& u, ilqr_linearisation<n_x, n_u>&)
+//   const;
 //                                                        fx, fu and l's derivatives at (x, u)
 //   double final_cost(const state_t& x) const;           l_N(x)
 //   void final_derivatives(const state_t& x, state_t& lx, state_matrix_t& lxx) const;
@@ -63,9 +64,10 @@ struct ilqr_result {
   using state_t = Eigen::Matrix<double, NX, 1>;
   using control_t = Eigen::Matrix<double, NU, 1>;
   using gain_t = Eigen::Matrix<double, NU, NX>;
-  std::vector<state_t> x;   // steps + 1 states
+  std::vector<state_t> x;    // steps + 1 states
   std::vector<control_t> u;  // steps controls, inside the box
-  std::vector<gain_t> K;    // locally optimal feedback u = u_k + K_k (x - x_k), from the last backward pass
+  std::vector<gain_t>
+      K;  // locally optimal feedback u = u_k + K_k (x - x_k), from the last backward pass
   double cost = 0;
   int iterations = 0;
   bool converged = false;
@@ -169,7 +171,8 @@ template <class P>
 ilqr_result<P::n_x, P::n_u> solve_ilqr(
     const P& pb, const std::vector<typename ilqr_result<P::n_x, P::n_u>::state_t>& x_ref,
     const std::vector<typename ilqr_result<P::n_x, P::n_u>::control_t>& u_ref,
-    const std::vector<typename ilqr_result<P::n_x, P::n_u>::gain_t>* K_ref, const solver_options& opt) {
+    const std::vector<typename ilqr_result<P::n_x, P::n_u>::gain_t>* K_ref,
+    const solver_options& opt) {
   constexpr int nx = P::n_x, nu = P::n_u;
   using result = ilqr_result<nx, nu>;
   using control_t = typename result::control_t;
@@ -190,8 +193,8 @@ ilqr_result<P::n_x, P::n_u> solve_ilqr(
 
   double mu = opt.mu_initial, delta = 1.0;
   constexpr double delta0 = 1.6;
-  static constexpr std::array<double, 11> alphas = {1.0,    0.5,     0.25,    0.125,   0.0625,  0.03125,
-                                                    0.0156, 0.00781, 0.00391, 0.00195, 0.000977};
+  static constexpr std::array<double, 11> alphas = {
+      1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125, 0.0156, 0.00781, 0.00391, 0.00195, 0.000977};
   bool relinearise = true;
   s.status = "iteration limit reached";
   int iter = 0;
@@ -276,7 +279,8 @@ ilqr_result<P::n_x, P::n_u> solve_ilqr(
   // the local feedback so that the clamp does not let an unstable system drift.
   double violation = 0;
   for (int k = 0; k < n; ++k)
-    violation = std::max(violation, (s.u[k].cwiseMax(lo).cwiseMin(hi) - s.u[k]).cwiseAbs().maxCoeff());
+    violation =
+        std::max(violation, (s.u[k].cwiseMax(lo).cwiseMin(hi) - s.u[k]).cwiseAbs().maxCoeff());
   s.bound_violation = violation;
   if (violation > 0) {
     auto& x = ws.x_new;
