@@ -175,85 +175,92 @@ bool discretise_duration(context& cx, const ast::duration& d, const std::string&
   return true;
 }
 
+namespace {
+
+// The default duration of a label without one: geometric(mean: 1 s) bounded to its 99.9 % quantile.
+duration_model default_duration(const context& cx) {
+  duration_model dm;
+  durations::distribution g{ast::distribution_kind::geometric, std::max(1.0, cx.m.dt), 0};
+  long hi = std::max(1L, static_cast<long>(std::llround(durations::quantile(g, 0.999, cx.m.dt) / cx.m.dt)));
+  auto dd = durations::discretise(g, cx.m.dt, std::pair<long, long>{1, hi});
+  dm.min = static_cast<int>(dd.min);
+  dm.max = static_cast<int>(dd.max);
+  dm.pmf = std::move(dd.pmf);
+  dm.description = "geometric(mean: 1 s) (default)";
+  return dm;
+}
+
+// The duration of one label line, given to each of its labels; false once the task's total
+// support is over the limit (reported: the pass stops).
+bool label_line_duration(context& cx, const ast::label_decl& d) {
+  duration_model dm;
+  if (d.duration) {
+    std::string what = d.names.size() == 1 ? fmt::format("label '{}'", d.names[0].name)
+                       : d.names.size() == 2
+                           ? fmt::format("labels '{}', '{}'", d.names[0].name, d.names[1].name)
+                           : fmt::format("labels '{}', '{}', ... ({} labels)", d.names[0].name, d.names[1].name,
+                                         d.names.size());
+    if (!discretise_duration(cx, *d.duration, what, dm)) return true;
+  } else {
+    dm = default_duration(cx);
+    dm.where = d.where;
+    std::vector<std::string> names;
+    for (const auto& n : d.names) names.push_back(n.name);
+    cx.warning("W0210", d.names[0].where,
+               fmt::format("no duration for {} '{}': using geometric(mean: 1 s) up to its 99.9 % quantile; add "
+                           "'duration ...' to say how long it lasts",
+                           names.size() == 1 ? "label" : "labels", fmt::join(names, "', '")));
+  }
+  cx.support_samples += dm.pmf.size() * d.names.size();
+  if (cx.support_samples > max_total_support) {
+    cx.error("E0258", d.where,
+             fmt::format("the durations of this task add up to more than {} samples of support; bound them "
+                         "with 'within' or lower the sampling rate",
+                         max_total_support));
+    return false;
+  }
+  for (const auto& n : d.names) {
+    auto it = cx.label_index.find(n.name);
+    if (it != cx.label_index.end() && cx.m.labels[it->second].where == n.where) {
+      cx.m.labels[it->second].duration = dm;
+    }
+  }
+  return true;
+}
+
+// `duration within [lo, hi];` of a composite: its hull bounds, given once.
+void composite_duration(context& cx, const ast::composite& c, composite_model& cm) {
+  for (const auto& item : c.items) {
+    const auto* cd = std::get_if<ast::composite_duration>(&item);
+    if (!cd) continue;
+    if (cd->value.dist) {
+      cx.warning("W0259", cd->value.dist->where,
+                 "a composite's duration is bounded, not distributed: only 'within [lo, hi]' is used; the "
+                 "distribution is ignored");
+    }
+    if (!cd->value.bounds) continue;
+    auto w = read_within(cx, *cd->value.bounds);
+    if (!w) continue;
+    if (cm.within) {
+      auto& e = cx.error("E0257", cd->where, fmt::format("composite '{}' has two duration bounds; keep one", c.name.name));
+      context::note(e, cm.within_where, "first given here");
+    } else {
+      cm.within = *w;
+      cm.within_where = cd->where;
+    }
+  }
+}
+
+}  // namespace
+
 void check_durations(context& cx) {
   if (!cx.have_dt) return;  // nothing can be discretised without dt (E0101/E0103 reported)
-  // geometric(mean: 1 s) bounded to its 99.9 % quantile
-  auto default_duration = [&]() {
-    duration_model dm;
-    durations::distribution g{ast::distribution_kind::geometric, std::max(1.0, cx.m.dt), 0};
-    long hi = std::max(1L, static_cast<long>(std::llround(durations::quantile(g, 0.999, cx.m.dt) / cx.m.dt)));
-    auto dd = durations::discretise(g, cx.m.dt, std::pair<long, long>{1, hi});
-    dm.min = static_cast<int>(dd.min);
-    dm.max = static_cast<int>(dd.max);
-    dm.pmf = std::move(dd.pmf);
-    dm.description = "geometric(mean: 1 s) (default)";
-    return dm;
-  };
-  for (const auto& item : cx.task.items) {
-    const auto* l = std::get_if<ast::level>(&item);
-    if (!l) continue;
+  for (const auto* l : items_of<ast::level>(cx.task)) {
     for (const auto& li : l->items) {
       if (const auto* d = std::get_if<ast::label_decl>(&li)) {
-        duration_model dm;
-        bool ok = true;
-        if (d->duration) {
-          std::string what = d->names.size() == 1 ? fmt::format("label '{}'", d->names[0].name)
-                             : d->names.size() == 2
-                                 ? fmt::format("labels '{}', '{}'", d->names[0].name, d->names[1].name)
-                                 : fmt::format("labels '{}', '{}', ... ({} labels)", d->names[0].name,
-                                               d->names[1].name, d->names.size());
-          ok = discretise_duration(cx, *d->duration, what, dm);
-        } else {
-          dm = default_duration();
-          dm.where = d->where;
-          std::vector<std::string> names;
-          for (const auto& n : d->names) names.push_back(n.name);
-          cx.warning("W0210", d->names[0].where,
-                     fmt::format("no duration for {} '{}': using geometric(mean: 1 s) up to its 99.9 % quantile; add "
-                                 "'duration ...' to say how long it lasts",
-                                 names.size() == 1 ? "label" : "labels", fmt::join(names, "', '")));
-        }
-        if (!ok) continue;
-        cx.support_samples += dm.pmf.size() * d->names.size();
-        if (cx.support_samples > max_total_support) {
-          cx.error("E0258", d->where,
-                   fmt::format("the durations of this task add up to more than {} samples of support; bound them "
-                               "with 'within' or lower the sampling rate",
-                               max_total_support));
-          return;
-        }
-        for (const auto& n : d->names) {
-          auto it = cx.label_index.find(n.name);
-          if (it != cx.label_index.end() && cx.m.labels[it->second].where == n.where) {
-            cx.m.labels[it->second].duration = dm;
-          }
-        }
+        if (!label_line_duration(cx, *d)) return;
       } else if (const auto* c = std::get_if<ast::composite>(&li)) {
-        auto it = cx.label_index.find(c->name.name);
-        if (it == cx.label_index.end() || cx.m.labels[it->second].where != c->name.where) continue;
-        int ci = cx.m.labels[it->second].composite;
-        if (ci < 0) continue;
-        for (const auto& ci_item : c->items) {
-          const auto* cd = std::get_if<ast::composite_duration>(&ci_item);
-          if (!cd) continue;
-          if (cd->value.dist) {
-            cx.warning("W0259", cd->value.dist->where,
-                       "a composite's duration is bounded, not distributed: only 'within [lo, hi]' is used; the "
-                       "distribution is ignored");
-          }
-          if (cd->value.bounds) {
-            if (auto w = read_within(cx, *cd->value.bounds)) {
-              if (cx.m.composites[ci].within) {
-                auto& e = cx.error("E0257", cd->where,
-                                   fmt::format("composite '{}' has two duration bounds; keep one", c->name.name));
-                context::note(e, cx.m.composites[ci].within_where, "first given here");
-              } else {
-                cx.m.composites[ci].within = *w;
-                cx.m.composites[ci].within_where = cd->where;
-              }
-            }
-          }
-        }
+        if (composite_model* cm = model_of(cx, *c)) composite_duration(cx, *c, *cm);
       }
     }
   }

@@ -1,10 +1,12 @@
-// Shared state of the checker's passes over one task.
+// Shared state of the checker's passes over one task, and the look-ups several passes make.
 #pragma once
 
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 #include "maherp/compiler/check.hpp"
@@ -19,19 +21,21 @@ struct context {
   const grammar::source_file& src;
   grammar::diagnostic_sink& sink;
   const check_options& opts;
-  model m;
+  // Errors in the sink before this task: several files may share a sink, and each file's passes
+  // gate on its own errors only.
+  std::size_t errors_before = 0;
+  model m{};
 
   // Names of labels and composites (index into m.labels), streams, relation sets.
-  std::map<std::string, int, std::less<>> label_index;
-  std::map<std::string, int, std::less<>> stream_index;
+  std::map<std::string, int, std::less<>> label_index{};
+  std::map<std::string, int, std::less<>> stream_index{};
   struct set_entry {
     const ast::relation_set* decl;
     std::optional<relation> value;
     bool resolving = false;
   };
-  std::map<std::string, set_entry, std::less<>> relation_sets;
+  std::map<std::string, set_entry, std::less<>> relation_sets{};
   bool have_dt = false;
-  std::size_t errors_before = 0;  // errors in the sink before this task (several files share a sink)
   bool too_large = false;  // a size limit was exceeded: passes with dense tables are skipped
   std::size_t support_samples = 0;  // durations discretised so far, against max_total_support
 
@@ -51,6 +55,29 @@ struct context {
 bool is_reserved(std::string_view name);
 // "did you mean 'x'?" when a candidate is close to `name` (edit distance), else empty.
 std::string suggestion(std::string_view name, const std::vector<std::string>& candidates);
+// Reports E0108 when `id` is a reserved word used to name a `what`.
+void reserved_check(context& cx, const ast::ident& id, const char* what);
+
+// The task's top-level declarations of one kind, in source order.
+template <typename T>
+std::vector<const T*> items_of(const ast::task& t) {
+  std::vector<const T*> out;
+  for (const auto& it : t.items)
+    if (auto* p = std::get_if<T>(&it)) out.push_back(p);
+  return out;
+}
+
+// Names for "did you mean" and "declared ..." lists.
+std::vector<std::string> stream_names(const context& cx);
+std::vector<std::string> label_names(const context& cx);  // labels and composites, every level
+std::vector<std::string> label_names_of_level(const context& cx, int level);
+
+// The stream a declaration names: its index, or -1 after reporting `code` ("unknown stream").
+int find_stream(context& cx, const ast::ident& name, const char* code);
+
+// The model of the composite this AST node declares; absent when its declaration was rejected
+// (a duplicate name, or a composite on level 0).
+composite_model* model_of(context& cx, const ast::composite& c);
 
 // Resolves a relation union written by the author; reports unknown names. nullopt on error.
 std::optional<relation> resolve_relations(context& cx, const ast::relations& r);
@@ -64,7 +91,7 @@ inline constexpr std::size_t max_labels_per_stream = 2000;
 inline constexpr std::size_t max_slots = 200;
 inline constexpr std::size_t max_total_support = 20'000'000;
 
-// The passes, in the order check() runs them.
+// The passes, in the order check() runs them; each lives in the file named after it.
 void check_header(context& cx);
 void check_relation_sets(context& cx);
 void check_levels(context& cx);
