@@ -1,19 +1,35 @@
-# libFuzzer targets (clang): build with the `fuzz` preset, run e.g.
-#   build/fuzz/tests/fuzz/fuzz_check -max_total_time=600 tests/fuzz/corpus/task
-#   build/fuzz/tests/fuzz/fuzz_tables_binary -max_total_time=600 tests/fuzz/corpus/tables_binary
-#   build/fuzz/tests/fuzz/fuzz_allen -max_total_time=600 tests/fuzz/corpus/csp
-# (the binary seeds are `maherp compile --format binary` of tasks/reaching.task,
-# tests/lowering/levels.task and a two-label task; the CSP seeds are tests/allen/*.csp and
-# `maherp allen --generate` networks of 6 to 40 nodes)
-if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  message(FATAL_ERROR "the fuzz targets need clang (use the 'fuzz' preset)")
-endif()
-set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+# Fuzz targets: every tests/fuzz/fuzz_NAME.cpp defines LLVMFuzzerTestOneInput, and its corpus is
+# tests/fuzz/corpus/NAME/ (scripts/fuzz.sh finds both the same way).
+#
+# With MAHERP_BUILD_FUZZ (the `fuzz` preset, clang): libFuzzer executables build/fuzz/tests/fuzz/fuzz_NAME;
+# run them through scripts/fuzz.sh [MINUTES], which merges new inputs into the corpus.
+# Otherwise (every other build, any compiler): one CTest test per target, fuzz_replay/NAME, that
+# feeds each corpus file once to the same entry point, so that past findings stay fixed.
 file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+
+if(MAHERP_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "the fuzz targets need clang (use the 'fuzz' preset)")
+  endif()
+  set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+  foreach(src ${fuzz_sources})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_compile_options(${name} PRIVATE ${fuzz_flags})
+    target_link_options(${name} PRIVATE ${fuzz_flags})
+    target_link_libraries(${name} PRIVATE maherp::compiler maherp::runtime)
+  endforeach()
+  return()
+endif()
+
 foreach(src ${fuzz_sources})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_compile_options(${name} PRIVATE ${fuzz_flags})
-  target_link_options(${name} PRIVATE ${fuzz_flags})
-  target_link_libraries(${name} PRIVATE maherp::compiler maherp::runtime)
+  string(REGEX REPLACE "^fuzz_" "" corpus ${name})
+  set(exe replay_${corpus})
+  add_executable(${exe} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
+  target_link_libraries(${exe} PRIVATE maherp::compiler maherp::runtime)
+  # A target without its corpus folder fails here, in the test, rather than passing silently.
+  add_test(NAME fuzz_replay/${corpus}
+           COMMAND ${exe} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})
+  set_tests_properties(fuzz_replay/${corpus} PROPERTIES LABELS "fuzz_replay" TIMEOUT 300)
 endforeach()
