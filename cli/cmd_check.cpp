@@ -1,6 +1,8 @@
 // `maherp check FILE...`: parse and check task files and print their diagnostics.
 #include <fmt/format.h>
 
+#include <charconv>
+
 #include "args.hpp"
 #include "commands.hpp"
 #include "front_end.hpp"
@@ -8,20 +10,22 @@
 namespace maherp::cli {
 namespace {
 
-constexpr const char* help = R"(usage: maherp check FILE... [--json] [--werror] [-q]
+constexpr const char* help = R"(usage: maherp check FILE... [--json] [--werror] [-q] [--max-nodes N]
 
 Parses and checks task files and prints every problem found, with its location.
 
-  --json     print the diagnostics as JSON on stdout instead of text on stderr
-  --werror   treat warnings as errors
-  -q         print errors only (no warnings, no summary)
+  --json         print the diagnostics as JSON on stdout instead of text on stderr
+  --werror       treat warnings as errors
+  -q             print errors only (no warnings, no summary)
+  --max-nodes N  search nodes per consistency decision of a composite (default 200000; 0: no
+                 limit); a composite not decided within them gets warning W0314
 
 Exit status: 0 no errors, 1 some file has errors, 2 a file cannot be read or bad usage.
 )";
 
 int run_check(std::span<const std::string_view> argv, io& io) {
   args a;
-  a.flag("help", "h").flag("json").flag("werror").flag("quiet", "q");
+  a.flag("help", "h").flag("json").flag("werror").flag("quiet", "q").option("max-nodes");
   a.parse(argv);
   if (a.has("help")) {
     io.out << help;
@@ -29,6 +33,13 @@ int run_check(std::span<const std::string_view> argv, io& io) {
   }
   if (a.positional().empty()) throw usage_error{"no task files given"};
   diagnostics_options dopts{a.has("json"), a.has("werror"), a.has("quiet")};
+  compiler::consistency_budget budget;
+  if (auto n = a.value("max-nodes")) {
+    const char* end = n->data() + n->size();
+    auto [p, ec] = std::from_chars(n->data(), end, budget.search_nodes);
+    if (n->empty() || ec != std::errc() || p != end)
+      throw usage_error{fmt::format("--max-nodes '{}': it must be a whole number of search nodes, e.g. 200000", *n)};
+  }
   grammar::source_manager sources;
   grammar::diagnostic_sink sink;
   bool unreadable = false;
@@ -39,7 +50,7 @@ int run_check(std::span<const std::string_view> argv, io& io) {
   std::vector<summary> summaries;
   for (const auto& path : a.positional()) {
     std::size_t e0 = sink.errors(), w0 = sink.warnings();
-    auto r = load_task(io, path, sources, sink);
+    auto r = load_task(io, path, sources, sink, true, budget);
     if (!r) {
       unreadable = true;
       continue;

@@ -56,7 +56,8 @@ void print_diagnostics(io& io, const grammar::source_manager& sources, grammar::
 }
 
 std::optional<compiler::front_end_result> load_task(io& io, const std::string& path, grammar::source_manager& sources,
-                                                    grammar::diagnostic_sink& sink, bool consistency) {
+                                                    grammar::diagnostic_sink& sink, bool consistency,
+                                                    const compiler::consistency_budget& budget) {
   std::string error;
   auto text = read_file(path, error);
   if (!text) {
@@ -68,6 +69,7 @@ std::optional<compiler::front_end_result> load_task(io& io, const std::string& p
   opts.task_dir = std::filesystem::path(path).parent_path();
   if (opts.task_dir.empty()) opts.task_dir = ".";
   opts.consistency = consistency;
+  opts.budget = budget;
   return compiler::parse_and_check(src, sink, opts);
 }
 

@@ -30,6 +30,7 @@ void print_diagnostics(io& io, const grammar::source_manager& sources, grammar::
 
 // Parses and checks one task file. Returns nullopt when the file cannot be read (message printed).
 std::optional<compiler::front_end_result> load_task(io& io, const std::string& path, grammar::source_manager& sources,
-                                                    grammar::diagnostic_sink& sink, bool consistency = true);
+                                                    grammar::diagnostic_sink& sink, bool consistency = true,
+                                                    const compiler::consistency_budget& budget = {});
 
 }  // namespace maherp::cli

@@ -199,6 +199,7 @@ void check_consistency(context& cx) {
     if (c.slots.empty()) continue;
     std::vector<declaration_source> sources;
     allen::composite_problem problem = composite_problem_of(m, ci, cx.src, sources);
+    problem.node_limit = cx.opts.budget.search_nodes;
     allen::composite_result r = allen::check_composite(problem);
     const auto n = static_cast<std::size_t>(problem.nodes);
     if (r.result == allen::verdict::unknown) {
@@ -245,7 +246,7 @@ void check_consistency(context& cx) {
     if (r.closed) c.closed.assign(r.closed->data(), r.closed->data() + n * n);
     c.witness.clear();
     for (const auto& t : r.times) c.witness.emplace_back(static_cast<long>(t.start), static_cast<long>(t.end));
-    auto hull = allen::hull_duration_bounds(problem);
+    auto hull = allen::hull_duration_bounds(problem, cx.opts.budget.hull_leaves);
     c.hull_min = static_cast<long>(hull.min);
     c.hull_max = hull.max >= allen::unbounded ? 0 : static_cast<long>(hull.max);
     m.labels[c.label].duration.min = static_cast<int>(std::max<long>(1, c.hull_min));

@@ -5,7 +5,9 @@
 #
 # For X.task the text output (stderr, then stdout: the diagnostics, then the summary line) must
 # equal X.expected byte for byte; when X.json.expected exists, the `--json` output must equal it.
-# A first line `// check-flags: FLAGS` adds FLAGS (e.g. --werror) to both runs.
+# A first line `// check-flags: FLAGS` adds FLAGS (e.g. --werror) to both runs. A first line
+# `// compile-flags: FLAGS` runs `maherp compile FLAGS X.task -o OUT` instead of `check`, for the
+# diagnostics of lowering; OUT is a temporary file, written as TABLES in the output.
 # The exit status must be 1 when an error is printed and 0 otherwise; anything else (2, 3, a
 # crash) always fails.
 #
@@ -50,15 +52,21 @@ for f in "${files[@]}"; do
     continue
   fi
   flags=()
+  command=check
   first=$(head -n 1 "$f" | tr -d '\r')
   case "$first" in
     "// check-flags:"*) read -r -a flags <<< "${first#// check-flags:}" ;;
+    "// compile-flags:"*)
+      command=compile
+      read -r -a flags <<< "${first#// compile-flags:}"
+      flags+=(-o "$tmp/tables")
+      ;;
   esac
   expected=${f%.task}.expected
 
-  "$maherp" check "${flags[@]}" "$f" > "$tmp/out" 2> "$tmp/err"
+  "$maherp" "$command" "${flags[@]}" "$f" > "$tmp/out" 2> "$tmp/err"
   rc=$?
-  cat "$tmp/err" "$tmp/out" > "$tmp/text"
+  cat "$tmp/err" "$tmp/out" | sed "s|$tmp/tables|TABLES|g" > "$tmp/text"
   if grep -q '^[^ ].*: error\[' "$tmp/text"; then want=1; else want=0; fi
   if [ "$rc" -ne "$want" ]; then
     fail "$f" "exit status $rc, expected $want"
@@ -77,7 +85,7 @@ for f in "${files[@]}"; do
 
   json=${f%.task}.json.expected
   if [ -f "$json" ]; then
-    "$maherp" check --json "${flags[@]}" "$f" > "$tmp/json" 2> "$tmp/jerr"
+    "$maherp" "$command" --json "${flags[@]}" "$f" > "$tmp/json" 2> "$tmp/jerr"
     jrc=$?
     if [ "$jrc" -ne "$want" ]; then
       fail "$f" "--json: exit status $jrc, expected $want"

@@ -253,7 +253,7 @@ std::vector<bool> satisfiable_with(const composite_problem& problem,
     }
     out[k] = decide(build(problem, everything, std::span<const relation_item>(&soft[k], 1)),
                     problem.node_limit, stats)
-                 .result == verdict::consistent;
+                 .result != verdict::inconsistent;  // undecided within the limit: not shown impossible
   }
   return out;
 }

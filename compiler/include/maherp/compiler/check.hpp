@@ -1,6 +1,7 @@
 // The checker: resolves names and makes every check of the language spec, section 4.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 
 #include "maherp/compiler/model.hpp"
@@ -10,11 +11,24 @@
 
 namespace maherp::compiler {
 
+// The work the consistency pass may spend on one composite. A composite whose verdict is not
+// reached within it gets warning W0314 ("not decided") and is kept as written; an inconsistent
+// one may then be explained by a set that is not minimal (said in a hint); hull bounds beyond
+// the leaf budget are the closed network's sound outer bound instead of exact extremes.
+struct consistency_budget {
+  // Search nodes per consistency decision (one decision for the verdict, one more per
+  // declaration when an inconsistency is explained); 0: unlimited.
+  std::uint64_t search_nodes = 200000;
+  // Atomic scenarios enumerated for a consistent composite's hull duration bounds.
+  std::uint64_t hull_leaves = 20000;
+};
+
 struct check_options {
   // Folder that predictor paths are relative to (the task file's folder).
   std::filesystem::path task_dir = ".";
   // Run the composite consistency pass (Allen closure, search, metric durations).
   bool consistency = true;
+  consistency_budget budget;
 };
 
 // Runs the passes in order; each appends diagnostics and keeps going. The model is complete

@@ -120,7 +120,8 @@ struct composite_result {
 composite_result check_composite(const composite_problem& problem);
 
 // Soft rules: for each requested item, whether some consistent scenario (with sample times
-// within all bounds) also satisfies it. All false when the problem itself is inconsistent.
+// within all bounds) also satisfies it. All false when the problem itself is inconsistent. A soft
+// item that the node limit leaves undecided counts as satisfiable (it was not shown impossible).
 std::vector<bool> satisfiable_with(const composite_problem& problem,
                                    std::span<const relation_item> soft);
 
