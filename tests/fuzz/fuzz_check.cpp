@@ -13,7 +13,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   g::source_manager sources;
   g::diagnostic_sink sink;
   const auto& src = sources.add("fuzz.task", std::string(reinterpret_cast<const char*>(data), size));
-  auto r = maherp::compiler::parse_and_check(src, sink);
+  // A small consistency budget: the search's own correctness is fuzzed by fuzz_allen, and here
+  // every input would otherwise pay for a full search; an exhausted budget is W0314, not a hang.
+  maherp::compiler::check_options opts;
+  opts.budget.search_nodes = 64;
+  opts.budget.hull_leaves = 16;
+  auto r = maherp::compiler::parse_and_check(src, sink, opts);
   // Rendering must cope with every span the stages produce.
   std::string out;
   {
