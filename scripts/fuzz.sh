@@ -7,8 +7,10 @@
 # tests/fuzz/corpus/NAME/, its dictionary, when there is one, tests/fuzz/NAME.dict, and extra
 # libFuzzer flags, when there are any, tests/fuzz/NAME.options (one per line, # comments). Each target
 # runs for MINUTES minutes (default 10), or until MAHERP_FUZZ_RUNS executions when that is set,
-# under `nice -n 10`, with new inputs kept in a scratch folder; afterwards only the inputs that add
-# coverage to the corpus are merged into it (libFuzzer -merge=1), so the corpus stays small.
+# under `nice -n 10`, with new inputs kept in a scratch folder. Afterwards the corpus is minimised:
+# libFuzzer -merge=1 with -use_counters=0 picks, from the corpus and the new inputs, a small set
+# that reaches every code edge any of them reaches; the generated inputs (named by their SHA-1)
+# become that set, hand-written seeds (any other name) always stay. MINUTES 0 only minimises.
 # Crashes, leaks, timeouts and sanitizer reports are written to build/fuzz/findings/NAME/.
 # Prints per target the executions, executions per second, inputs merged and findings; exits 1
 # when any target found something.
@@ -17,7 +19,7 @@ cd "$(dirname "$0")/.."
 
 minutes=${1:-10}
 [[ $# -gt 0 ]] && shift
-if ! [[ "$minutes" =~ ^[0-9]+([.][0-9]+)?$ ]]; then
+if ! [[ "$minutes" =~ ^[0-9]+([.][0-9]+)?$ ]]; then  # 0: minimise the corpora only
   echo "usage: $0 [MINUTES] [NAME...]" >&2
   exit 2
 fi
@@ -60,18 +62,34 @@ for name in "${names[@]}"; do
   log=$findings/run.log
   echo "fuzz: $name for $seconds s (runs limit $runs), corpus $corpus" >&2
   # New inputs go to the scratch folder (the first one named); the corpus is only read.
-  set +e
-  nice -n 10 "$exe" "${dict[@]}" "${extra[@]}" -max_total_time="$seconds" -runs="$runs" -timeout=30 \
-    -print_final_stats=1 -artifact_prefix="$findings/" "$scratch" "$corpus" > "$log" 2>&1
-  rc=$?
-  set -e
+  rc=0
+  if [[ $minutes != 0 ]]; then
+    set +e
+    nice -n 10 "$exe" "${dict[@]}" "${extra[@]}" -max_total_time="$seconds" -runs="$runs" -timeout=30 \
+      -print_final_stats=1 -artifact_prefix="$findings/" "$scratch" "$corpus" > "$log" 2>&1
+    rc=$?
+    set -e
+  else
+    : > "$log"
+  fi
   before=$(find "$corpus" -type f | wc -l)
-  nice -n 10 "$exe" -merge=1 "$corpus" "$scratch" >> "$log" 2>&1 || true
+  cover=$(mktemp -d)
+  nice -n 10 "$exe" -merge=1 -use_counters=0 "$cover" "$corpus" "$scratch" >> "$log" 2>&1 || true
+  seeds=$(find "$corpus" -type f ! -regex '.*/[0-9a-f]\{40\}' -exec sha1sum {} + | cut -c1-40)
+  for f in "$corpus"/*; do
+    n=$(basename "$f")
+    if [[ $n =~ ^[0-9a-f]{40}$ && ! -e $cover/$n ]]; then rm -f "$f"; fi
+  done
+  for f in "$cover"/*; do
+    n=$(basename "$f")
+    [[ -e $f && ! -e $corpus/$n ]] || continue
+    grep -qx "$n" <<< "$seeds" || cp "$f" "$corpus/$n"
+  done
   after=$(find "$corpus" -type f | wc -l)
-  rm -rf "$scratch"
+  rm -rf "$scratch" "$cover"
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
-  line="$name: ${execs:-?} executions, ${speed:-?} exec/s, $((after - before)) inputs merged, exit $rc"
+  line="$name: ${execs:-0} executions, ${speed:-0} exec/s, corpus $before -> $after inputs, exit $rc"
   if [[ $rc -ne 0 ]]; then
     line+=" -- FINDING: see $log and $findings/"
     status=1
