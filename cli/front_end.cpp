@@ -24,11 +24,13 @@ void print_diagnostics(io& io, const grammar::source_manager& sources, grammar::
 }
 
 std::optional<compiler::front_end_result> load_task(io& io, const std::string& path, grammar::source_manager& sources,
-                                                    grammar::diagnostic_sink& sink, bool consistency) {
+                                                    grammar::diagnostic_sink& sink, bool consistency,
+                                                    const compiler::consistency_budget& budget) {
   // Spans are 32-bit byte offsets: read_file's 256 MiB limit keeps every offset in range.
   auto file = runtime::read_file(path);
   if (!file) {
-    io.err << "maherp: " << file.error << "\n";
+    io.err << "maherp: " << file.error << "
+";
     return std::nullopt;
   }
   const auto& src = sources.add(path, std::move(*file.text));
@@ -36,6 +38,7 @@ std::optional<compiler::front_end_result> load_task(io& io, const std::string& p
   opts.task_dir = std::filesystem::path(path).parent_path();
   if (opts.task_dir.empty()) opts.task_dir = ".";
   opts.consistency = consistency;
+  opts.budget = budget;
   return compiler::parse_and_check(src, sink, opts);
 }
 
