@@ -1,7 +1,6 @@
 // `maherp check FILE...`: parse and check task files and print their diagnostics.
 #include <fmt/format.h>
 
-
 #include "args.hpp"
 #include "commands.hpp"
 #include "front_end.hpp"
