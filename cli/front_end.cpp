@@ -29,8 +29,7 @@ std::optional<compiler::front_end_result> load_task(io& io, const std::string& p
   // Spans are 32-bit byte offsets: read_file's 256 MiB limit keeps every offset in range.
   auto file = runtime::read_file(path);
   if (!file) {
-    io.err << "maherp: " << file.error << "
-";
+    io.err << "maherp: " << file.error << "\n";
     return std::nullopt;
   }
   const auto& src = sources.add(path, std::move(*file.text));
