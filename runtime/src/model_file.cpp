@@ -1,16 +1,18 @@
 // Safetensors-layout model files: validating decoder and encoder (docs/models.md).
 #include "maherp/runtime/model_file.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
-#include <nlohmann/json.hpp>
+
 #include <sstream>
 
 #include "maherp/runtime/atomic_file.hpp"
+#include "maherp/runtime/detail/json_reader.hpp"
 
 namespace maherp::runtime {
 
@@ -21,69 +23,167 @@ static_assert(std::endian::native == std::endian::little, "model files are littl
 // Headers above this are refused before parsing (safetensors' own limit is 100 MB).
 constexpr std::uint64_t max_header_bytes = 100u << 20;
 
-// One tensor entry of the header, before its data is read.
+// One tensor entry of the header, checked against the data's size but before its data is read.
 struct header_entry {
   std::string name;
-  std::string dtype;
   std::vector<std::int64_t> shape;
   std::uint64_t begin = 0, end = 0;
+  std::string at;  // the entry's JSON pointer in the header, for the overlap message
 };
 
 struct parsed_header {
-  std::vector<header_entry> entries;  // in the header's order
+  std::vector<header_entry> entries;  // in the header's order (the JSON object's key order)
   std::map<std::string, std::string> metadata;
 };
 
-// All JSON access of the header is here, so that the reader can be swapped for another JSON
-// reader without touching the validation: text -> entries and metadata, or a sentence.
-std::optional<std::string> parse_header(std::string_view text, parsed_header& out) {
-  using json = nlohmann::json;
-  json h = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
-  if (h.is_discarded()) return std::string("the header is not well-formed JSON");
-  if (!h.is_object()) return std::string("the header is not a JSON object");
-  for (auto it = h.begin(); it != h.end(); ++it) {
-    const std::string& key = it.key();
-    const json& v = it.value();
-    if (key == "__metadata__") {
-      if (!v.is_object()) return std::string("'__metadata__' is not an object");
-      for (auto m = v.begin(); m != v.end(); ++m) {
-        if (!m.value().is_string()) return "metadata '" + m.key() + "' is not a string";
-        out.metadata[m.key()] = m.value().get<std::string>();
+using detail::json;
+using detail::json_object;
+using detail::pointer_child;
+using detail::problem_sink;
+
+// Reference token back to the key it names ("~1" is '/', "~0" is '~').
+std::string unescape_token(std::string_view token) {
+  std::string out;
+  for (std::size_t i = 0; i < token.size(); ++i) {
+    if (token[i] == '~' && i + 1 < token.size()) {
+      out += token[i + 1] == '1' ? '/' : '~';
+      ++i;
+    } else {
+      out += token[i];
+    }
+  }
+  return out;
+}
+
+// The first `n` reference tokens of a pointer ("/w/shape/1" -> "w", "shape"), unescaped.
+std::vector<std::string> leading_keys(std::string_view at, std::size_t n) {
+  std::vector<std::string> keys;
+  std::size_t pos = 0;
+  while (keys.size() < n && pos < at.size() && at[pos] == '/') {
+    std::size_t next = at.find('/', pos + 1);
+    keys.push_back(unescape_token(at.substr(
+        pos + 1, next == std::string_view::npos ? std::string_view::npos : next - pos - 1)));
+    pos = next == std::string_view::npos ? at.size() : next;
+  }
+  return keys;
+}
+
+// One line of the loader's message: the file, what the problem is in (a tensor, a metadata key or
+// the header), its JSON pointer in the header, and the reason.
+std::string problem_line(std::string_view source, const detail::json_problem& p) {
+  if (p.location.empty()) return fmt::format("{}: header: {}", source, p.reason);
+  auto keys = leading_keys(p.location, 2);
+  if (keys.empty()) return fmt::format("{}: header at {}: {}", source, p.location, p.reason);
+  if (keys[0] != "__metadata__")
+    return fmt::format("{}: tensor '{}' at {}: {}", source, keys[0], p.location, p.reason);
+  if (keys.size() == 2)
+    return fmt::format("{}: metadata '{}' at {}: {}", source, keys[1], p.location, p.reason);
+  return fmt::format("{}: header at {}: {}", source, p.location, p.reason);
+}
+
+// Reads one tensor entry: exactly dtype, shape and data_offsets, checked against the data's size.
+void parse_entry(const std::string& name, const json& v, std::uint64_t data_bytes,
+                 parsed_header& out, problem_sink& sink) {
+  header_entry e;
+  e.name = name;
+  e.at = pointer_child("", name);
+  json_object entry(v, e.at, sink, {"dtype", "shape", "data_offsets"}, detail::extensions::rejected,
+                    "an object with dtype, shape and data_offsets");
+  if (!entry.ok()) return;
+  bool ok = true;
+  if (auto dtype = entry.string("dtype")) {
+    if (*dtype != "F32") {
+      sink.add(entry.at("dtype"), fmt::format("dtype {} is not supported (only F32)", *dtype));
+      ok = false;
+    }
+  } else {
+    ok = false;
+  }
+  // 2^40 per dimension keeps the product check below from overflowing on any single factor.
+  std::uint64_t count = 1;
+  if (auto shape = entry.integers("shape", 0, std::int64_t(1) << 40)) {
+    for (auto d : *shape) {
+      if (d != 0 && count > (std::numeric_limits<std::uint64_t>::max() / 8) / std::uint64_t(d)) {
+        sink.add(entry.at("shape"), "the shape is too large");
+        ok = false;
+        break;
       }
+      count *= std::uint64_t(d);
+    }
+    e.shape = std::move(*shape);
+  } else {
+    ok = false;
+  }
+  const std::string off_at = entry.at("data_offsets");
+  if (const json* off = entry.array("data_offsets", "a pair [begin, end] of byte offsets")) {
+    if (off->size() != 2) {
+      sink.add(off_at, fmt::format("must be a pair [begin, end] of byte offsets, not {} values",
+                                   off->size()));
+      ok = false;
+    } else {
+      auto begin = detail::read_integer((*off)[0], pointer_child(off_at, 0), sink, 0,
+                                        std::numeric_limits<std::int64_t>::max());
+      auto end = detail::read_integer((*off)[1], pointer_child(off_at, 1), sink, 0,
+                                      std::numeric_limits<std::int64_t>::max());
+      if (begin && end) {
+        e.begin = std::uint64_t(*begin);
+        e.end = std::uint64_t(*end);
+        if (e.begin > e.end || e.end > data_bytes) {
+          sink.add(off_at, fmt::format("data_offsets [{}, {}] lie outside the data ({} bytes)",
+                                       e.begin, e.end, data_bytes));
+          ok = false;
+        } else if (ok && e.end - e.begin != count * sizeof(float)) {
+          sink.add(off_at, fmt::format("data_offsets span {} bytes but the shape needs {}",
+                                       e.end - e.begin, count * sizeof(float)));
+          ok = false;
+        }
+      } else {
+        ok = false;
+      }
+    }
+  } else {
+    ok = false;
+  }
+  if (ok) out.entries.push_back(std::move(e));
+}
+
+// All JSON access of the header is here, through the shared reader: text -> entries and metadata,
+// every problem in `sink` at its JSON pointer (a key given twice, at any depth, is one of them).
+void parse_header(std::string_view text, std::uint64_t data_bytes, parsed_header& out,
+                  problem_sink& sink) {
+  std::optional<json> root = detail::parse_json(text, sink);
+  if (!root) return;
+  if (!detail::read_object(*root, "", sink, "an object of tensors")) return;
+  // Top-level keys are tensor names (an open set) plus "__metadata__".
+  for (auto it = root->begin(); it != root->end() && !sink.full(); ++it) {
+    const std::string& key = it.key();
+    if (key != "__metadata__") {
+      parse_entry(key, it.value(), data_bytes, out, sink);
       continue;
     }
-    header_entry e;
-    e.name = key;
-    if (!v.is_object()) return "tensor '" + key + "': the entry is not an object";
-    auto dt = v.find("dtype");
-    if (dt == v.end() || !dt->is_string()) return "tensor '" + key + "': no dtype string";
-    e.dtype = dt->get<std::string>();
-    auto sh = v.find("shape");
-    if (sh == v.end() || !sh->is_array()) return "tensor '" + key + "': no shape array";
-    for (const json& d : *sh) {
-      if (!d.is_number_unsigned() || d.get<std::uint64_t>() > (1ull << 40))
-        return "tensor '" + key + "': the shape holds something other than a non-negative integer";
-      e.shape.push_back(static_cast<std::int64_t>(d.get<std::uint64_t>()));
-    }
-    auto off = v.find("data_offsets");
-    if (off == v.end() || !off->is_array() || off->size() != 2 || !(*off)[0].is_number_unsigned() ||
-        !(*off)[1].is_number_unsigned())
-      return "tensor '" + key + "': data_offsets is not a pair of non-negative integers";
-    e.begin = (*off)[0].get<std::uint64_t>();
-    e.end = (*off)[1].get<std::uint64_t>();
-    for (auto f = v.begin(); f != v.end(); ++f)
-      if (f.key() != "dtype" && f.key() != "shape" && f.key() != "data_offsets")
-        return "tensor '" + key + "': unknown field '" + f.key() + "'";
-    out.entries.push_back(std::move(e));
+    const std::string md_at = pointer_child("", key);
+    if (!detail::read_object(it.value(), md_at, sink, "an object of strings")) continue;
+    for (auto m = it.value().begin(); m != it.value().end(); ++m)
+      if (auto s = detail::read_string(m.value(), pointer_child(md_at, m.key()), sink))
+        out.metadata[m.key()] = *s;
   }
-  return std::nullopt;
+  // No two tensors share bytes (sorted by start; empty tensors overlap nothing).
+  std::vector<const header_entry*> by_start;
+  for (const auto& e : out.entries)
+    if (e.end > e.begin) by_start.push_back(&e);
+  std::sort(by_start.begin(), by_start.end(), [](auto* a, auto* b) { return a->begin < b->begin; });
+  for (std::size_t i = 1; i < by_start.size(); ++i)
+    if (by_start[i]->begin < by_start[i - 1]->end)
+      sink.add(pointer_child(by_start[i]->at, "data_offsets"),
+               fmt::format("its data overlaps tensor '{}'", by_start[i - 1]->name));
 }
 
 std::string header_json(const model_file& m, const std::vector<std::uint64_t>& offsets) {
-  using json = nlohmann::ordered_json;
-  json h = json::object();
+  // The writer keeps the tensors' order (the reader's json sorts keys).
+  using ordered = nlohmann::ordered_json;
+  ordered h = ordered::object();
   if (!m.metadata.empty()) {
-    json md = json::object();
+    ordered md = ordered::object();
     for (const auto& [k, v] : m.metadata) md[k] = v;
     h["__metadata__"] = md;
   }
@@ -147,37 +247,21 @@ model_result<model_file> decode_model_file(std::string_view bytes, std::string_v
     return fail<model_file>(source, "the header length (" + std::to_string(n) + " bytes) runs past the end of the file (" +
                                         std::to_string(bytes.size()) + " bytes)");
   if (n > max_header_bytes) return fail<model_file>(source, "the header is larger than 100 MB");
-  parsed_header ph;
-  if (auto e = parse_header(bytes.substr(8, n), ph)) return fail<model_file>(source, *e);
   std::string_view data = bytes.substr(8 + n);
+  parsed_header ph;
+  problem_sink sink;
+  parse_header(bytes.substr(8, n), data.size(), ph, sink);
+  if (!sink.empty()) {
+    // One line per problem, each naming the file and where in the header it is.
+    model_result<model_file> r;
+    for (const auto& p : sink.problems()) {
+      if (!r.error.empty()) r.error += '\n';
+      r.error += problem_line(source, p);
+    }
+    return r;
+  }
   model_file m;
   m.metadata = std::move(ph.metadata);
-  for (const auto& e : ph.entries) {
-    if (e.dtype != "F32")
-      return fail<model_file>(source, "tensor '" + e.name + "': dtype " + e.dtype + " is not supported (only F32)");
-    if (e.begin > e.end || e.end > data.size())
-      return fail<model_file>(source, "tensor '" + e.name + "': data_offsets [" + std::to_string(e.begin) + ", " +
-                                          std::to_string(e.end) + "] lie outside the data (" +
-                                          std::to_string(data.size()) + " bytes)");
-    std::uint64_t count = 1;
-    for (auto d : e.shape) {
-      if (d != 0 && count > (std::numeric_limits<std::uint64_t>::max() / 8) / std::uint64_t(d))
-        return fail<model_file>(source, "tensor '" + e.name + "': the shape is too large");
-      count *= std::uint64_t(d);
-    }
-    if (e.end - e.begin != count * sizeof(float))
-      return fail<model_file>(source, "tensor '" + e.name + "': data_offsets span " + std::to_string(e.end - e.begin) +
-                                          " bytes but the shape needs " + std::to_string(count * sizeof(float)));
-  }
-  // No two tensors share bytes (sorted by start; empty tensors overlap nothing).
-  std::vector<const header_entry*> by_start;
-  for (const auto& e : ph.entries)
-    if (e.end > e.begin) by_start.push_back(&e);
-  std::sort(by_start.begin(), by_start.end(), [](auto* a, auto* b) { return a->begin < b->begin; });
-  for (std::size_t i = 1; i < by_start.size(); ++i)
-    if (by_start[i]->begin < by_start[i - 1]->end)
-      return fail<model_file>(source, "tensor '" + by_start[i]->name + "': its data overlaps tensor '" +
-                                          by_start[i - 1]->name + "'");
   for (const auto& e : ph.entries) {
     model_tensor t{e.name, e.shape, std::vector<float>((e.end - e.begin) / sizeof(float))};
     if (!t.values.empty()) std::memcpy(t.values.data(), data.data() + e.begin, e.end - e.begin);
@@ -218,52 +302,47 @@ std::optional<std::string> metadata_string(const model_file& m, std::string_view
   return it->second;
 }
 
-std::optional<std::vector<std::string>> metadata_string_list(const model_file& m, std::string_view key) {
+namespace {
+
+// A metadata value parsed as JSON text by the shared reader, then read by `read` (one of its
+// typed getters); nullopt when the key is missing or the text or the value is bad (the helpers
+// answer yes or no: the architecture's checks word the message).
+template <class Read>
+auto metadata_json(const model_file& m, std::string_view key, Read read)
+    -> decltype(read(json(), std::declval<problem_sink&>())) {
   auto s = metadata_string(m, key);
   if (!s) return std::nullopt;
-  auto j = nlohmann::json::parse(*s, nullptr, false);
-  if (j.is_discarded() || !j.is_array()) return std::nullopt;
-  std::vector<std::string> out;
-  for (const auto& v : j) {
-    if (!v.is_string()) return std::nullopt;
-    out.push_back(v.get<std::string>());
-  }
-  return out;
+  problem_sink sink;
+  std::optional<json> j = detail::parse_json(*s, sink);
+  if (!j || !sink.empty()) return std::nullopt;
+  auto v = read(*j, sink);
+  if (!sink.empty()) return std::nullopt;
+  return v;
+}
+
+}  // namespace
+
+std::optional<std::vector<std::string>> metadata_string_list(const model_file& m,
+                                                             std::string_view key) {
+  return metadata_json(
+      m, key, [](const json& j, problem_sink& sink) { return detail::read_strings(j, "", sink); });
 }
 
 std::optional<std::vector<double>> metadata_number_list(const model_file& m, std::string_view key) {
-  auto s = metadata_string(m, key);
-  if (!s) return std::nullopt;
-  auto j = nlohmann::json::parse(*s, nullptr, false);
-  if (j.is_discarded() || !j.is_array()) return std::nullopt;
-  std::vector<double> out;
-  for (const auto& v : j) {
-    if (!v.is_number()) return std::nullopt;
-    out.push_back(v.get<double>());
-    if (!std::isfinite(out.back())) return std::nullopt;
-  }
-  return out;
+  return metadata_json(
+      m, key, [](const json& j, problem_sink& sink) { return detail::read_numbers(j, "", sink); });
 }
 
 std::optional<double> metadata_number(const model_file& m, std::string_view key) {
-  auto s = metadata_string(m, key);
-  if (!s) return std::nullopt;
-  auto j = nlohmann::json::parse(*s, nullptr, false);
-  if (j.is_discarded() || !j.is_number()) return std::nullopt;
-  double v = j.get<double>();
-  if (!std::isfinite(v)) return std::nullopt;
-  return v;
+  return metadata_json(
+      m, key, [](const json& j, problem_sink& sink) { return detail::read_number(j, "", sink); });
 }
 
 std::optional<std::int64_t> metadata_integer(const model_file& m, std::string_view key, std::int64_t lo,
                                              std::int64_t hi) {
-  auto s = metadata_string(m, key);
-  if (!s) return std::nullopt;
-  auto j = nlohmann::json::parse(*s, nullptr, false);
-  if (j.is_discarded() || !j.is_number_integer()) return std::nullopt;
-  std::int64_t v = j.get<std::int64_t>();
-  if (v < lo || v > hi) return std::nullopt;
-  return v;
+  return metadata_json(m, key, [lo, hi](const json& j, problem_sink& sink) {
+    return detail::read_integer(j, "", sink, lo, hi);
+  });
 }
 
 std::string json_string_list(const std::vector<std::string>& v) { return nlohmann::json(v).dump(); }

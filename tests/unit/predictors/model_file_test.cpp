@@ -1,11 +1,13 @@
 // Model file reader and writer: round trip, and one rejection per validation rule.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string_view>
 
 #include "helpers.hpp"
 #include "maherp/runtime/model_file.hpp"
@@ -78,43 +80,137 @@ TEST(ModelFile, RejectsHeaderLengthPastTheEnd) {
   EXPECT_NE(decode_error(b).find("runs past the end"), std::string::npos);
 }
 
-TEST(ModelFile, RejectsMalformedJson) { EXPECT_NE(decode_error(raw("{\"a\":")).find("not well-formed JSON"), std::string::npos); }
+// The line of a multi-line message that holds every one of `parts` (the file, what is wrong and
+// where), or "" when none does.
+std::string line_with(const std::string& message, std::initializer_list<std::string_view> parts) {
+  std::size_t begin = 0;
+  while (begin <= message.size()) {
+    std::size_t end = message.find('\n', begin);
+    if (end == std::string::npos) end = message.size();
+    std::string_view line(message.data() + begin, end - begin);
+    bool all = true;
+    for (auto p : parts) all = all && line.find(p) != std::string_view::npos;
+    if (all) return std::string(line);
+    begin = end + 1;
+  }
+  return "";
+}
 
-TEST(ModelFile, RejectsNonObjectHeader) { EXPECT_NE(decode_error(raw("[1]")).find("not a JSON object"), std::string::npos); }
+#define EXPECT_PROBLEM(message, ...) EXPECT_NE(line_with(message, {__VA_ARGS__}), "") << (message)
+
+TEST(ModelFile, RejectsMalformedJsonWithLineAndColumn) {
+  // The second comma is on line 2, column 24 (counted by hand).
+  auto e = decode_error(raw("{\n  \"w\": {\"dtype\": \"F32\",,}\n}"));
+  EXPECT_PROBLEM(e, "m.safetensors", "not valid JSON", "line 2, column 24");
+  // Cut short: the value after the colon is missing at the end of line 1.
+  EXPECT_PROBLEM(decode_error(raw("{\"a\":")), "m.safetensors", "not valid JSON", "line 1");
+}
+
+TEST(ModelFile, RejectsNonObjectHeader) {
+  EXPECT_PROBLEM(decode_error(raw("[1]")), "m.safetensors", "header", "must be an object",
+                 "not an array");
+}
+
+TEST(ModelFile, RejectsDuplicateTensorName) {
+  // nlohmann alone keeps the last of the two silently; the reader must refuse the file.
+  auto e = decode_error(raw(
+      R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},"w":{"dtype":"F32","shape":[1],"data_offsets":[4,8]}})",
+      floats({1, 2})));
+  EXPECT_PROBLEM(e, "m.safetensors", "tensor 'w'", " at /w:", "duplicate key 'w'");
+}
+
+TEST(ModelFile, RejectsDuplicateEntryField) {
+  auto e = decode_error(
+      raw(R"({"w":{"dtype":"F32","shape":[1],"shape":[1],"data_offsets":[0,4]}})", floats({1})));
+  EXPECT_PROBLEM(e, "tensor 'w'", "/w/shape", "duplicate key 'shape'");
+}
 
 TEST(ModelFile, RejectsNonStringMetadata) {
-  EXPECT_NE(decode_error(raw(R"({"__metadata__":{"window":100}})")).find("metadata 'window' is not a string"), std::string::npos);
+  auto e = decode_error(raw(R"({"__metadata__":{"window":100}})"));
+  EXPECT_PROBLEM(e, "m.safetensors", "metadata 'window'", "/__metadata__/window",
+                 "must be a string");
+  EXPECT_PROBLEM(decode_error(raw(R"({"__metadata__":[]})")), "/__metadata__", "must be an object");
 }
 
 TEST(ModelFile, RejectsOtherDtypes) {
   auto e = decode_error(raw(R"({"w":{"dtype":"F16","shape":[1],"data_offsets":[0,2]}})", "ab"));
-  EXPECT_NE(e.find("tensor 'w': dtype F16"), std::string::npos) << e;
+  EXPECT_PROBLEM(e, "m.safetensors", "tensor 'w'", "/w/dtype", "F16 is not supported");
 }
 
-TEST(ModelFile, RejectsBadShape) {
-  auto e = decode_error(raw(R"({"w":{"dtype":"F32","shape":[-1],"data_offsets":[0,4]}})", floats({1})));
-  EXPECT_NE(e.find("tensor 'w': the shape"), std::string::npos) << e;
+TEST(ModelFile, RejectsBadShapeAtItsElement) {
+  auto e = decode_error(
+      raw(R"({"weight.q":{"dtype":"F32","shape":[1,-1],"data_offsets":[0,4]}})", floats({1})));
+  EXPECT_PROBLEM(e, "tensor 'weight.q'", "/weight.q/shape/1", "-1 is below 0");
+  e = decode_error(
+      raw(R"({"w":{"dtype":"F32","shape":[2.0],"data_offsets":[0,8]}})", floats({1, 2})));
+  EXPECT_PROBLEM(e, "tensor 'w'", "/w/shape/0", "must be an integer");
+  e = decode_error(
+      raw(R"({"w":{"dtype":"F32","shape":3,"data_offsets":[0,12]}})", floats({1, 2, 3})));
+  EXPECT_PROBLEM(e, "tensor 'w'", "/w/shape", "must be an array");
 }
 
-TEST(ModelFile, RejectsMissingOffsets) {
+TEST(ModelFile, NamesTensorsWhosePointerIsEscaped) {
+  // '/' in a name is "~1" in the pointer (RFC 6901); the message names the tensor as written.
+  auto e = decode_error(
+      raw(R"({"enc/w~1":{"dtype":"F32","shape":[-1],"data_offsets":[0,4]}})", floats({1})));
+  EXPECT_PROBLEM(e, "tensor 'enc/w~1'", "/enc~1w~01/shape/0");
+}
+
+TEST(ModelFile, RejectsMissingAndUnknownEntryFields) {
   auto e = decode_error(raw(R"({"w":{"dtype":"F32","shape":[1]}})", floats({1})));
-  EXPECT_NE(e.find("tensor 'w': data_offsets"), std::string::npos) << e;
+  EXPECT_PROBLEM(e, "tensor 'w'", " at /w:", "missing required field 'data_offsets'");
+  // Exactly dtype, shape and data_offsets: an "x-" name is no exception here.
+  e = decode_error(
+      raw(R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[0,4],"x-note":"hi"}})", floats({1})));
+  EXPECT_PROBLEM(e, "tensor 'w'", "/w/x-note", "unknown field 'x-note'");
+  e = decode_error(
+      raw(R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[0,4,8]}})", floats({1, 2})));
+  EXPECT_PROBLEM(e, "tensor 'w'", "/w/data_offsets", "pair [begin, end]", "not 3 values");
+  e = decode_error(raw(R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[0,"4"]}})", floats({1})));
+  EXPECT_PROBLEM(e, "tensor 'w'", "/w/data_offsets/1", "must be an integer");
+}
+
+TEST(ModelFile, ReportsEveryProblemOnItsOwnLine) {
+  auto e = decode_error(raw(
+      R"({"a":{"dtype":"F64","shape":[1],"data_offsets":[0,4]},"b":{"dtype":"F32","shape":[-2],"data_offsets":[4,8]}})",
+      floats({1, 2})));
+  EXPECT_PROBLEM(e, "m.safetensors: tensor 'a' at /a/dtype", "F64");
+  EXPECT_PROBLEM(e, "m.safetensors: tensor 'b' at /b/shape/0", "-2 is below 0");
+  EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 1) << e;
 }
 
 TEST(ModelFile, RejectsOffsetsOutsideTheData) {
   auto e = decode_error(raw(R"({"w":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})", floats({1})));
-  EXPECT_NE(e.find("tensor 'w': data_offsets [0, 8] lie outside the data (4 bytes)"), std::string::npos) << e;
+  EXPECT_PROBLEM(e, "tensor 'w'", "/w/data_offsets", "[0, 8] lie outside the data (4 bytes)");
+  e = decode_error(raw(R"({"w":{"dtype":"F32","shape":[0],"data_offsets":[4,0]}})", floats({1})));
+  EXPECT_PROBLEM(e, "tensor 'w'", "/w/data_offsets", "[4, 0] lie outside the data");
 }
 
 TEST(ModelFile, RejectsSizeNotMatchingShape) {
   auto e = decode_error(raw(R"({"w":{"dtype":"F32","shape":[2],"data_offsets":[0,4]}})", floats({1, 2})));
-  EXPECT_NE(e.find("tensor 'w': data_offsets span 4 bytes but the shape needs 8"), std::string::npos) << e;
+  EXPECT_PROBLEM(e, "tensor 'w'", "/w/data_offsets", "span 4 bytes but the shape needs 8");
 }
 
 TEST(ModelFile, RejectsOverlappingTensors) {
   auto e = decode_error(raw(R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[2],"data_offsets":[4,12]}})",
                             floats({1, 2, 3})));
-  EXPECT_NE(e.find("tensor 'b': its data overlaps tensor 'a'"), std::string::npos) << e;
+  EXPECT_PROBLEM(e, "tensor 'b'", "/b/data_offsets", "its data overlaps tensor 'a'");
+}
+
+TEST(ModelFile, MetadataHelpersReadJsonText) {
+  model_file m;
+  m.metadata = {{"labels", R"(["a", "b"])"}, {"std", "[1, 2.5]"}, {"window", "100"}, {"dt", "0.01"},
+                {"bad_list", R"(["a", 3])"}, {"fraction", "2.5"}, {"broken", "[1,"}};
+  EXPECT_EQ(metadata_string_list(m, "labels"), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(metadata_number_list(m, "std"), (std::vector<double>{1, 2.5}));
+  EXPECT_EQ(metadata_integer(m, "window", 1, 1000), 100);
+  EXPECT_EQ(metadata_integer(m, "window", 1, 99), std::nullopt);
+  EXPECT_EQ(metadata_integer(m, "fraction", 0, 10), std::nullopt);
+  EXPECT_EQ(metadata_number(m, "dt"), 0.01);
+  EXPECT_EQ(metadata_number(m, "labels"), std::nullopt);
+  EXPECT_EQ(metadata_string_list(m, "bad_list"), std::nullopt);
+  EXPECT_EQ(metadata_number_list(m, "broken"), std::nullopt);
+  EXPECT_EQ(metadata_number_list(m, "missing"), std::nullopt);
 }
 
 TEST(ModelFile, RejectsNonFiniteValues) {

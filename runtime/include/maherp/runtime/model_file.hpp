@@ -44,10 +44,11 @@ struct model_result {
 // Encodes a model file's bytes (tensors in the order given, 8-byte aligned data as safetensors
 // writes it); the metadata keys are sorted.
 std::string encode_model_file(const model_file& m);
-// Decodes and validates bytes as a model file: header length inside the bytes, JSON well formed,
-// every entry a tensor with dtype F32, a shape of non-negative integers and offsets inside the
-// data, of the shape's size and overlapping no other tensor, every value finite; metadata values
-// strings. `source` names the file in messages.
+// Decodes and validates bytes as a model file: header length inside the bytes, JSON well formed
+// with no key given twice, every entry a tensor with exactly dtype F32, a shape of non-negative
+// integers and offsets inside the data, of the shape's size and overlapping no other tensor, every
+// value finite; metadata values strings. `source` names the file in messages; each problem of the
+// header is one line naming the tensor (or metadata key) and its JSON pointer in the header.
 model_result<model_file> decode_model_file(std::string_view bytes, std::string_view source);
 // Reads and decodes a file.
 model_result<model_file> read_model_file(const std::filesystem::path& path);
