@@ -2,13 +2,13 @@
 #include "maherp/runtime/model_file.hpp"
 
 #include <fmt/format.h>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
-
 #include <sstream>
 
 #include "maherp/runtime/atomic_file.hpp"
