@@ -30,8 +30,11 @@ for task in tasks/*.task; do
   "$maherp" sample "out/$name.tables.json" --seed 1 --duration 30s -o "out/$name.truth.json" \
     --evidence "out/$name.evidence.csv" --evidence-noise margin=1,sd=1 -q
   echo "  evidence   out/$name.evidence.csv (synthetic: margin=1, sd=1, seed 1)"
+  # Composite beliefs without a closed form are Monte Carlo estimates costing tens of
+  # milliseconds or more per sample (docs/filter.md); the main job leaves those strips out.
   "$maherp" filter "out/$name.tables.json" --evidence "out/$name.evidence.csv" \
-    --truth "out/$name.truth.json" -o "out/$name.filter.json" --horizon 2s | sed 's/^/    /'
+    --truth "out/$name.truth.json" -o "out/$name.filter.json" --horizon 2s \
+    --composite-samples 0 | sed 's/^/    /'
   "$maherp" render "out/$name.filter.json" -o "out/$name.filter.png" \
     --title "$name: truth, inferred, predicted, beliefs"
   echo "  filter     out/$name.filter.json, chart out/$name.filter.png"
