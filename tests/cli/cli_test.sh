@@ -4,30 +4,7 @@
 set -u
 maherp=$1
 src=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-failures=0
-passes=0
-
-expect_rc() {  # expect_rc WANT DESCRIPTION COMMAND...
-  local want=$1 what=$2
-  shift 2
-  "$@" >"$tmp/out" 2>"$tmp/err"
-  local got=$?
-  if [[ $got -ne $want ]]; then
-    echo "FAIL: $what: exit $got, expected $want"
-    sed 's/^/  | /' "$tmp/err" | head -5
-    failures=$((failures + 1))
-  else
-    passes=$((passes + 1))
-  fi
-}
-expect_grep() {  # expect_grep FILE PATTERN DESCRIPTION
-  if grep -q -- "$2" "$1"; then passes=$((passes + 1)); else
-    echo "FAIL: $3: '$2' not found in $(basename "$1")"
-    failures=$((failures + 1))
-  fi
-}
+source "$(dirname "$0")/expect.sh"
 
 expect_rc 0 "check of the bundled tasks" "$maherp" check "$src"/tasks/*.task
 expect_rc 2 "no arguments" "$maherp"
