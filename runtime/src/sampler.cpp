@@ -345,6 +345,16 @@ class joint_chain {
   std::vector<double> hazards_, subset_weights_, next_, scratch_;
 };
 
+// The sampler enumerates the 2^k joint events of k streams ending at one sample.
+sample_result too_many_endings(sample_result r) {
+  r.failure = fmt::format(
+      "more than {} streams may end a segment at the same sample; the sampler enumerates 2^k "
+      "events and supports at most that many",
+      joint_chain::max_joint_endings);
+  r.intervals.clear();
+  return r;
+}
+
 }  // namespace
 
 sample_result sample_timeline(const tables& t, const sample_options& opts) {
@@ -368,14 +378,7 @@ sample_result sample_timeline(const tables& t, const sample_options& opts) {
         alive = chain.step(time, rng, keep, too_many);
         if (!alive) last_dead_end = time;
       }
-      if (too_many) {
-        r.failure = fmt::format(
-            "more than {} streams may end a segment at the same sample; the sampler enumerates "
-            "2^k events and supports at most that many",
-            joint_chain::max_joint_endings);
-        r.intervals.clear();
-        return r;
-      }
+      if (too_many) return too_many_endings(std::move(r));
       if (!alive) continue;
       // Beyond T: the segments open at T - 1 are continued by the same chain until each has
       // ended, so that they are kept whole and their relations obey the rules; segments that start
@@ -401,14 +404,7 @@ sample_result sample_timeline(const tables& t, const sample_options& opts) {
           ok = chain.step(time, rng, keep_tail, too_many);
           if (!ok) last_dead_end = time;
         }
-        if (too_many) {
-          r.failure = fmt::format(
-              "more than {} streams may end a segment at the same sample; the sampler "
-              "enumerates 2^k events and supports at most that many",
-              joint_chain::max_joint_endings);
-          r.intervals.clear();
-          return r;
-        }
+        if (too_many) return too_many_endings(std::move(r));
         done = ok;
       }
     }
