@@ -8,6 +8,7 @@
 #   OUT_DIR   receives the model files and, in OUT_DIR/reports/, each command's test-split report
 #   MAHERP    the maherp executable (default build/release/cli/maherp; maherp-train beside it)
 #   --quick   tiny stand-in models (few trajectories, one epoch) with the same names, in seconds
+#   MODELS="name ..." in the environment trains only those (e.g. to run two queues side by side)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 quick=0
@@ -29,23 +30,24 @@ if [[ $quick == 1 ]]; then
   c_d0=(--stride 50)
   c_mix=(--stride 50)
 else
-  common=(-q)
+  common=()
   f_d0=(--stride 20 --epochs 8 --patience 3)
-  f_mix=(--stride 60 --epochs 8 --patience 3)
-  c_d0=(--stride 10 --epochs 8 --patience 3)
-  c_mix=(--stride 30 --epochs 8 --patience 3)
+  f_mix=(--stride 60 --epochs 4 --patience 3)
+  c_d0=(--stride 20 --epochs 6 --patience 3)
+  c_mix=(--stride 60 --epochs 6 --patience 3)
 fi
 
 train() {  # name, then the arguments of maherp train
   local name="$1"
   shift
+  if [[ -n "${MODELS:-}" && " $MODELS " != *" $name "* ]]; then return 0; fi
   echo "== $name: maherp train $*" | tee "$out/reports/$name.txt"
   local start=$SECONDS
   /usr/bin/time -f "cpu %U user %S system, wall %e s, max rss %M KB" \
     "$maherp" train "$@" --seed 1 --threads 1 -o "$out/$name.safetensors" \
     >>"$out/reports/$name.txt" 2>&1
   echo "   done in $((SECONDS - start)) s"
-  tail -n 30 "$out/reports/$name.txt"
+  grep -v '^epoch' "$out/reports/$name.txt" | tail -n 30
 }
 
 classifier_sets=("I_to_ABC:I_to_A,I_to_B,I_to_C" "A_to_BC:A_to_B,A_to_C" "B_to_AC:B_to_A,B_to_C"

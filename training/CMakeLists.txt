@@ -10,7 +10,7 @@ endif()
 add_library(maherp_training STATIC src/train.cpp src/torch_backend.cpp)
 add_library(maherp::training ALIAS maherp_training)
 target_include_directories(maherp_training PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(maherp_training PUBLIC maherp::runtime PRIVATE torch)
+target_link_libraries(maherp_training PUBLIC maherp::runtime PRIVATE torch ${CMAKE_DL_LIBS})
 maherp_warnings(maherp_training)
 # libtorch's headers trip the stricter warnings; they are not ours to fix.
 set_source_files_properties(src/torch_backend.cpp PROPERTIES COMPILE_OPTIONS "-Wno-shadow;-Wno-conversion;-Wno-pedantic;-Wno-unused-parameter")

@@ -5,6 +5,8 @@
 
 #include <torch/torch.h>
 
+#include <dlfcn.h>
+
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -18,6 +20,17 @@ namespace maherp::training {
 namespace {
 
 using torch::Tensor;
+
+// libtorch's thread count does not reach the BLAS underneath it: Debian's OpenBLAS keeps its own
+// pool (one thread per core), whose idle workers spin in sched_yield. On a loaded machine that
+// cost as much system time as the training's own user time and let other processes starve the
+// training threads, and it made the thread count of a run depend on the machine. The BLAS gets
+// the same count as libtorch when it is OpenBLAS (found at run time, so another BLAS still works).
+void set_threads(int threads) {
+  torch::set_num_threads(threads);
+  using setter = void (*)(int);
+  if (auto f = reinterpret_cast<setter>(::dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(threads);
+}
 using runtime::model_file;
 
 int meta_int(const model_file& m, const char* key) {
@@ -227,7 +240,7 @@ namespace detail {
 std::optional<std::string> fit_forecaster(model_file& m, const sequence_set& train, const sequence_set& validation,
                                           const train_options& o, train_report& report, const progress_hooks& hooks,
                                           const volatile bool* interrupted) {
-  torch::set_num_threads(o.threads);
+  set_threads(o.threads);
   torch::manual_seed(o.seed);
   params p = init_params(m);
   const std::size_t row = std::size_t(train.length) * train.channels;
@@ -261,7 +274,7 @@ std::optional<std::string> fit_forecaster(model_file& m, const sequence_set& tra
 std::optional<std::string> fit_classifier(model_file& m, const trajectory_set& train, const trajectory_set& validation,
                                           const train_options& o, train_report& report, const progress_hooks& hooks,
                                           const volatile bool* interrupted) {
-  torch::set_num_threads(o.threads);
+  set_threads(o.threads);
   torch::manual_seed(o.seed);
   params p = init_params(m);
   const int T = train.samples, C = train.channels, n_window = o.classifier_window;
@@ -317,7 +330,7 @@ std::optional<std::string> fit_classifier(model_file& m, const trajectory_set& t
 
 }  // namespace detail
 
-void set_torch_threads(int threads) { torch::set_num_threads(threads); }
+void set_torch_threads(int threads) { set_threads(threads); }
 
 struct torch_model::impl {
   params p;
