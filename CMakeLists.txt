@@ -79,6 +79,8 @@ add_subdirectory(grammar)
 add_subdirectory(compiler)
 add_subdirectory(runtime)
 add_subdirectory(eval)
+# The language server (maherp lsp) on the compiler front end.
+add_subdirectory(lsp)
 if(MAHERP_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
   add_subdirectory(sim)
 endif()

@@ -1,7 +1,7 @@
 # The maherp executable: every cli/*.cpp is linked in; commands register themselves.
 # A command of an optional part is left out when that part is not built.
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-set(optional_commands "cmd_render.cpp=timeline" "cmd_simulate.cpp=sim")
+set(optional_commands "cmd_render.cpp=timeline" "cmd_simulate.cpp=sim" "cmd_lsp.cpp=lsp")
 foreach(entry ${optional_commands})
   string(REPLACE "=" ";" pair ${entry})
   list(GET pair 0 file)
@@ -12,7 +12,7 @@ foreach(entry ${optional_commands})
 endforeach()
 add_executable(maherp ${cli_sources})
 target_link_libraries(maherp PRIVATE maherp::compiler maherp::runtime maherp::eval fmt::fmt nlohmann_json::nlohmann_json)
-foreach(optional_part timeline sim)
+foreach(optional_part timeline sim lsp)
   if(TARGET maherp::${optional_part})
     target_link_libraries(maherp PRIVATE maherp::${optional_part})
     target_compile_definitions(maherp PRIVATE MAHERP_HAVE_${optional_part})

@@ -13,6 +13,10 @@ endforeach()
 if(TARGET maherp)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake)
 endif()
+# The language server's tests drive `maherp lsp`.
+if(TARGET maherp AND TARGET maherp::lsp)
+  add_subdirectory(lsp)
+endif()
 # Every fuzz target's corpus, replayed once (a fuzz build makes libFuzzer targets there instead).
 if(NOT MAHERP_BUILD_FUZZ)
   add_subdirectory(fuzz)
