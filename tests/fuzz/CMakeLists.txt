@@ -6,6 +6,12 @@
 # Otherwise (every other build, any compiler): one CTest test per target, fuzz_replay/NAME, that
 # feeds each corpus file once to the same entry point, so that past findings stay fixed.
 file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+set(fuzz_libs maherp::compiler maherp::runtime)
+if(TARGET maherp::lsp)
+  list(APPEND fuzz_libs maherp::lsp)
+else()
+  list(REMOVE_ITEM fuzz_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_lsp.cpp)
+endif()
 
 if(MAHERP_BUILD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -17,7 +23,7 @@ if(MAHERP_BUILD_FUZZ)
     add_executable(${name} ${src})
     target_compile_options(${name} PRIVATE ${fuzz_flags})
     target_link_options(${name} PRIVATE ${fuzz_flags})
-    target_link_libraries(${name} PRIVATE maherp::compiler maherp::runtime)
+    target_link_libraries(${name} PRIVATE ${fuzz_libs})
   endforeach()
   return()
 endif()
@@ -27,7 +33,7 @@ foreach(src ${fuzz_sources})
   string(REGEX REPLACE "^fuzz_" "" corpus ${name})
   set(exe replay_${corpus})
   add_executable(${exe} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
-  target_link_libraries(${exe} PRIVATE maherp::compiler maherp::runtime)
+  target_link_libraries(${exe} PRIVATE ${fuzz_libs})
   # A target without its corpus folder fails here, in the test, rather than passing silently.
   add_test(NAME fuzz_replay/${corpus}
            COMMAND ${exe} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})
