@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev tao-pegtl-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libopencv-dev libpng-dev
   libtbb-dev zlib1g-dev  # what the static OpenCV archives linked into the tool refer to
+  python3 neovim  # the language server's protocol test, and Neovim as a real LSP client in a test
 )
 # Optional extras: clang and its sanitizer runtime build the fuzz targets.
 if [[ "${MAHERP_WITH_FUZZ:-0}" == 1 ]]; then packages+=(clang-14 libclang-rt-14-dev); fi

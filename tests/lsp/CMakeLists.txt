@@ -8,6 +8,11 @@ add_test(NAME lsp/protocol
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/protocol_test.py $<TARGET_FILE:maherp>
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(lsp/protocol PROPERTIES LABELS "lsp" TIMEOUT 300)
+# Neovim's built-in LSP client as a real client; skipped (77) without nvim.
+add_test(NAME lsp/neovim
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/neovim_test.py $<TARGET_FILE:maherp>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(lsp/neovim PROPERTIES LABELS "lsp;editors" TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 # The VS Code extension's grammar test: it installs the locked npm packages into the build tree
 # (once) and reports SKIPPED (exit 77) when node, npm or the registry is not there. Packaging the
