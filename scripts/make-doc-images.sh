@@ -46,4 +46,12 @@ else
   echo "make-doc-images: no timeline tests at $timeline_tests: witness and plot images left as they are" >&2
 fi
 
+# ---- Editors (docs/editors.md) -------------------------------------------------------------
+# A real `maherp lsp` session drawn onto the source text (Debian's python3-pil, fonts-dejavu-core).
+if /usr/bin/python3 -c 'import PIL' 2>/dev/null; then
+  /usr/bin/python3 editors/screenshot/render.py "$maherp" "$root" "$images/editor-diagnostics-hover.png"
+else
+  echo "make-doc-images: no python3-pil: editor-diagnostics-hover.png left as it is" >&2
+fi
+
 echo "make-doc-images: images written to $images/"
