@@ -45,12 +45,13 @@ json semantic_tokens(const document_analysis& a) {
   auto toks = lex(text);
   std::vector<std::uint32_t> data;
   std::uint32_t prev_line = 0, prev_char = 0;
+  position_cursor cursor(a.lines);
   auto emit = [&](std::uint32_t begin, std::uint32_t end, int type, int mods) {
     // A token spans one line: a block comment is emitted line by line.
     while (begin < end) {
-      position p = a.lines.to_position(begin);
+      position p = cursor.at(begin);
       std::uint32_t line_end = std::min(end, a.lines.line_end(p.line));
-      position q = a.lines.to_position(line_end);
+      position q = cursor.at(line_end);
       if (q.character > p.character) {
         data.push_back(p.line - prev_line);
         data.push_back(p.line == prev_line ? p.character - prev_char : p.character);

@@ -19,14 +19,32 @@ std::size_t utf8_step(std::string_view text, std::size_t i, std::uint32_t& units
 
 line_index::line_index(std::string_view text) : text_(text) {
   starts_.push_back(0);
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      starts_.push_back(static_cast<std::uint32_t>(i + 1));
-    } else if (text[i] == '\r') {
-      if (i + 1 < text.size() && text[i + 1] == '\n') ++i;
-      starts_.push_back(static_cast<std::uint32_t>(i + 1));
+  std::uint32_t units = 0;
+  std::size_t next_checkpoint = checkpoint_bytes;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    if (i >= next_checkpoint) {
+      checkpoints_.push_back({static_cast<std::uint32_t>(i), units});
+      next_checkpoint = i + checkpoint_bytes;
     }
+    if (text[i] == '\n' || text[i] == '\r') {
+      if (text[i] == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+      ++i;
+      starts_.push_back(static_cast<std::uint32_t>(i));
+      units = 0;
+      continue;
+    }
+    std::uint32_t u = 0;
+    i += utf8_step(text, i, u);
+    units += u;
   }
+}
+
+line_index::checkpoint line_index::from(std::uint32_t line, std::uint32_t offset) const {
+  auto it = std::upper_bound(checkpoints_.begin(), checkpoints_.end(), offset,
+                             [](std::uint32_t o, const checkpoint& c) { return o < c.offset; });
+  if (it != checkpoints_.begin() && std::prev(it)->offset >= starts_[line]) return *std::prev(it);
+  return {starts_[line], 0};
 }
 
 std::uint32_t line_index::line_end(std::uint32_t line) const {
@@ -42,8 +60,8 @@ position line_index::to_position(std::uint32_t offset) const {
   auto it = std::upper_bound(starts_.begin(), starts_.end(), offset);
   auto line = static_cast<std::uint32_t>(it - starts_.begin() - 1);
   std::uint32_t end = line_end(line);
-  std::uint32_t units = 0;
-  std::size_t i = starts_[line];
+  auto [start, units] = from(line, std::min(offset, end));
+  std::size_t i = start;
   while (i < offset && i < end) {
     std::uint32_t u = 0;
     i += utf8_step(text_, i, u);
@@ -64,6 +82,26 @@ std::optional<std::uint32_t> line_index::to_offset(std::int64_t line, std::int64
     units += u;
   }
   return static_cast<std::uint32_t>(std::min<std::size_t>(i, end));
+}
+
+position position_cursor::at(std::uint32_t offset) {
+  offset = std::min<std::uint32_t>(offset, static_cast<std::uint32_t>(lines_.text().size()));
+  const std::uint32_t line_end = lines_.line_end(pos_.line);
+  const bool same_line = offset >= offset_ && (offset <= line_end || pos_.line + 1 >= lines_.lines());
+  if (!same_line) {
+    pos_ = lines_.to_position(offset);
+    offset_ = offset;
+    return pos_;
+  }
+  std::string_view t = lines_.text();
+  std::size_t i = offset_;
+  while (i < offset && i < line_end) {
+    std::uint32_t u = 0;
+    i += utf8_step(t, i, u);
+    pos_.character += u;
+  }
+  offset_ = static_cast<std::uint32_t>(std::max<std::size_t>(i, offset));
+  return pos_;
 }
 
 namespace {

@@ -279,6 +279,19 @@ for method in ["textDocument/documentSymbol", "textDocument/foldingRange", "text
     check("result" in r, f"{method} on garbage answers")
 r = c.request("textDocument/completion", at(5000, 3, "file:///tmp/junk.task"), timeout=120)
 check("result" in r, "completion in garbage answers")
+# the same garbage as one 10 MB line: positions on it must not cost a walk from the line's start each
+line1 = junk.replace("\n", " ")
+c.notify("textDocument/didChange", {"textDocument": {"uri": "file:///tmp/junk.task", "version": 2},
+                                    "contentChanges": [{"text": line1}]})
+dj = c.diagnostics("file:///tmp/junk.task", 2, timeout=120)["diagnostics"]
+check(dj and all(x["range"]["start"]["line"] == 0 for x in dj if "code" in x), "one-line garbage: errors on line 0")
+r = c.request("textDocument/semanticTokens/full", doc("file:///tmp/junk.task"), timeout=120)
+check("result" in r and len(r["result"]["data"]) % 5 == 0, "semantic tokens of a 10 MB line")
+# JSON nested 1 MB deep: parsed and rejected without exhausting the stack
+deep = b"[" * (1 << 20) + b"]" * (1 << 20)
+c.send_raw(b"Content-Length: %d\r\n\r\n" % len(deep) + deep)
+r = c.wait(lambda m: "error" in m and m.get("id") is None, timeout=120)
+check(r["error"]["code"] in (-32600, -32700), f"deeply nested JSON: {r['error']}")
 c.notify("textDocument/didClose", doc("file:///tmp/junk.task"))
 r = c.wait(lambda m: m.get("method") == "textDocument/publishDiagnostics" and m["params"]["uri"] == "file:///tmp/junk.task")
 check(r["params"]["diagnostics"] == [], "didClose clears the diagnostics")

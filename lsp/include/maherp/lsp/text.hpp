@@ -36,8 +36,33 @@ class line_index {
   std::string_view text() const { return text_; }
 
  private:
+  struct checkpoint {
+    std::uint32_t offset;  // a code point boundary
+    std::uint32_t units;   // UTF-16 units from its line's start
+  };
+  // The nearest checkpoint at or before `offset` on `line`, or the line's start.
+  checkpoint from(std::uint32_t line, std::uint32_t offset) const;
+
   std::string_view text_;
   std::vector<std::uint32_t> starts_;
+  // About every checkpoint_bytes bytes: so that a position on a very long line costs a walk of
+  // at most that many bytes, not one from the line's start.
+  static constexpr std::uint32_t checkpoint_bytes = 4096;
+  std::vector<checkpoint> checkpoints_;
+};
+
+// Positions of increasing offsets in one walk: each step costs the distance moved (on one line)
+// instead of the distance from its line's start, so that a document that is one long line
+// (10 MB of garbage, say) gets its tokens' positions in linear time.
+class position_cursor {
+ public:
+  explicit position_cursor(const line_index& lines) : lines_(lines) {}
+  position at(std::uint32_t offset);
+
+ private:
+  const line_index& lines_;
+  std::uint32_t offset_ = 0;
+  position pos_{};
 };
 
 // Length of the UTF-8 sequence starting at text[i] when it is valid, else 1; sets `units` to its
