@@ -22,7 +22,9 @@ const std::string uri = "file://" MAHERP_SOURCE_DIR "/tasks/assembly.task";
 nlohmann::json change(std::int64_t version, const std::string& text) {
   return {{"jsonrpc", "2.0"},
           {"method", "textDocument/didChange"},
-          {"params", {{"textDocument", {{"uri", uri}, {"version", version}}}, {"contentChanges", {{{"text", text}}}}}}};
+          {"params",
+           {{"textDocument", {{"uri", uri}, {"version", version}}},
+            {"contentChanges", {{{"text", text}}}}}}};
 }
 
 // A server whose output is serialised as for stdout and then dropped.
@@ -34,10 +36,15 @@ struct fixture {
   std::string edited = text + "// edited\n";
   explicit fixture(maherp::lsp::server_options o)
       : s([this](const nlohmann::json& m) { bytes += m.dump().size(); }, o) {
-    s.handle({{"jsonrpc", "2.0"}, {"id", 0}, {"method", "initialize"}, {"params", {{"capabilities", nlohmann::json::object()}}}});
+    s.handle({{"jsonrpc", "2.0"},
+              {"id", 0},
+              {"method", "initialize"},
+              {"params", {{"capabilities", nlohmann::json::object()}}}});
     s.handle({{"jsonrpc", "2.0"},
               {"method", "textDocument/didOpen"},
-              {"params", {{"textDocument", {{"uri", uri}, {"languageId", "task"}, {"version", 1}, {"text", text}}}}}});
+              {"params",
+               {{"textDocument",
+                 {{"uri", uri}, {"languageId", "task"}, {"version", 1}, {"text", text}}}}}});
   }
 };
 
@@ -75,10 +82,12 @@ void BM_lsp_completion(benchmark::State& state) {
   maherp::lsp::server_options o;
   o.consistency = false;
   fixture f(o);
-  nlohmann::json req = {{"jsonrpc", "2.0"},
-                        {"id", 1},
-                        {"method", "textDocument/completion"},
-                        {"params", {{"textDocument", {{"uri", uri}}}, {"position", {{"line", 24}, {"character", 9}}}}}};
+  nlohmann::json req = {
+      {"jsonrpc", "2.0"},
+      {"id", 1},
+      {"method", "textDocument/completion"},
+      {"params",
+       {{"textDocument", {{"uri", uri}}}, {"position", {{"line", 24}, {"character", 9}}}}}};
   for (auto _ : state) f.s.handle(req);
   benchmark::DoNotOptimize(f.bytes);
 }
@@ -89,10 +98,12 @@ void BM_lsp_hover_composite(benchmark::State& state) {
   maherp::lsp::server_options o;
   o.async_consistency = false;
   fixture f(o);
-  nlohmann::json req = {{"jsonrpc", "2.0"},
-                        {"id", 1},
-                        {"method", "textDocument/hover"},
-                        {"params", {{"textDocument", {{"uri", uri}}}, {"position", {{"line", 48}, {"character", 15}}}}}};
+  nlohmann::json req = {
+      {"jsonrpc", "2.0"},
+      {"id", 1},
+      {"method", "textDocument/hover"},
+      {"params",
+       {{"textDocument", {{"uri", uri}}}, {"position", {{"line", 48}, {"character", 15}}}}}};
   for (auto _ : state) f.s.handle(req);
   benchmark::DoNotOptimize(f.bytes);
 }

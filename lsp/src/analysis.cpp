@@ -18,13 +18,15 @@ struct indexer {
   std::set<std::string> relation_sets;
 
   void add(symbol_kind k, std::string key, const ast::ident& id, bool def) {
-    if (id.name.empty() || id.where.end <= id.where.begin) return;  // a name the parser recovered without
+    if (id.name.empty() || id.where.end <= id.where.begin)
+      return;  // a name the parser recovered without
     out.push_back({k, std::move(key), id.name, id.where, def});
   }
   void label_ref(const ast::ident& id) { add(symbol_kind::label, "label:" + id.name, id, false); }
   void relations(const ast::relations& r) {
     for (const auto& a : r.atoms)
-      if (relation_sets.count(a.name.name)) add(symbol_kind::relation_set, "relation:" + a.name.name, a.name, false);
+      if (relation_sets.count(a.name.name))
+        add(symbol_kind::relation_set, "relation:" + a.name.name, a.name, false);
   }
   void rule(const ast::rule& r) {
     if (r.kind == ast::pair_kind::labels) {
@@ -112,8 +114,8 @@ const occurrence* document_analysis::definition_of(const std::string& key) const
   return nullptr;
 }
 
-std::shared_ptr<const document_analysis> analyse(std::string uri, std::int64_t version, std::string text,
-                                                 const analysis_options& opts) {
+std::shared_ptr<const document_analysis> analyse(std::string uri, std::int64_t version,
+                                                 std::string text, const analysis_options& opts) {
   auto a = std::make_shared<document_analysis>();
   a->uri = std::move(uri);
   a->version = version;
@@ -141,8 +143,9 @@ std::shared_ptr<const document_analysis> analyse(std::string uri, std::int64_t v
       if (o.definition || o.kind != symbol_kind::label) continue;
       if (auto it = defined.find(o.key); it != defined.end()) o.kind = it->second;
     }
-    std::stable_sort(a->occurrences.begin(), a->occurrences.end(),
-                     [](const occurrence& x, const occurrence& y) { return x.where.begin < y.where.begin; });
+    std::stable_sort(
+        a->occurrences.begin(), a->occurrences.end(),
+        [](const occurrence& x, const occurrence& y) { return x.where.begin < y.where.begin; });
   }
   return a;
 }

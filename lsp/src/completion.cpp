@@ -12,8 +12,18 @@ using nlohmann::json;
 namespace {
 
 // LSP CompletionItemKind values.
-enum : int { ck_function = 3, ck_field = 5, ck_variable = 6, ck_class = 7, ck_module = 9, ck_property = 10,
-             ck_unit = 11, ck_keyword = 14, ck_enum_member = 20, ck_event = 23 };
+enum : int {
+  ck_function = 3,
+  ck_field = 5,
+  ck_variable = 6,
+  ck_class = 7,
+  ck_module = 9,
+  ck_property = 10,
+  ck_unit = 11,
+  ck_keyword = 14,
+  ck_enum_member = 20,
+  ck_event = 23
+};
 
 struct collector {
   std::string prefix;
@@ -42,9 +52,12 @@ json completion(const document_analysis& a, std::uint32_t offset) {
   if (!toks.empty() && toks.back().kind == token_kind::comment && toks.back().end >= offset) {
     // Inside a comment (a line comment runs to the cursor): nothing to complete.
     auto c = std::string_view(text).substr(toks.back().begin, 2);
-    if (c == "//" || toks.back().end == offset) return {{"isIncomplete", false}, {"items", json::array()}};
+    if (c == "//" || toks.back().end == offset)
+      return {{"isIncomplete", false}, {"items", json::array()}};
   }
-  auto word = [&](const token& t) { return std::string_view(text).substr(t.begin, t.end - t.begin); };
+  auto word = [&](const token& t) {
+    return std::string_view(text).substr(t.begin, t.end - t.begin);
+  };
 
   // The enclosing blocks and the statement so far.
   std::vector<std::string> blocks;
@@ -80,10 +93,12 @@ json completion(const document_analysis& a, std::uint32_t offset) {
   };
   auto relations = [&] {
     for (int k = 0; k < allen::basic_count; ++k)
-      out.add(std::string(allen::long_name(static_cast<allen::basic>(k))), ck_enum_member, "relation");
+      out.add(std::string(allen::long_name(static_cast<allen::basic>(k))), ck_enum_member,
+              "relation");
     out.add("any", ck_enum_member, "every relation");
     for (const auto& o : a.occurrences)
-      if (o.definition && o.kind == symbol_kind::relation_set) out.add(o.name, ck_enum_member, "relation set");
+      if (o.definition && o.kind == symbol_kind::relation_set)
+        out.add(o.name, ck_enum_member, "relation set");
   };
   auto labels = [&](bool composites) {
     for (const auto& o : a.occurrences) {
@@ -131,10 +146,13 @@ json completion(const document_analysis& a, std::uint32_t offset) {
     keywords({"task"});
   } else if (block == "task") {
     if (stmt.empty()) {
-      keywords({"sampling", "streams", "observation", "relation", "level", "admissible", "transitions", "predictors"});
+      keywords({"sampling", "streams", "observation", "relation", "level", "admissible",
+                "transitions", "predictors"});
     } else if (first == "transitions") {
-      if (last == "on") streams();
-      else if (stmt.size() == 1) keywords({"on"});
+      if (last == "on")
+        streams();
+      else if (stmt.size() == 1)
+        keywords({"on"});
     } else if (first == "relation" && has("=")) {
       relations();
     } else if (first == "observation" && stmt.size() >= 2 && last != ",") {
@@ -144,10 +162,14 @@ json completion(const document_analysis& a, std::uint32_t offset) {
     if (stmt.empty()) {
       keywords({"label", "composite", "composition"});
     } else if (first == "label") {
-      if (last == "on") streams();
-      else if (has("duration")) distribution_part();
-      else if (has("on")) keywords({"duration"});
-      else if (last != ",") keywords({"on"});
+      if (last == "on")
+        streams();
+      else if (has("duration"))
+        distribution_part();
+      else if (has("on"))
+        keywords({"duration"});
+      else if (last != ",")
+        keywords({"on"});
     }
   } else if (block == "composite") {
     if (stmt.empty()) {

@@ -18,17 +18,24 @@ namespace maherp::lsp {
 using nlohmann::json;
 namespace ast = grammar::ast;
 
-json to_json(const position& p) { return {{"line", p.line}, {"character", p.character}}; }
+json to_json(const position& p) {
+  return {{"line", p.line}, {"character", p.character}};
+}
 
 json range_of(const document_analysis& a, grammar::span s) {
-  return {{"start", to_json(a.lines.to_position(s.begin))}, {"end", to_json(a.lines.to_position(s.end))}};
+  return {{"start", to_json(a.lines.to_position(s.begin))},
+          {"end", to_json(a.lines.to_position(s.end))}};
 }
 
 namespace {
 
-json location(const document_analysis& a, grammar::span s) { return {{"uri", a.uri}, {"range", range_of(a, s)}}; }
+json location(const document_analysis& a, grammar::span s) {
+  return {{"uri", a.uri}, {"range", range_of(a, s)}};
+}
 
-std::string num(double v) { return fmt::format("{:.4g}", v); }
+std::string num(double v) {
+  return fmt::format("{:.4g}", v);
+}
 
 // One line of block characters, one per bin of the pmf (at most `width` bins), scaled to the
 // largest bin: a bin with no mass is a space.
@@ -65,11 +72,11 @@ std::string level_text(const compiler::model& m, int index) {
 
 // The relation a named set stands for, resolved through nested sets; nullopt for an unknown name
 // or a cycle (both reported by the checker).
-std::optional<allen::relation> resolve_relations(const std::map<std::string, const ast::relations*>& sets,
-                                                 const ast::relations& r, int depth);
+std::optional<allen::relation> resolve_relations(
+    const std::map<std::string, const ast::relations*>& sets, const ast::relations& r, int depth);
 
-std::optional<allen::relation> resolve_atom(const std::map<std::string, const ast::relations*>& sets,
-                                            const std::string& name, int depth) {
+std::optional<allen::relation> resolve_atom(
+    const std::map<std::string, const ast::relations*>& sets, const std::string& name, int depth) {
   if (name == "any") return allen::relation::universal();
   if (auto it = sets.find(name); it != sets.end()) {
     if (depth > 32) return std::nullopt;
@@ -80,8 +87,8 @@ std::optional<allen::relation> resolve_atom(const std::map<std::string, const as
   return std::nullopt;
 }
 
-std::optional<allen::relation> resolve_relations(const std::map<std::string, const ast::relations*>& sets,
-                                                 const ast::relations& r, int depth) {
+std::optional<allen::relation> resolve_relations(
+    const std::map<std::string, const ast::relations*>& sets, const ast::relations& r, int depth) {
   allen::relation out;
   for (const auto& a : r.atoms) {
     auto x = resolve_atom(sets, a.name.name, depth);
@@ -143,15 +150,18 @@ std::string label_hover(const document_analysis& a, const occurrence& o) {
   const auto& d = l.duration;
   if (!d.pmf.empty()) {
     double mean = 0;
-    for (std::size_t i = 0; i < d.pmf.size(); ++i) mean += static_cast<double>(d.min + static_cast<int>(i)) * d.pmf[i];
-    out += fmt::format("\n\nduration {}\n\nmean {} s · support [{}, {}] samples = [{} s, {} s]\n\n`{}`",
-                       d.description, num(mean * m.dt), d.min, d.max, num(d.min * m.dt), num(d.max * m.dt),
-                       sparkline(d.pmf));
+    for (std::size_t i = 0; i < d.pmf.size(); ++i)
+      mean += static_cast<double>(d.min + static_cast<int>(i)) * d.pmf[i];
+    out += fmt::format(
+        "\n\nduration {}\n\nmean {} s · support [{}, {}] samples = [{} s, {} s]\n\n`{}`",
+        d.description, num(mean * m.dt), d.min, d.max, num(d.min * m.dt), num(d.max * m.dt),
+        sparkline(d.pmf));
   }
   return out;
 }
 
-std::string composite_hover(const document_analysis& a, const document_analysis* full, const occurrence& o) {
+std::string composite_hover(const document_analysis& a, const document_analysis* full,
+                            const occurrence& o) {
   // The propagated matrix comes from the consistency analysis of the same version.
   const document_analysis& src = full && full->checked ? *full : a;
   if (!src.checked) return fmt::format("composite `{}`", o.name);
@@ -160,7 +170,8 @@ std::string composite_hover(const document_analysis& a, const document_analysis*
   for (const auto& x : m.composites)
     if (x.name == o.name) c = &x;
   if (!c) return fmt::format("composite `{}`", o.name);
-  std::string out = fmt::format("composite `{}` · {}\n\nslots:\n", c->name, level_text(m, c->level));
+  std::string out =
+      fmt::format("composite `{}` · {}\n\nslots:\n", c->name, level_text(m, c->level));
   for (const auto& s : c->slots) {
     std::string labels;
     for (int l : s.labels) {
@@ -192,7 +203,8 @@ std::string composite_hover(const document_analysis& a, const document_analysis*
     // Members joined by commas: a '|' would end the table cell.
     for (std::size_t j = 0; j < n; ++j) {
       std::string members = allen::to_string(matrix[i * n + j]);
-      for (auto p = members.find(" | "); p != std::string::npos; p = members.find(" | ")) members.replace(p, 3, ", ");
+      for (auto p = members.find(" | "); p != std::string::npos; p = members.find(" | "))
+        members.replace(p, 3, ", ");
       out += fmt::format(" {} |", members);
     }
     out += "\n";
@@ -209,7 +221,8 @@ std::string relation_set_hover(const document_analysis& a, const occurrence& o) 
   if (it == sets.end()) return fmt::format("relation set `{}`", o.name);
   auto r = resolve_relations(sets, *it->second, 0);
   if (!r) return fmt::format("relation set `{}` (names an unknown relation or itself)", o.name);
-  return fmt::format("relation set `{}`: {} of the 13 basic relations\n\n{}", o.name, r->size(), basic_list(*r));
+  return fmt::format("relation set `{}`: {} of the 13 basic relations\n\n{}", o.name, r->size(),
+                     basic_list(*r));
 }
 
 std::string stream_hover(const document_analysis& a, const occurrence& o) {
@@ -218,7 +231,8 @@ std::string stream_hover(const document_analysis& a, const occurrence& o) {
   for (const auto& s : a.checked->streams) {
     if (s.name != o.name) continue;
     std::string labels;
-    for (int l : s.labels) labels += (labels.empty() ? "" : ", ") + a.checked->labels[static_cast<std::size_t>(l)].name;
+    for (int l : s.labels)
+      labels += (labels.empty() ? "" : ", ") + a.checked->labels[static_cast<std::size_t>(l)].name;
     out += fmt::format("\n\nlevel-0 labels: {}", labels.empty() ? "none" : labels);
   }
   return out;
@@ -235,7 +249,9 @@ std::string slot_hover(const document_analysis& a, const occurrence& o) {
     for (const auto& s : c.slots) {
       if (s.name != o.name) continue;
       std::string labels;
-      for (int l : s.labels) labels += (labels.empty() ? "" : " | ") + a.checked->labels[static_cast<std::size_t>(l)].name;
+      for (int l : s.labels)
+        labels +=
+            (labels.empty() ? "" : " | ") + a.checked->labels[static_cast<std::size_t>(l)].name;
       out += fmt::format(": {}", labels);
     }
   }
@@ -279,14 +295,17 @@ json diagnostics_params(const document_analysis& a) {
   json list = json::array();
   for (const auto& d : a.diagnostics) {
     json item = {{"range", range_of(a, d.where)},
-                 {"severity", d.level == grammar::severity::error ? 1 : d.level == grammar::severity::warning ? 2 : 3},
+                 {"severity", d.level == grammar::severity::error     ? 1
+                              : d.level == grammar::severity::warning ? 2
+                                                                      : 3},
                  {"code", d.code},
                  {"source", "maherp"},
                  {"message", d.message}};
     if (!d.notes.empty()) {
       json related = json::array();
       for (const auto& n : d.notes)
-        related.push_back({{"location", location(a, n.has_location ? n.where : d.where)}, {"message", n.message}});
+        related.push_back({{"location", location(a, n.has_location ? n.where : d.where)},
+                           {"message", n.message}});
       item["relatedInformation"] = std::move(related);
     }
     list.push_back(std::move(item));
@@ -312,15 +331,28 @@ json hover(const document_analysis& a, const document_analysis* full, std::uint3
   }
   std::string text;
   switch (o->kind) {
-    case symbol_kind::label: text = label_hover(a, *o); break;
-    case symbol_kind::composite: text = composite_hover(a, full, *o); break;
-    case symbol_kind::relation_set: text = relation_set_hover(a, *o); break;
-    case symbol_kind::stream: text = stream_hover(a, *o); break;
-    case symbol_kind::slot: text = slot_hover(a, *o); break;
-    case symbol_kind::level: text = level_hover(a, *o); break;
+    case symbol_kind::label:
+      text = label_hover(a, *o);
+      break;
+    case symbol_kind::composite:
+      text = composite_hover(a, full, *o);
+      break;
+    case symbol_kind::relation_set:
+      text = relation_set_hover(a, *o);
+      break;
+    case symbol_kind::stream:
+      text = stream_hover(a, *o);
+      break;
+    case symbol_kind::slot:
+      text = slot_hover(a, *o);
+      break;
+    case symbol_kind::level:
+      text = level_hover(a, *o);
+      break;
     case symbol_kind::task:
-      text = a.checked ? fmt::format("task `{}` · sampling every {} s · {} labels, {} composites", o->name,
-                                     num(a.checked->dt), a.checked->labels.size() - a.checked->composites.size(),
+      text = a.checked ? fmt::format("task `{}` · sampling every {} s · {} labels, {} composites",
+                                     o->name, num(a.checked->dt),
+                                     a.checked->labels.size() - a.checked->composites.size(),
                                      a.checked->composites.size())
                        : fmt::format("task `{}`", o->name);
       break;
@@ -357,30 +389,45 @@ json rename(const document_analysis& a, std::uint32_t offset, const std::string&
     throw request_error(request_failed, "only a label or a composite can be renamed here");
   bool ident = !new_name.empty() && !(new_name[0] >= '0' && new_name[0] <= '9');
   for (char c : new_name)
-    ident = ident && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_');
-  if (!ident) throw request_error(invalid_params, "'" + new_name + "' is not a name ([A-Za-z_][A-Za-z0-9_]*)");
-  const bool reserved = (is_keyword(new_name) && new_name != "mean" && new_name != "sd" && new_name != "in") ||
-                        is_unit(new_name) || is_relation_name(new_name);
+    ident = ident && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '_');
+  if (!ident)
+    throw request_error(invalid_params,
+                        "'" + new_name + "' is not a name ([A-Za-z_][A-Za-z0-9_]*)");
+  const bool reserved =
+      (is_keyword(new_name) && new_name != "mean" && new_name != "sd" && new_name != "in") ||
+      is_unit(new_name) || is_relation_name(new_name);
   if (reserved) throw request_error(invalid_params, "'" + new_name + "' is a reserved word");
   if (new_name != o->name) {
     for (const auto& x : a.occurrences)
       if (x.definition && x.name == new_name &&
-          (x.kind == symbol_kind::label || x.kind == symbol_kind::composite || x.kind == symbol_kind::slot))
-        throw request_error(request_failed, "'" + new_name + "' already names something in this task");
+          (x.kind == symbol_kind::label || x.kind == symbol_kind::composite ||
+           x.kind == symbol_kind::slot))
+        throw request_error(request_failed,
+                            "'" + new_name + "' already names something in this task");
   }
   json edits = json::array();
-  for (const auto* r : a.with_key(o->key)) edits.push_back({{"range", range_of(a, r->where)}, {"newText", new_name}});
+  for (const auto* r : a.with_key(o->key))
+    edits.push_back({{"range", range_of(a, r->where)}, {"newText", new_name}});
   return {{"changes", {{a.uri, std::move(edits)}}}};
 }
 
 namespace {
 
 // LSP SymbolKind values.
-enum : int { sk_module = 2, sk_namespace = 3, sk_class = 5, sk_field = 8, sk_enum = 10, sk_variable = 13,
-             sk_constant = 14, sk_event = 24 };
+enum : int {
+  sk_module = 2,
+  sk_namespace = 3,
+  sk_class = 5,
+  sk_field = 8,
+  sk_enum = 10,
+  sk_variable = 13,
+  sk_constant = 14,
+  sk_event = 24
+};
 
-json symbol(const document_analysis& a, const std::string& name, const std::string& detail, int kind,
-            grammar::span range, grammar::span selection) {
+json symbol(const document_analysis& a, const std::string& name, const std::string& detail,
+            int kind, grammar::span range, grammar::span selection) {
   json s = {{"name", name.empty() ? std::string("?") : name},
             {"kind", kind},
             {"range", range_of(a, grammar::cover(range, selection))},
@@ -399,16 +446,20 @@ json document_symbols(const document_analysis& a) {
   json children = json::array();
   for (const auto& item : t.items) {
     if (auto* s = std::get_if<ast::streams>(&item)) {
-      for (const auto& n : s->names) children.push_back(symbol(a, n.name, "stream", sk_variable, s->where, n.where));
+      for (const auto& n : s->names)
+        children.push_back(symbol(a, n.name, "stream", sk_variable, s->where, n.where));
     } else if (auto* rs = std::get_if<ast::relation_set>(&item)) {
-      children.push_back(symbol(a, rs->name.name, "relation set", sk_enum, rs->where, rs->name.where));
+      children.push_back(
+          symbol(a, rs->name.name, "relation set", sk_enum, rs->where, rs->name.where));
     } else if (auto* l = std::get_if<ast::level>(&item)) {
-      json level = symbol(a, l->name.name, "level " + l->index.text, sk_namespace, l->where, l->name.where);
+      json level =
+          symbol(a, l->name.name, "level " + l->index.text, sk_namespace, l->where, l->name.where);
       json items = json::array();
       for (const auto& li : l->items) {
         if (auto* d = std::get_if<ast::label_decl>(&li)) {
           for (const auto& n : d->names)
-            items.push_back(symbol(a, n.name, d->stream ? "on " + d->stream->name : "label", sk_event, d->where, n.where));
+            items.push_back(symbol(a, n.name, d->stream ? "on " + d->stream->name : "label",
+                                   sk_event, d->where, n.where));
         } else if (auto* c = std::get_if<ast::composite>(&li)) {
           json comp = symbol(a, c->name.name, "composite", sk_class, c->where, c->name.where);
           json slots = json::array();
@@ -416,7 +467,8 @@ json document_symbols(const document_analysis& a) {
             if (auto* sl = std::get_if<ast::slot>(&ci)) {
               std::string labels;
               for (const auto& x : sl->labels) labels += (labels.empty() ? "" : " | ") + x.name;
-              slots.push_back(symbol(a, sl->name.name, labels, sk_field, sl->where, sl->name.where));
+              slots.push_back(
+                  symbol(a, sl->name.name, labels, sk_field, sl->where, sl->name.where));
             }
           }
           comp["children"] = std::move(slots);
@@ -460,14 +512,16 @@ json folding_ranges(const document_analysis& a) {
               if (auto* c = std::get_if<ast::composite>(&li)) add(c->where, nullptr);
               if (auto* c = std::get_if<ast::composition>(&li)) add(c->where, nullptr);
             }
-          } else if constexpr (std::is_same_v<T, ast::admissible> || std::is_same_v<T, ast::transitions> ||
+          } else if constexpr (std::is_same_v<T, ast::admissible> ||
+                               std::is_same_v<T, ast::transitions> ||
                                std::is_same_v<T, ast::predictors>) {
             add(x.where, nullptr);
           }
         },
         item);
   }
-  std::stable_sort(out.begin(), out.end(), [](const json& x, const json& y) { return x["startLine"] < y["startLine"]; });
+  std::stable_sort(out.begin(), out.end(),
+                   [](const json& x, const json& y) { return x["startLine"] < y["startLine"]; });
   return out;
 }
 
@@ -477,8 +531,9 @@ json formatting(const document_analysis& a) {
   if (sink.has_errors() || !tree.root) return json::array();
   std::string formatted = grammar::format(tree, *a.src);
   if (formatted == a.text()) return json::array();
-  return json::array({{{"range", {{"start", {{"line", 0}, {"character", 0}}}, {"end", to_json(a.lines.end())}}},
-                       {"newText", formatted}}});
+  return json::array(
+      {{{"range", {{"start", {{"line", 0}, {"character", 0}}}, {"end", to_json(a.lines.end())}}},
+        {"newText", formatted}}});
 }
 
 }  // namespace maherp::lsp

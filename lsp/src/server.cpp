@@ -14,26 +14,33 @@ using nlohmann::json;
 namespace {
 
 // Invalid UTF-8 can only come from our own texts; it is replaced rather than thrown on.
-std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+std::string dump(const json& j) {
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
 
 const json& need(const json& obj, const char* key) {
-  if (!obj.is_object() || !obj.contains(key)) throw request_error(invalid_params, std::string("missing '") + key + "'");
+  if (!obj.is_object() || !obj.contains(key))
+    throw request_error(invalid_params, std::string("missing '") + key + "'");
   return obj.at(key);
 }
 
 std::string need_string(const json& obj, const char* key) {
   const json& v = need(obj, key);
-  if (!v.is_string()) throw request_error(invalid_params, std::string("'") + key + "' must be a string");
+  if (!v.is_string())
+    throw request_error(invalid_params, std::string("'") + key + "' must be a string");
   return v.get<std::string>();
 }
 
 std::int64_t need_integer(const json& obj, const char* key) {
   const json& v = need(obj, key);
-  if (!v.is_number_integer()) throw request_error(invalid_params, std::string("'") + key + "' must be an integer");
+  if (!v.is_number_integer())
+    throw request_error(invalid_params, std::string("'") + key + "' must be an integer");
   return v.get<std::int64_t>();
 }
 
-std::string uri_of(const json& params) { return need_string(need(params, "textDocument"), "uri"); }
+std::string uri_of(const json& params) {
+  return need_string(need(params, "textDocument"), "uri");
+}
 
 int hex(char c) {
   if (c >= '0' && c <= '9') return c - '0';
@@ -62,10 +69,13 @@ std::string task_dir_of(const std::string& uri) {
 }
 
 server::server(send_fn send, server_options opts) : send_(std::move(send)), opts_(opts) {
-  if (opts_.consistency && opts_.async_consistency) worker_ = std::thread([this] { worker_loop(); });
+  if (opts_.consistency && opts_.async_consistency)
+    worker_ = std::thread([this] { worker_loop(); });
 }
 
-server::~server() { stop(); }
+server::~server() {
+  stop();
+}
 
 void server::stop() {
   {
@@ -98,7 +108,9 @@ void server::send(const json& message) {
 }
 
 void server::publish(const document_analysis& a) {
-  send({{"jsonrpc", "2.0"}, {"method", "textDocument/publishDiagnostics"}, {"params", diagnostics_params(a)}});
+  send({{"jsonrpc", "2.0"},
+        {"method", "textDocument/publishDiagnostics"},
+        {"params", diagnostics_params(a)}});
 }
 
 void server::update(const std::string& uri, std::int64_t version, std::string text) {
@@ -172,7 +184,9 @@ void server::worker_loop() {
 void server::handle_body(std::string_view body) {
   json message = json::parse(body.begin(), body.end(), nullptr, false);
   if (message.is_discarded()) {
-    send({{"jsonrpc", "2.0"}, {"id", nullptr}, {"error", {{"code", parse_error}, {"message", "malformed JSON"}}}});
+    send({{"jsonrpc", "2.0"},
+          {"id", nullptr},
+          {"error", {{"code", parse_error}, {"message", "malformed JSON"}}}});
     return;
   }
   handle(message);
@@ -181,19 +195,25 @@ void server::handle_body(std::string_view body) {
 void server::handle(const json& message) {
   if (!message.is_object() || !message.contains("method") || !message["method"].is_string()) {
     // A response from the client (to a request we never send) is ignored; anything else is invalid.
-    if (message.is_object() && message.contains("id") && (message.contains("result") || message.contains("error")))
+    if (message.is_object() && message.contains("id") &&
+        (message.contains("result") || message.contains("error")))
       return;
-    json id = message.is_object() && message.contains("id") && (message["id"].is_number_integer() || message["id"].is_string())
+    json id = message.is_object() && message.contains("id") &&
+                      (message["id"].is_number_integer() || message["id"].is_string())
                   ? message["id"]
                   : json(nullptr);
-    send({{"jsonrpc", "2.0"}, {"id", id}, {"error", {{"code", invalid_request}, {"message", "not a JSON-RPC request"}}}});
+    send({{"jsonrpc", "2.0"},
+          {"id", id},
+          {"error", {{"code", invalid_request}, {"message", "not a JSON-RPC request"}}}});
     return;
   }
   const std::string method = message["method"].get<std::string>();
   const bool is_request = message.contains("id");
   json id = is_request ? message["id"] : json(nullptr);
   if (is_request && !id.is_number_integer() && !id.is_string()) {
-    send({{"jsonrpc", "2.0"}, {"id", nullptr}, {"error", {{"code", invalid_request}, {"message", "bad request id"}}}});
+    send({{"jsonrpc", "2.0"},
+          {"id", nullptr},
+          {"error", {{"code", invalid_request}, {"message", "bad request id"}}}});
     return;
   }
   const json params = message.contains("params") ? message["params"] : json::object();
@@ -202,14 +222,19 @@ void server::handle(const json& message) {
     json result = dispatch(method, params, respond);
     if (respond) send({{"jsonrpc", "2.0"}, {"id", id}, {"result", result}});
   } catch (const request_error& e) {
-    if (is_request) send({{"jsonrpc", "2.0"}, {"id", id}, {"error", {{"code", e.code}, {"message", e.what()}}}});
+    if (is_request)
+      send({{"jsonrpc", "2.0"}, {"id", id}, {"error", {{"code", e.code}, {"message", e.what()}}}});
   } catch (const json::exception& e) {
     // A parameter of the wrong type deep inside the params object.
     if (is_request)
-      send({{"jsonrpc", "2.0"}, {"id", id}, {"error", {{"code", invalid_params}, {"message", e.what()}}}});
+      send({{"jsonrpc", "2.0"},
+            {"id", id},
+            {"error", {{"code", invalid_params}, {"message", e.what()}}}});
   } catch (const std::exception& e) {
     if (is_request)
-      send({{"jsonrpc", "2.0"}, {"id", id}, {"error", {{"code", internal_error}, {"message", e.what()}}}});
+      send({{"jsonrpc", "2.0"},
+            {"id", id},
+            {"error", {{"code", internal_error}, {"message", e.what()}}}});
   }
 }
 
@@ -247,17 +272,20 @@ json server::dispatch(const std::string& method, const json& params, bool& respo
     stop();
     return nullptr;
   }
-  if (method == "initialized" || method.rfind("$/", 0) == 0 || method == "textDocument/didSave") return nullptr;
+  if (method == "initialized" || method.rfind("$/", 0) == 0 || method == "textDocument/didSave")
+    return nullptr;
   if (method == "textDocument/didOpen") {
     const json& td = need(params, "textDocument");
-    update(need_string(td, "uri"), td.contains("version") ? need_integer(td, "version") : 0, need_string(td, "text"));
+    update(need_string(td, "uri"), td.contains("version") ? need_integer(td, "version") : 0,
+           need_string(td, "text"));
     return nullptr;
   }
   if (method == "textDocument/didChange") {
     const json& td = need(params, "textDocument");
     std::string uri = need_string(td, "uri");
     const json& changes = need(params, "contentChanges");
-    if (!changes.is_array()) throw request_error(invalid_params, "'contentChanges' must be an array");
+    if (!changes.is_array())
+      throw request_error(invalid_params, "'contentChanges' must be an array");
     std::string text;
     {
       std::lock_guard lock(state_mutex_);
@@ -270,9 +298,12 @@ json server::dispatch(const std::string& method, const json& params, bool& respo
         // An incremental change, though full sync was announced: applied all the same.
         line_index li(text);
         const json& r = c.at("range");
-        auto b = li.to_offset(need_integer(r.at("start"), "line"), need_integer(r.at("start"), "character"));
-        auto e = li.to_offset(need_integer(r.at("end"), "line"), need_integer(r.at("end"), "character"));
-        if (!b || !e || *e < *b) throw request_error(invalid_params, "change range outside the document");
+        auto b = li.to_offset(need_integer(r.at("start"), "line"),
+                              need_integer(r.at("start"), "character"));
+        auto e =
+            li.to_offset(need_integer(r.at("end"), "line"), need_integer(r.at("end"), "character"));
+        if (!b || !e || *e < *b)
+          throw request_error(invalid_params, "change range outside the document");
         text = text.substr(0, *b) + need_string(c, "text") + text.substr(*e);
       } else {
         text = need_string(c, "text");
@@ -299,11 +330,12 @@ json server::dispatch(const std::string& method, const json& params, bool& respo
   }
 
   // Requests on one document.
-  static const char* const known[] = {"textDocument/hover",          "textDocument/definition",
-                                      "textDocument/references",     "textDocument/rename",
-                                      "textDocument/prepareRename",  "textDocument/documentSymbol",
-                                      "textDocument/foldingRange",   "textDocument/completion",
-                                      "textDocument/formatting",     "textDocument/semanticTokens/full"};
+  static const char* const known[] = {
+      "textDocument/hover",         "textDocument/definition",
+      "textDocument/references",    "textDocument/rename",
+      "textDocument/prepareRename", "textDocument/documentSymbol",
+      "textDocument/foldingRange",  "textDocument/completion",
+      "textDocument/formatting",    "textDocument/semanticTokens/full"};
   bool found = false;
   for (const char* k : known) found = found || method == k;
   if (!found) {
@@ -316,7 +348,8 @@ json server::dispatch(const std::string& method, const json& params, bool& respo
   {
     std::lock_guard lock(state_mutex_);
     auto it = documents_.find(uri);
-    if (it == documents_.end()) throw request_error(invalid_params, "document '" + uri + "' is not open");
+    if (it == documents_.end())
+      throw request_error(invalid_params, "document '" + uri + "' is not open");
     a = it->second.fast;
     if (it->second.full && it->second.full->version == it->second.version) full = it->second.full;
   }
@@ -332,7 +365,8 @@ json server::dispatch(const std::string& method, const json& params, bool& respo
   if (method == "textDocument/definition") return definition(*a, *offset);
   if (method == "textDocument/references") {
     bool decl = true;
-    if (params.contains("context") && params["context"].is_object() && params["context"].contains("includeDeclaration"))
+    if (params.contains("context") && params["context"].is_object() &&
+        params["context"].contains("includeDeclaration"))
       decl = params["context"]["includeDeclaration"].get<bool>();
     return references(*a, *offset, decl);
   }
@@ -354,7 +388,9 @@ int run_stdio(std::istream& in, std::ostream& out, const server_options& opts) {
     auto st = read_message(in, body, error);
     if (st == read_status::eof) break;
     if (st == read_status::bad_header) {
-      write({{"jsonrpc", "2.0"}, {"id", nullptr}, {"error", {{"code", parse_error}, {"message", error}}}});
+      write({{"jsonrpc", "2.0"},
+             {"id", nullptr},
+             {"error", {{"code", parse_error}, {"message", error}}}});
       continue;
     }
     s.handle_body(body);

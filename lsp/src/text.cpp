@@ -9,7 +9,10 @@ std::size_t utf8_step(std::string_view text, std::size_t i, std::uint32_t& units
   auto c = static_cast<unsigned char>(text[i]);
   units = 1;
   if (c < 0x80) return 1;
-  std::size_t len = c >= 0xf0 && c < 0xf5 ? 4 : c >= 0xe0 && c < 0xf0 ? 3 : c >= 0xc2 && c < 0xe0 ? 2 : 0;
+  std::size_t len = c >= 0xf0 && c < 0xf5   ? 4
+                    : c >= 0xe0 && c < 0xf0 ? 3
+                    : c >= 0xc2 && c < 0xe0 ? 2
+                                            : 0;
   if (len == 0 || i + len > text.size()) return 1;
   for (std::size_t k = 1; k < len; ++k)
     if ((static_cast<unsigned char>(text[i + k]) & 0xc0) != 0x80) return 1;
@@ -48,7 +51,8 @@ line_index::checkpoint line_index::from(std::uint32_t line, std::uint32_t offset
 }
 
 std::uint32_t line_index::line_end(std::uint32_t line) const {
-  std::uint32_t end = line + 1 < starts_.size() ? starts_[line + 1] : static_cast<std::uint32_t>(text_.size());
+  std::uint32_t end =
+      line + 1 < starts_.size() ? starts_[line + 1] : static_cast<std::uint32_t>(text_.size());
   std::uint32_t begin = starts_[line];
   if (end > begin && text_[end - 1] == '\n') --end;
   if (end > begin && text_[end - 1] == '\r') --end;
@@ -70,8 +74,10 @@ position line_index::to_position(std::uint32_t offset) const {
   return {line, units};
 }
 
-std::optional<std::uint32_t> line_index::to_offset(std::int64_t line, std::int64_t character) const {
-  if (line < 0 || character < 0 || line >= static_cast<std::int64_t>(starts_.size())) return std::nullopt;
+std::optional<std::uint32_t> line_index::to_offset(std::int64_t line,
+                                                   std::int64_t character) const {
+  if (line < 0 || character < 0 || line >= static_cast<std::int64_t>(starts_.size()))
+    return std::nullopt;
   auto l = static_cast<std::uint32_t>(line);
   std::uint32_t end = line_end(l);
   std::size_t i = starts_[l];
@@ -87,7 +93,8 @@ std::optional<std::uint32_t> line_index::to_offset(std::int64_t line, std::int64
 position position_cursor::at(std::uint32_t offset) {
   offset = std::min<std::uint32_t>(offset, static_cast<std::uint32_t>(lines_.text().size()));
   const std::uint32_t line_end = lines_.line_end(pos_.line);
-  const bool same_line = offset >= offset_ && (offset <= line_end || pos_.line + 1 >= lines_.lines());
+  const bool same_line =
+      offset >= offset_ && (offset <= line_end || pos_.line + 1 >= lines_.lines());
   if (!same_line) {
     pos_ = lines_.to_position(offset);
     offset_ = offset;
@@ -106,9 +113,15 @@ position position_cursor::at(std::uint32_t offset) {
 
 namespace {
 
-bool ident_start(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
-bool ident_char(char c) { return ident_start(c) || (c >= '0' && c <= '9'); }
-bool digit(char c) { return c >= '0' && c <= '9'; }
+bool ident_start(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
+}
+bool ident_char(char c) {
+  return ident_start(c) || (c >= '0' && c <= '9');
+}
+bool digit(char c) {
+  return c >= '0' && c <= '9';
+}
 
 }  // namespace
 
@@ -133,7 +146,8 @@ std::vector<token> lex(std::string_view t) {
       i = e;
     } else if (c == '"') {
       std::size_t e = i + 1;
-      while (e < n && t[e] != '"' && t[e] != '\n' && t[e] != '\r') e += (t[e] == '\\' && e + 1 < n) ? 2 : 1;
+      while (e < n && t[e] != '"' && t[e] != '\n' && t[e] != '\r')
+        e += (t[e] == '\\' && e + 1 < n) ? 2 : 1;
       if (e < n && t[e] == '"') ++e;
       e = std::min(e, n);
       push(token_kind::string, i, e);
@@ -163,8 +177,8 @@ std::vector<token> lex(std::string_view t) {
     } else if (c == '-' && i + 1 < n && t[i + 1] == '>') {
       push(token_kind::punctuation, i, i + 2);
       i += 2;
-    } else if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || static_cast<unsigned char>(c) >= 0x80 ||
-               static_cast<unsigned char>(c) < 0x20) {
+    } else if (c == ' ' || c == '\t' || c == '\n' || c == '\r' ||
+               static_cast<unsigned char>(c) >= 0x80 || static_cast<unsigned char>(c) < 0x20) {
       ++i;
     } else {
       push(token_kind::punctuation, i, i + 1);
@@ -177,10 +191,11 @@ std::vector<token> lex(std::string_view t) {
 namespace {
 
 const std::vector<std::string_view> keyword_list = {
-    "task",       "sampling", "streams",  "observation", "in",      "relation", "level",      "label",
-    "composite",  "composition", "admissible", "transitions", "predictors", "motion", "classifier", "for",
-    "on",         "duration", "within",   "confidence",  "initial", "same",     "other",      "stream",
-    "window",     "horizon",  "end",      "mean",        "sd"};
+    "task",       "sampling",   "streams",    "observation", "in",         "relation",
+    "level",      "label",      "composite",  "composition", "admissible", "transitions",
+    "predictors", "motion",     "classifier", "for",         "on",         "duration",
+    "within",     "confidence", "initial",    "same",        "other",      "stream",
+    "window",     "horizon",    "end",        "mean",        "sd"};
 const std::vector<std::string_view> unit_list = {"s", "ms", "samples", "Hz"};
 const std::vector<std::string_view> distribution_list = {"normal",    "gamma",   "lognormal",
                                                          "geometric", "uniform", "exactly"};
@@ -194,12 +209,26 @@ bool in(const std::vector<std::string_view>& v, std::string_view w) {
 
 }  // namespace
 
-bool is_keyword(std::string_view w) { return in(keyword_list, w); }
-bool is_unit(std::string_view w) { return in(unit_list, w); }
-bool is_distribution(std::string_view w) { return in(distribution_list, w); }
-bool is_relation_name(std::string_view w) { return in(relation_list, w); }
-const std::vector<std::string_view>& keywords() { return keyword_list; }
-const std::vector<std::string_view>& units() { return unit_list; }
-const std::vector<std::string_view>& distributions() { return distribution_list; }
+bool is_keyword(std::string_view w) {
+  return in(keyword_list, w);
+}
+bool is_unit(std::string_view w) {
+  return in(unit_list, w);
+}
+bool is_distribution(std::string_view w) {
+  return in(distribution_list, w);
+}
+bool is_relation_name(std::string_view w) {
+  return in(relation_list, w);
+}
+const std::vector<std::string_view>& keywords() {
+  return keyword_list;
+}
+const std::vector<std::string_view>& units() {
+  return unit_list;
+}
+const std::vector<std::string_view>& distributions() {
+  return distribution_list;
+}
 
 }  // namespace maherp::lsp

@@ -43,7 +43,7 @@ struct document_analysis {
   const grammar::source_file* src = nullptr;
   line_index lines;
   grammar::ast::file tree;
-  std::optional<compiler::model> checked;     // absent when parsing failed
+  std::optional<compiler::model> checked;        // absent when parsing failed
   std::vector<grammar::diagnostic> diagnostics;  // sorted as `maherp check` prints them
   std::size_t suppressed = 0;
   std::vector<occurrence> occurrences;  // in text order
@@ -61,8 +61,8 @@ struct document_analysis {
 };
 
 // Parses and checks `text` as `maherp check` does (with or without the consistency pass).
-std::shared_ptr<const document_analysis> analyse(std::string uri, std::int64_t version, std::string text,
-                                                 const analysis_options& opts);
+std::shared_ptr<const document_analysis> analyse(std::string uri, std::int64_t version,
+                                                 std::string text, const analysis_options& opts);
 
 // Whether the document's fast checks leave work for the consistency pass (no errors, and some
 // composite to decide).

@@ -37,12 +37,15 @@ nlohmann::json diagnostics_params(const document_analysis& a);
 
 // `full` is the consistency analysis of the same version, when there is one (for composites'
 // propagated relations); null results where nothing is under the cursor.
-nlohmann::json hover(const document_analysis& a, const document_analysis* full, std::uint32_t offset);
+nlohmann::json hover(const document_analysis& a, const document_analysis* full,
+                     std::uint32_t offset);
 nlohmann::json definition(const document_analysis& a, std::uint32_t offset);
-nlohmann::json references(const document_analysis& a, std::uint32_t offset, bool include_declaration);
+nlohmann::json references(const document_analysis& a, std::uint32_t offset,
+                          bool include_declaration);
 nlohmann::json prepare_rename(const document_analysis& a, std::uint32_t offset);
 // Throws request_error for a name that is not a label or a new name that cannot name one.
-nlohmann::json rename(const document_analysis& a, std::uint32_t offset, const std::string& new_name);
+nlohmann::json rename(const document_analysis& a, std::uint32_t offset,
+                      const std::string& new_name);
 nlohmann::json document_symbols(const document_analysis& a);
 nlohmann::json folding_ranges(const document_analysis& a);
 nlohmann::json completion(const document_analysis& a, std::uint32_t offset);

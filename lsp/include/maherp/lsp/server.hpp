@@ -29,7 +29,6 @@ struct server_options {
   compiler::consistency_budget budget;
 };
 
-
 class server {
  public:
   // `send` receives every outgoing message (responses and notifications), one call at a time.
@@ -51,7 +50,8 @@ class server {
   // Stops the worker (idempotent).
   void stop();
 
-  // The latest analysis of an open document (the consistency one when it is of the current version).
+  // The latest analysis of an open document (the consistency one when it is of the current
+  // version).
   std::shared_ptr<const document_analysis> current(const std::string& uri) const;
 
  private:

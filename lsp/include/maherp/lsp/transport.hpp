@@ -1,4 +1,5 @@
-// The base protocol: messages framed by a `Content-Length` header, read from and written to streams.
+// The base protocol: messages framed by a `Content-Length` header, read from and written to
+// streams.
 #pragma once
 
 #include <cstddef>
