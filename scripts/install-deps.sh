@@ -8,7 +8,11 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libopencv-dev libpng-dev
   libtbb-dev zlib1g-dev  # what the static OpenCV archives linked into the tool refer to
   python3 neovim  # the language server's protocol test, and Neovim as a real LSP client in a test
+  python3-pil  # scripts/make-doc-images.sh draws the editor figure from a real server session
 )
+# The VS Code extension's grammar test runs on Node (its packages come from the npm registry);
+# a Node already installed (any source) is used as it is.
+if ! command -v npm >/dev/null; then packages+=(nodejs npm); fi
 # Optional extras: clang and its sanitizer runtime build the fuzz targets.
 if [[ "${MAHERP_WITH_FUZZ:-0}" == 1 ]]; then packages+=(clang-14 libclang-rt-14-dev); fi
 # Training (maherp train): libtorch, and OpenBLAS, which Debian's libtorch then uses instead of the
