@@ -16,7 +16,8 @@ expect() {  # expect CODE PATTERN ARGS...
   fi
 }
 "$maherp" simulate --out "$work/data" --labels I_to_A --per-label 10 --noise 0 -q || { echo "FAIL: simulate"; exit 1; }
-tiny="--window 40 --horizon 10 --stride 20 --d-model 8 --heads 2 --layers 1 --ffn 16 -q"
+small="--window 40 --horizon 10 --stride 20 --d-model 8 --heads 2 --layers 1 --ffn 16"
+tiny="$small -q"
 expect 2 "usage: maherp train" 
 expect 2 "unknown option --frobnicate" forecaster --data "$work/data" -o "$work/m" --frobnicate 1
 expect 2 "needs a whole number" forecaster --data "$work/data" -o "$work/m" --epochs many
@@ -32,11 +33,15 @@ expect 1 "q.f64" forecaster --data "$work/corrupt" -o "$work/m" $tiny
 expect 0 "wrote $work/ok.safetensors" forecaster --data "$work/data" -o "$work/ok.safetensors" --epochs 1 $tiny
 [ -s "$work/ok.safetensors" ] || { echo "FAIL: no model written"; fail=1; }
 # SIGINT while training: exit 1, "interrupted", no file, no temporary.
-"$maherp" train forecaster --data "$work/data" -o "$work/int.safetensors" --epochs 100000 --patience 100000 $tiny \
+# A background job of a non-interactive shell starts with SIGINT ignored, and the tool installs
+# its handler only once running: wait for its first epoch line (not a fixed sleep, which a loaded
+# machine outlasts) so that the signal cannot arrive before the handler.
+"$maherp" train forecaster --data "$work/data" -o "$work/int.safetensors" --epochs 100000 --patience 100000 $small \
   >"$work/out.txt" 2>"$work/err.txt" &
 pid=$!
 trap 'kill $pid 2>/dev/null' EXIT  # never leave it running if this script is stopped
-sleep 3
+waited=0
+until grep -q "^epoch 1/" "$work/err.txt" || [ $waited -ge 300 ]; do sleep 1; waited=$((waited + 1)); done
 kill -INT $pid
 wait $pid
 rc=$?
