@@ -184,13 +184,12 @@ result<plot_layout> compute_line_plot_layout(const line_plot& plot, const plot_o
   return result<plot_layout>::ok(std::move(p.value->layout));
 }
 
-result<std::string> render_line_plot(const line_plot& lp, const plot_options& options) {
-  auto planned = make_line_plan(lp, options);
-  if (!planned) return result<std::string>::fail(planned.error);
-  const line_plan& p = *planned;
+namespace {
+
+// Draws one planned line plot into `img` (L.width x L.height, background already painted).
+void draw_line_plot(cv::Mat& img, const line_plot& lp, const line_plan& p) {
   const plot_layout& L = p.layout;
   const auto& st = p.st;
-  cv::Mat img(L.height, L.width, CV_8UC3, detail::bgr(background));
   const int text_h = detail::text_size("Ag", st.text).height;
 
   if (!lp.title.empty()) {
@@ -200,7 +199,7 @@ result<std::string> render_line_plot(const line_plot& lp, const plot_options& op
   const int thickness = std::max(2, detail::scaled(2, st.ui));
   for (std::size_t i = 0; i < p.legend.size(); ++i) {
     const auto& item = p.legend[i];
-    const rgb c = label_colour(i);
+    const rgb c = lp.lines[i].colour.value_or(label_colour(i));
     const int cy = item.y + st.swatch / 2;
     cv::line(img, {item.x, cy}, {item.x + 2 * st.swatch, cy}, detail::bgr(c), thickness,
              cv::LINE_AA);
@@ -223,7 +222,7 @@ result<std::string> render_line_plot(const line_plot& lp, const plot_options& op
   };
   for (std::size_t i = 0; i < lp.lines.size(); ++i) {
     const auto& s = lp.lines[i];
-    const cv::Scalar c = detail::bgr(label_colour(i));
+    const cv::Scalar c = detail::bgr(s.colour.value_or(label_colour(i)));
     std::vector<cv::Point> run;
     auto flush = [&] {
       if (run.size() >= 2) {
@@ -273,6 +272,36 @@ result<std::string> render_line_plot(const line_plot& lp, const plot_options& op
     std::string text = detail::fit_text(lp.y_label, st.text, L.plot.height);
     detail::draw_text_vertical(img, text, st.pad + detail::line_height(st.text) / 2,
                                L.plot.centre_y(), st.text, text_colour, background);
+  }
+}
+
+}  // namespace
+
+result<std::string> render_line_plot(const line_plot& lp, const plot_options& options) {
+  auto planned = make_line_plan(lp, options);
+  if (!planned) return result<std::string>::fail(planned.error);
+  cv::Mat img(planned->layout.height, planned->layout.width, CV_8UC3, detail::bgr(background));
+  draw_line_plot(img, lp, *planned);
+  return detail::encode_png(img);
+}
+
+result<std::string> render_line_plots(const std::vector<line_plot>& plots,
+                                      const plot_options& options) {
+  using R = result<std::string>;
+  if (plots.empty()) return R::fail("no plot to draw");
+  if (std::string e = detail::check_size(options.width, double(options.height) * double(plots.size()));
+      !e.empty())
+    return R::fail(e);
+  std::vector<line_plan> plans;
+  for (const auto& lp : plots) {
+    auto planned = make_line_plan(lp, options);
+    if (!planned) return R::fail(planned.error);
+    plans.push_back(std::move(*planned.value));
+  }
+  cv::Mat img(options.height * int(plots.size()), options.width, CV_8UC3, detail::bgr(background));
+  for (std::size_t i = 0; i < plots.size(); ++i) {
+    cv::Mat panel = img(cv::Rect(0, int(i) * options.height, options.width, options.height));
+    draw_line_plot(panel, plots[i], plans[i]);
   }
   return detail::encode_png(img);
 }

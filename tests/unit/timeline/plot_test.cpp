@@ -79,6 +79,41 @@ TEST(line_plot, lines_are_drawn_in_series_colours) {
   EXPECT_EQ(*png, *render_line_plot(p));
 }
 
+TEST(line_plot, stacked_panels_in_given_colours) {
+  // Two panels, each a horizontal line at y = 0.5 in a colour of its own.
+  const rgb red{220, 20, 20}, black{0, 0, 0};
+  std::vector<line_plot> panels(2);
+  for (int i = 0; i < 2; ++i) {
+    panels[i].lines.push_back({"flat", {0.0, 10.0}, {0.5, 0.5}, i == 0 ? red : black});
+    panels[i].lines.push_back({"ramp", {0.0, 10.0}, {0.0, 1.0}, std::nullopt});
+  }
+  plot_options o;
+  o.width = 600;
+  o.height = 250;
+  auto png = render_line_plots(panels, o);
+  ASSERT_TRUE(png) << png.error;
+  cv::Mat img = decode(*png);
+  ASSERT_EQ(img.cols, 600);
+  ASSERT_EQ(img.rows, 500);
+  auto layout = compute_line_plot_layout(panels[0], o);
+  ASSERT_TRUE(layout) << layout.error;
+  const int x = static_cast<int>(layout->x_of(2.5));
+  const int y = static_cast<int>(std::floor(layout->y_of(0.5)));
+  for (int i = 0; i < 2; ++i) {
+    bool found = false;
+    for (int dy = -1; dy <= 1; ++dy) found |= near_colour(pixel(img, x, i * 250 + y + dy), i == 0 ? red : black, 10);
+    EXPECT_TRUE(found) << "panel " << i;
+  }
+  // The series without a colour keeps the palette's.
+  const int y2 = static_cast<int>(std::floor(layout->y_of(0.25)));
+  bool found = false;
+  for (int dy = -1; dy <= 1; ++dy) found |= near_colour(pixel(img, x, 250 + y2 + dy), label_colour(1), 10);
+  EXPECT_TRUE(found);
+  EXPECT_FALSE(render_line_plots({}, o));
+  o.height = 15000;
+  EXPECT_FALSE(render_line_plots(panels, o));  // 30000 px high: above the limit
+}
+
 TEST(line_plot, bad_input_is_an_error) {
   auto p = accuracy_plot();
   p.lines[0].y.pop_back();

@@ -21,6 +21,7 @@ struct plot_options {
 struct series {
   std::string name;
   std::vector<double> x, y;  // same length; a non-finite point breaks the line
+  std::optional<rgb> colour;  // default label_colour(index of the series)
 };
 
 struct line_plot {
@@ -46,6 +47,9 @@ struct plot_layout {
 result<plot_layout> compute_line_plot_layout(const line_plot& plot,
                                              const plot_options& options = {});
 result<std::string> render_line_plot(const line_plot& plot, const plot_options& options = {});
+// Several plots stacked top to bottom in one picture, each options.width x options.height.
+result<std::string> render_line_plots(const std::vector<line_plot>& plots,
+                                      const plot_options& options = {});
 
 // ---- Confusion matrix ------------------------------------------------------------------------
 
