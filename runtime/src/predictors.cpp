@@ -213,18 +213,82 @@ void layer_norm(const mat& x, mat& y, int r0, int n, const float* w, const float
   }
 }
 
+// y = W x + b for a few tokens (rows of X), with the weights transposed at load (Wt: in x out,
+// row-major) so that each step of the inner loop is a broadcast of one input times a contiguous
+// run of 16 outputs: two tokens at a time keep 2 x 16 accumulators in registers, and the weights
+// are read once per pair of tokens. For the short windows of on-line classification and the
+// single-token forecast steps, where the general matrix product spends most of its time packing
+// its operands. mode: 0 writes Y = XW + b, 1 adds (Y += XW + b), 2 writes max(0, XW + b).
+template <int mode>
+void small_linear(const float* X, int ldx, int n, int in, const float* Wt, int out, const float* b, float* Y,
+                  int ldy) {
+  constexpr int B = 16;
+  using block = Eigen::Array<float, B, 1>;  // fixed size: four SSE packets, kept in registers
+  using in_block = Eigen::Map<const block, Eigen::Unaligned>;
+  using out_block = Eigen::Map<block, Eigen::Unaligned>;
+  auto put = [](float* y, const block& v) {
+    out_block dst(y);
+    if constexpr (mode == 0) dst = v;
+    else if constexpr (mode == 1) dst += v;
+    else dst = v.max(0.0f);
+  };
+  int o = 0;
+  for (; o + B <= out; o += B) {
+    int t = 0;
+    for (; t + 2 <= n; t += 2) {
+      const float *x0 = X + std::size_t(t) * ldx, *x1 = x0 + ldx;
+      block a0 = in_block(b + o), a1 = a0;
+      for (int k = 0; k < in; ++k) {
+        const block w = in_block(Wt + std::size_t(k) * out + o);
+        a0 += x0[k] * w;
+        a1 += x1[k] * w;
+      }
+      put(Y + std::size_t(t) * ldy + o, a0);
+      put(Y + std::size_t(t + 1) * ldy + o, a1);
+    }
+    for (; t < n; ++t) {
+      const float* x0 = X + std::size_t(t) * ldx;
+      block a0 = in_block(b + o);
+      for (int k = 0; k < in; ++k) a0 += x0[k] * in_block(Wt + std::size_t(k) * out + o);
+      put(Y + std::size_t(t) * ldy + o, a0);
+    }
+  }
+  for (; o < out; ++o)  // outputs beyond the last block of 16
+    for (int t = 0; t < n; ++t) {
+      float a = b[o];
+      for (int k = 0; k < in; ++k) a += X[std::size_t(t) * ldx + k] * Wt[std::size_t(k) * out + o];
+      float* y = Y + std::size_t(t) * ldy + o;
+      if constexpr (mode == 0) *y = a;
+      else if constexpr (mode == 1) *y += a;
+      else *y = a > 0.0f ? a : 0.0f;
+    }
+}
+
+std::vector<float> transposed(const float* w, int rows, int cols) {
+  std::vector<float> t(std::size_t(rows) * cols);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) t[std::size_t(c) * rows + r] = w[std::size_t(r) * cols + c];
+  return t;
+}
+
 // A pre-norm Transformer stack with its buffers: rows of h are tokens; K and V are cached per
 // layer, so running tokens [start, start+n) attends to tokens [0, start+n) (causal: token i to
 // tokens <= i) without recomputing earlier ones.
 struct transformer_stack {
   struct layer {
     const float *n1w, *n1b, *qkv_w, *qkv_b, *out_w, *out_b, *n2w, *n2b, *f1w, *f1b, *f2w, *f2b;
+    std::vector<float> qkv_t, out_t, f1_t, f2_t;  // the weights transposed, for small_linear
   };
+  // Up to this many new tokens run through small_linear and the fused attention; more through
+  // Eigen's matrix products, which win once the operands are large enough to amortise packing.
+  static constexpr int small_tokens = 24;
   int d = 0, heads = 0, ffn = 0, tokens = 0, features = 0;
   const float *in_w = nullptr, *in_b = nullptr, *pos = nullptr, *fn_w = nullptr, *fn_b = nullptr;
+  std::vector<float> in_t;
   std::vector<layer> layers;
   mat feat, h, a, qkv, attn, f, scores, out;
   std::vector<mat> k_cache, v_cache;
+  std::vector<float> head_scores;  // fused attention: heads x tokens
 
   void init(const model_file& m, const common_meta& c, int max_tokens) {
     d = c.d_model;
@@ -237,12 +301,18 @@ struct transformer_stack {
     pos = tensor_data(m, "position");
     fn_w = tensor_data(m, "final_norm.weight");
     fn_b = tensor_data(m, "final_norm.bias");
+    in_t = transposed(in_w, d, features);
     for (int i = 0; i < c.layers; ++i) {
       std::string p = "layers." + std::to_string(i) + ".";
       auto g = [&](const char* s) { return tensor_data(m, p + s); };
-      layers.push_back({g("norm1.weight"), g("norm1.bias"), g("attention.qkv.weight"), g("attention.qkv.bias"),
-                        g("attention.out.weight"), g("attention.out.bias"), g("norm2.weight"), g("norm2.bias"),
-                        g("ffn.in.weight"), g("ffn.in.bias"), g("ffn.out.weight"), g("ffn.out.bias")});
+      layer L{g("norm1.weight"), g("norm1.bias"), g("attention.qkv.weight"), g("attention.qkv.bias"),
+              g("attention.out.weight"), g("attention.out.bias"), g("norm2.weight"), g("norm2.bias"),
+              g("ffn.in.weight"), g("ffn.in.bias"), g("ffn.out.weight"), g("ffn.out.bias"), {}, {}, {}, {}};
+      L.qkv_t = transposed(L.qkv_w, 3 * d, d);
+      L.out_t = transposed(L.out_w, d, d);
+      L.f1_t = transposed(L.f1w, ffn, d);
+      L.f2_t = transposed(L.f2w, d, ffn);
+      layers.push_back(std::move(L));
     }
     feat = mat::Zero(tokens, features);
     h = a = attn = out = mat::Zero(tokens, d);
@@ -251,41 +321,103 @@ struct transformer_stack {
     scores = mat::Zero(tokens, tokens);
     k_cache.assign(layers.size(), mat::Zero(tokens, d));
     v_cache.assign(layers.size(), mat::Zero(tokens, d));
+    head_scores.assign(std::size_t(heads) * tokens, 0.0f);
   }
 
   // h rows [start, start+n) = feat rows W_in^T + b_in + position[start + i] (+ extra row).
   void embed(int start, int n, const float* extra) {
-    cmap win(in_w, d, features);
-    h.middleRows(start, n).noalias() = feat.middleRows(start, n) * win.transpose();
-    h.middleRows(start, n).rowwise() += crow(in_b, d);
+    if (n <= small_tokens) {
+      small_linear<0>(feat.row(start).data(), features, n, features, in_t.data(), d, in_b, h.row(start).data(), d);
+    } else {
+      cmap win(in_w, d, features);
+      h.middleRows(start, n).noalias() = feat.middleRows(start, n) * win.transpose();
+      h.middleRows(start, n).rowwise() += crow(in_b, d);
+    }
     h.middleRows(start, n) += cmap(pos + std::size_t(start) * d, n, d);
     if (extra) h.middleRows(start, n).rowwise() += crow(extra, d);
+  }
+
+  // Attention of tokens [start, start+n) over the cached keys and values, head by head, without
+  // matrix products: per key one dot product of the head's hd columns, the softmax over a
+  // contiguous row of scores, then the output as the sum of p(u) v_u. HD is the head size when it
+  // is one of the common ones (fixed-size Eigen vectors: unrolled packets), else Eigen::Dynamic.
+  template <int HD>
+  void fused_attention(std::size_t li, int start, int n, bool causal, float scale) {
+    using vec = Eigen::Matrix<float, HD, 1>;
+    using cvec_map = Eigen::Map<const vec, Eigen::Unaligned>;
+    using vec_map = Eigen::Map<vec, Eigen::Unaligned>;
+    const int hd = d / heads, seen = start + n;
+    const mat& K = k_cache[li];
+    const mat& V = v_cache[li];
+    for (int i = 0; i < n; ++i) {
+      const int row = start + i, visible = causal ? row + 1 : seen;
+      const float* q = qkv.row(row).data();
+      float* o = attn.row(row).data();
+      for (int hh = 0; hh < heads; ++hh) {
+        const int c0 = hh * hd;
+        cvec_map qh(q + c0, hd);
+        float* sc = head_scores.data() + std::size_t(hh) * tokens;
+        for (int u = 0; u < visible; ++u) sc[u] = qh.dot(cvec_map(K.row(u).data() + c0, hd)) * scale;
+        Eigen::Map<Eigen::ArrayXf> s(sc, visible);
+        const float mx = s.maxCoeff();
+        s = (s - mx).exp();
+        s *= 1.0f / s.sum();
+        vec_map acc(o + c0, hd);
+        acc.setZero();
+        for (int u = 0; u < visible; ++u) acc += sc[u] * cvec_map(V.row(u).data() + c0, hd);
+      }
+    }
+  }
+
+  void attention_small(std::size_t li, int start, int n, bool causal, float scale) {
+    switch (d / heads) {
+      case 4: fused_attention<4>(li, start, n, causal, scale); break;
+      case 8: fused_attention<8>(li, start, n, causal, scale); break;
+      case 16: fused_attention<16>(li, start, n, causal, scale); break;
+      default: fused_attention<Eigen::Dynamic>(li, start, n, causal, scale);
+    }
   }
 
   void run(int start, int n, bool causal) {
     const int hd = d / heads;
     const float scale = 1.0f / std::sqrt(float(hd));
     const int seen = start + n;
+    const bool small = n <= small_tokens;
     for (std::size_t li = 0; li < layers.size(); ++li) {
       const layer& L = layers[li];
       layer_norm(h, a, start, n, L.n1w, L.n1b);
       auto q = qkv.middleRows(start, n);
-      q.noalias() = a.middleRows(start, n) * cmap(L.qkv_w, 3 * d, d).transpose();
-      q.rowwise() += crow(L.qkv_b, 3 * d);
+      if (small) {
+        small_linear<0>(a.row(start).data(), d, n, d, L.qkv_t.data(), 3 * d, L.qkv_b, q.data(), 3 * d);
+      } else {
+        q.noalias() = a.middleRows(start, n) * cmap(L.qkv_w, 3 * d, d).transpose();
+        q.rowwise() += crow(L.qkv_b, 3 * d);
+      }
       k_cache[li].middleRows(start, n) = q.middleCols(d, d);
       v_cache[li].middleRows(start, n) = q.middleCols(2 * d, d);
-      for (int hh = 0; hh < heads; ++hh) {
-        auto s = scores.topLeftCorner(n, seen);
-        s.noalias() = qkv.block(start, hh * hd, n, hd) * k_cache[li].block(0, hh * hd, seen, hd).transpose();
-        s *= scale;
-        for (int i = 0; i < n; ++i) {
-          const int visible = causal ? start + i + 1 : seen;
-          float mx = s.row(i).head(visible).maxCoeff();
-          s.row(i).head(visible) = (s.row(i).head(visible).array() - mx).exp().matrix();
-          s.row(i).head(visible) /= s.row(i).head(visible).sum();
-          if (visible < seen) s.row(i).tail(seen - visible).setZero();
+      if (small) {
+        attention_small(li, start, n, causal, scale);
+      } else {
+        for (int hh = 0; hh < heads; ++hh) {
+          auto s = scores.topLeftCorner(n, seen);
+          s.noalias() = qkv.block(start, hh * hd, n, hd) * k_cache[li].block(0, hh * hd, seen, hd).transpose();
+          s *= scale;
+          for (int i = 0; i < n; ++i) {
+            const int visible = causal ? start + i + 1 : seen;
+            float mx = s.row(i).head(visible).maxCoeff();
+            s.row(i).head(visible) = (s.row(i).head(visible).array() - mx).exp().matrix();
+            s.row(i).head(visible) /= s.row(i).head(visible).sum();
+            if (visible < seen) s.row(i).tail(seen - visible).setZero();
+          }
+          attn.block(start, hh * hd, n, hd).noalias() = s * v_cache[li].block(0, hh * hd, seen, hd);
         }
-        attn.block(start, hh * hd, n, hd).noalias() = s * v_cache[li].block(0, hh * hd, seen, hd);
+      }
+      if (small) {
+        small_linear<1>(attn.row(start).data(), d, n, d, L.out_t.data(), d, L.out_b, h.row(start).data(), d);
+        layer_norm(h, a, start, n, L.n2w, L.n2b);
+        small_linear<2>(a.row(start).data(), d, n, d, L.f1_t.data(), ffn, L.f1b, f.row(start).data(), ffn);
+        small_linear<1>(f.row(start).data(), ffn, n, ffn, L.f2_t.data(), d, L.f2b, h.row(start).data(), d);
+        continue;
       }
       h.middleRows(start, n).noalias() += attn.middleRows(start, n) * cmap(L.out_w, d, d).transpose();
       h.middleRows(start, n).rowwise() += crow(L.out_b, d);
