@@ -41,3 +41,12 @@ for task in tasks/*.task; do
   "$maherp" explain "$task" --png-dir "out/$name.witness" -q >"out/$name.explain.txt"
   echo "  witnesses  out/$name.witness/*.png (explanation in out/$name.explain.txt)"
 done
+
+# The shipped D-0 forecaster on a test trajectory of the shipped sample (docs/models.md), once the
+# trained models are in models/reaching/.
+if [[ -f models/reaching/forecaster-D-0.safetensors ]]; then
+  echo "== forecast"
+  "$maherp" forecast models/reaching/forecaster-D-0.safetensors --data models/reaching/test-sample \
+    --label I_to_B --traj 0 --stride 25 --png out/forecast-I_to_B.png | sed 's/^/    /'
+  echo "  forecast   out/forecast-I_to_B.png (forecaster-D-0, I_to_B test trajectory 0: 50 steps every 25 samples)"
+fi
