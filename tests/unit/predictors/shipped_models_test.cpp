@@ -13,8 +13,10 @@
 #include <fmt/format.h>
 
 #include "maherp/runtime/dataset.hpp"
+#include "maherp/runtime/predictor_binding.hpp"
 #include "maherp/runtime/predictor_scoring.hpp"
 #include "maherp/runtime/predictors.hpp"
+#include "maherp/runtime/tables_json.hpp"
 
 namespace {
 
@@ -200,6 +202,29 @@ TEST(shipped_models, classifiers_reach_their_accuracy) {
       EXPECT_GE(accuracy, threshold) << name << ": measured accuracy " << accuracy << " (" << vote_ok << " of " << total
                                      << " trajectories)";
     }
+  }
+}
+
+TEST(shipped_models, reaching_task_binds_them) {
+  SKIP_UNTIL_COMMITTED();
+  // The tables of tasks/reaching.task (the golden test keeps this file equal to what the compiler
+  // writes); their predictor paths are relative to the source root.
+  auto t = load_tables_file(fs::path(MAHERP_SOURCE_DIR) / "tests/lowering/tasks/reaching.tables.json");
+  ASSERT_TRUE(t.value) << t.problem->message();
+  for (auto& p : t.value->predictors) p.path = (fs::path(MAHERP_SOURCE_DIR) / p.path).string();
+  auto b = load_bound_predictors(*t.value);
+  ASSERT_TRUE(b) << b.error;
+  ASSERT_EQ(b.value->forecasters.size(), 1u);
+  ASSERT_EQ(b.value->classifiers.size(), classifier_cases.size());
+  EXPECT_EQ(b.value->forecasters[0].bindings.size(), movement_labels.size());
+  for (const auto& f : b.value->forecasters)
+    for (const auto& x : f.bindings)
+      EXPECT_EQ(t.value->labels[std::size_t(x.table_label)].name, f.model->info().labels[std::size_t(x.model_label)]);
+  for (std::size_t i = 0; i < classifier_cases.size(); ++i) {
+    const auto& c = b.value->classifiers[i];
+    ASSERT_EQ(c.bindings.size(), classifier_cases[i].classes.size()) << c.path;
+    for (const auto& x : c.bindings)
+      EXPECT_EQ(t.value->labels[std::size_t(x.table_label)].name, c.model->info().labels[std::size_t(x.model_label)]);
   }
 }
 
