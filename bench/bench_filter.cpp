@@ -10,6 +10,7 @@
 #include "maherp/compiler/check.hpp"
 #include "maherp/compiler/lower.hpp"
 #include "maherp/runtime/filter.hpp"
+#include "maherp/runtime/recognition_file.hpp"
 
 namespace {
 
@@ -171,5 +172,49 @@ BENCHMARK_CAPTURE(bm_task, coffee_exact, "coffee", r::filter_mode::exact)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(bm_task, assembly_exact, "assembly", r::filter_mode::exact)
     ->Unit(benchmark::kMillisecond);
+
+// One `reaching` step followed by the reads `maherp filter` makes for its belief strips.
+void bm_reaching_step_beliefs(benchmark::State& state) {
+  static const r::tables t = compile_task("reaching");
+  if (t.streams.empty()) {
+    state.SkipWithError("task did not compile");
+    return;
+  }
+  const auto ev = random_evidence(t, 4096, 5);
+  r::filter f(t);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    f.step(ev[k++ & 4095]);
+    benchmark::DoNotOptimize(f.label_posterior(0).data());
+    benchmark::DoNotOptimize(f.stream_ended_probability(0));
+    benchmark::DoNotOptimize(f.composite_active(1).data());
+  }
+}
+BENCHMARK(bm_reaching_step_beliefs)->Unit(benchmark::kMicrosecond);
+
+// What `maherp filter` does over one minute of `reaching` evidence at 250 Hz (15 000 samples,
+// random scores): stepping, reading every sample's beliefs, the MAP segmentation with its
+// smoothed confidences and the prediction (no file reading or writing).
+void bm_reaching_recognition(benchmark::State& state) {
+  static const r::tables t = compile_task("reaching");
+  if (t.streams.empty()) {
+    state.SkipWithError("task did not compile");
+    return;
+  }
+  const int T = 15000;
+  const auto rows = random_evidence(t, T, 4);
+  r::evidence_table ev;
+  ev.label_count = t.label_count();
+  ev.values.reserve(static_cast<std::size_t>(T) * t.label_count());
+  for (const auto& row : rows) ev.values.insert(ev.values.end(), row.begin(), row.end());
+  r::recognition_options o;
+  o.horizon = 250;
+  for (auto _ : state) {
+    auto res = r::run_recognition(t, ev, o);
+    benchmark::DoNotOptimize(res.log_evidence);
+  }
+  state.counters["samples"] = T;
+}
+BENCHMARK(bm_reaching_recognition)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -138,7 +138,8 @@ int run_filter(std::span<const std::string_view> argv, io& io) {
     throw std::logic_error(fmt::format("the filter's intervals do not validate: at {}: {}",
                                        problems.front().location, problems.front().reason));
   }
-  if (auto err = runtime::write_file_atomically(*output, runtime::write_intervals(result.file))) {
+  if (auto err = runtime::write_file_atomically(
+          *output, runtime::write_recognition(t, result.file, result.contradiction_notes))) {
     io.err << "maherp: " << *err << "\n";
     return exit_usage;
   }

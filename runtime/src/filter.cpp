@@ -199,7 +199,9 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
   e.ended.assign(S, 0.0);
   e.comp_active.resize(t.levels.size());
   e.comp_error.resize(t.levels.size());
+  e.comp_projected.resize(t.levels.size());
   for (std::size_t h = 0; h < t.levels.size(); ++h) {
+    e.comp_projected[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), std::nan(""));
     e.comp_active[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), 0.0);
     e.comp_error[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), 0.0);
   }
@@ -218,7 +220,10 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
   e.scratch.assign(t.label_count(), 0.0);
   e.neutral.assign(t.label_count(), 0.0);
   filter_detail::setup_composite_monte_carlo(e);
+  filter_detail::setup_composite_projection(e);
+  filter_detail::setup_fixed_lag(e);
   e.contradictions.reserve(4096);  // recorded without allocating; later ones are counted only
+  e.contradiction_log.reserve(4096);
 }
 
 void reset_engine(engine& e) {
@@ -228,6 +233,7 @@ void reset_engine(engine& e) {
   e.recorded = 0;
   e.last_cut = 0;
   e.contradictions.clear();
+  e.contradiction_log.clear();
 }
 
 // Per stream: the shift making the largest evidence factor 1 (labels' lambda, and 0 for `ended`
@@ -664,6 +670,32 @@ void normalise(std::vector<double>& v, double& log_acc) {
 
 void compute_beliefs(engine& e);
 
+// A located note of a contradiction (kept up to the capacity reserved in the constructor).
+void note_contradiction(engine& e, std::int64_t t, int stream, bool malformed) {
+  if (e.contradiction_log.size() < e.contradiction_log.capacity())
+    e.contradiction_log.push_back({t, stream, malformed});
+}
+
+// Exact mode: the streams whose own evidence has no mass under their predictive marginal (left
+// in e.marg by product_update); -1 when only their combination has none.
+void note_product_contradiction(engine& e, std::int64_t t, std::span<const double> ll) {
+  bool any = false;
+  for (std::size_t s = 0; s < e.streams.size(); ++s) {
+    const stream_model& m = e.streams[s];
+    double mass = e.marg[s][m.ended()];
+    for (std::size_t j = 0; j + 1 < m.states; ++j)
+      if (ll[static_cast<std::size_t>(m.labels[static_cast<std::size_t>(m.state_label[j])])] !=
+          neg_inf)
+        mass += e.marg[s][j];
+    if (!(mass > 0)) {
+      note_contradiction(e, t, static_cast<int>(s), false);
+      any = true;
+    }
+  }
+  if (!any) note_contradiction(e, t, -1, false);
+}
+void compute_marginals(engine& e);
+
 bool engine_step(engine& e, std::span<const double> ll) {
   const std::size_t S = e.streams.size();
   const std::int64_t t = e.seen;
@@ -673,6 +705,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
   for (double v : ll)
     if (std::isnan(v) || v == std::numeric_limits<double>::infinity()) {
       consistent = false;
+      note_contradiction(e, t, -1, true);
       ll = e.neutral;
       break;
     }
@@ -692,6 +725,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
     double lg = product_update(e, ll);
     if (lg == neg_inf) {
       consistent = false;
+      note_product_contradiction(e, t, ll);
       product_restart(e);
       lg = product_update(e, ll);
       if (lg == neg_inf) {
@@ -739,6 +773,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
         }
         // Contradiction: rebuild the predictive belief (its `ended` mass survives the restart).
         consistent = false;
+        note_contradiction(e, t, static_cast<int>(s), false);
         fast_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_q[s].data(), a.data(),
                   e.s_next[s].data(), e.s_end_mass[s].data());
         std::swap(a, e.s_next[s]);
@@ -776,6 +811,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
       double lg = stream_update(m, ll, a);
       if (lg == neg_inf) {
         consistent = false;
+        note_contradiction(e, t, static_cast<int>(s), false);
         stream_restart(m, a);
         lg = stream_update(m, ll, a);
         if (lg == neg_inf) {
@@ -788,6 +824,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
       if (S == 1) refresh_label_mass(m, a, e.s_label_mass[s].data());
     }
   }
+  filter_detail::advance_fixed_lag(e, t, ll, !consistent && t > 0);
   if (!consistent && e.contradictions.size() < e.contradictions.capacity())
     e.contradictions.push_back(t);
   if (t < static_cast<std::int64_t>(e.history.size() / std::max<std::size_t>(ll.size(), 1)) &&
@@ -801,14 +838,16 @@ bool engine_step(engine& e, std::span<const double> ll) {
   if (!consistent) e.last_cut = t;
   filter_detail::record_composite_history(e);
   e.beliefs_dirty = true;
+  e.marg_dirty = true;
   return consistent;
 }
 
-// Marginals per stream over local states, label and run-length posteriors, P(end now),
-// P(ended), composite beliefs: computed on first access after a step.
-void compute_beliefs(engine& e) {
-  if (!e.beliefs_dirty) return;
-  e.beliefs_dirty = false;
+// Marginals per stream over local states, run-length posteriors and P(end now): computed on
+// first access after a step (they cost a pass over every state; the label posteriors, P(ended)
+// and the composite beliefs below do not need them in per-stream mode).
+void compute_marginals(engine& e) {
+  if (!e.marg_dirty) return;
+  e.marg_dirty = false;
   const std::size_t S = e.streams.size();
   if (e.product) {
     product_marginals(e, e.alpha);
@@ -851,14 +890,54 @@ void compute_beliefs(engine& e) {
   }
   for (std::size_t s = 0; s < S; ++s) {
     const stream_model& m = e.streams[s];
-    std::fill(e.label_post[s].begin(), e.label_post[s].end(), 0.0);
     std::fill(e.run_post[s].begin(), e.run_post[s].end(), 0.0);
-    for (std::size_t j = 0; j + 1 < m.states; ++j) {
-      e.label_post[s][static_cast<std::size_t>(m.state_label[j])] += e.marg[s][j];
-      e.run_post[s][static_cast<std::size_t>(m.state_run[j] - 1)] += e.marg[s][j];
+    for (std::size_t i = 0; i < m.label_count(); ++i) {
+      const double* a = e.marg[s].data() + m.offset[i];
+      double* rp = e.run_post[s].data();
+      for (int r = 0; r < m.max_run[i]; ++r) rp[r] += a[r];
     }
-    e.ended[s] = e.marg[s][m.ended()];
   }
+}
+
+// Label posteriors, P(ended) and composite beliefs: computed on first access after a step. In
+// per-stream mode the label masses come from the step itself (one stream) or one pass over
+// each stream's belief, without the marginals over run lengths.
+void compute_beliefs(engine& e) {
+  if (!e.beliefs_dirty) return;
+  e.beliefs_dirty = false;
+  const std::size_t S = e.streams.size();
+  if (e.product) compute_marginals(e);
+  for (std::size_t s = 0; s < S; ++s) {
+    const stream_model& m = e.streams[s];
+    auto& lp = e.label_post[s];
+    if (e.product) {
+      for (std::size_t i = 0; i < m.label_count(); ++i) {
+        const double* a = e.marg[s].data() + m.offset[i];
+        double sum = 0;
+        for (int r = 0; r < m.max_run[i]; ++r) sum += a[r];
+        lp[i] = sum;
+      }
+      e.ended[s] = e.marg[s][m.ended()];
+      continue;
+    }
+    const double sc = e.s_scale[s];
+    if (S == 1) {
+      // The fused step keeps each label's mass up to date.
+      for (std::size_t i = 0; i < m.label_count(); ++i) lp[i] = e.s_label_mass[s][i] * sc;
+    } else {
+      for (std::size_t i = 0; i < m.label_count(); ++i) {
+        const double* a = e.s_alpha[s].data() + m.offset[i];
+        double sum = 0;
+        for (int r = 0; r < m.max_run[i]; ++r) sum += a[r];
+        lp[i] = sum * sc;
+      }
+    }
+    e.ended[s] = e.s_alpha[s][m.ended()] * sc;
+  }
+  // The filtered mass of local state j of stream s.
+  const auto mass = [&e](std::size_t s, std::size_t j) {
+    return e.product ? e.marg[s][j] : e.s_alpha[s][j] * e.s_scale[s];
+  };
   // Composite beliefs where they are exact: single-slot composites over level-0 labels. The
   // open segment counts as ending at t + 1, so its hull is r samples long.
   const tables& t = *e.t;
@@ -886,7 +965,7 @@ void compute_beliefs(engine& e) {
           continue;
         for (int r = std::max(1, c.duration_min); r <= std::min(m.max_run[i], c.duration_max);
              ++r) {
-          const double p = e.marg[s][m.offset[i] + static_cast<std::size_t>(r - 1)];
+          const double p = mass(s, m.offset[i] + static_cast<std::size_t>(r - 1));
           active += p;
           if (p > best) {
             best = p;
@@ -898,6 +977,7 @@ void compute_beliefs(engine& e) {
     e.comp_active[static_cast<std::size_t>(c.level)][pos] = active;
   }
   filter_detail::composite_monte_carlo(e);
+  filter_detail::composite_projection(e);
 }
 
 }  // namespace
@@ -954,11 +1034,11 @@ std::span<const double> filter::label_posterior(int stream) const {
   return engine_->label_post.at(static_cast<std::size_t>(stream));
 }
 std::span<const double> filter::run_length_posterior(int stream) const {
-  compute_beliefs(*engine_);
+  compute_marginals(*engine_);
   return engine_->run_post.at(static_cast<std::size_t>(stream));
 }
 double filter::end_now_probability(int stream) const {
-  compute_beliefs(*engine_);
+  compute_marginals(*engine_);
   return engine_->end_now.at(static_cast<std::size_t>(stream));
 }
 double filter::stream_ended_probability(int stream) const {
@@ -968,6 +1048,10 @@ double filter::stream_ended_probability(int stream) const {
 std::span<const double> filter::composite_active(int level) const {
   compute_beliefs(*engine_);
   return engine_->comp_active.at(static_cast<std::size_t>(level));
+}
+std::span<const double> filter::composite_projected(int level) const {
+  compute_beliefs(*engine_);
+  return engine_->comp_projected.at(static_cast<std::size_t>(level));
 }
 std::span<const double> filter::composite_active_error(int level) const {
   compute_beliefs(*engine_);
@@ -982,6 +1066,9 @@ double filter::log_evidence() const {
 }
 std::span<const std::int64_t> filter::contradictions() const {
   return engine_->contradictions;
+}
+std::span<const contradiction> filter::contradiction_notes() const {
+  return engine_->contradiction_log;
 }
 std::size_t filter::product_state_count() const {
   std::vector<const stream_model*> all;

@@ -193,3 +193,148 @@ void composite_monte_carlo(engine& e) {
 }
 
 }  // namespace maherp::runtime::filter_detail
+
+namespace maherp::runtime::filter_detail {
+
+// The projected belief of single-slot composites (docs/filter.md, "Composite beliefs"): per
+// composite and stream holding slot labels, v(x) = P(the current segment of the stream will end
+// with a duration in the composite's hull bounds, its label in the slot) and
+// u(x) = P(it will end at all, no dead end before), both under the chain's continuation from x.
+// They depend on x only (the chain is time-homogeneous), so they are computed here once by the
+// recursion over the run length, longest first:
+//   v(x) = sum over successors y: P(x -> y) * (the segment continues in y ? v(y) : [r in bounds]).
+void setup_composite_projection(engine& e) {
+  const tables& t = *e.t;
+  e.comp_projection.assign(t.composites.size(), {});
+  for (std::size_t ci = 0; ci < t.composites.size(); ++ci) {
+    if (!e.comp_exact[ci]) continue;
+    const auto& comp = t.composites[ci];
+    const auto in_slot = [&](int label) {
+      const auto& ls = comp.slots[0].labels;
+      return std::find(ls.begin(), ls.end(), label) != ls.end();
+    };
+    const int a = comp.duration_min, b = comp.duration_max;
+    for (std::size_t s = 0; s < e.streams.size(); ++s) {
+      const stream_model& m = e.streams[s];
+      bool any = false;
+      for (int l : m.labels) any = any || in_slot(l);
+      if (!any) continue;
+      engine::projection p;
+      p.stream = static_cast<int>(s);
+      if (!e.product) {
+        // The stream's own chain: continue with g, end (duration r) with q * c_i.
+        const std::size_t L = m.label_count();
+        p.v.assign(m.states, 0.0);
+        p.u.assign(m.states, 0.0);
+        p.u[m.ended()] = 1;
+        for (std::size_t i = 0; i < L; ++i) {
+          double c = 0;
+          for (std::size_t n = 0; n <= L; ++n) c += e.s_psi_next[s][i * (L + 1) + n];
+          const bool slot = in_slot(m.labels[i]);
+          double vn = 0, un = 0;
+          for (int r = m.max_run[i]; r >= 1; --r) {
+            const std::size_t j = m.offset[i] + static_cast<std::size_t>(r - 1);
+            const double g = e.s_g[s][j], q = e.s_q[s][j];
+            un = q * c + g * un;
+            vn = (slot && r >= a && r <= b ? q * c : 0.0) + g * vn;
+            p.u[j] = un;
+            p.v[j] = slot ? vn : 0.0;
+            if (un < 1 - 1e-12) p.dead_ends = true;
+          }
+          if (slot) p.ranges.emplace_back(m.offset[i], static_cast<std::size_t>(m.max_run[i]));
+        }
+      } else {
+        const product_chain& c = e.chain;
+        const std::size_t N = c.states;
+        p.v.assign(N, 0.0);
+        p.u.assign(N, 1.0);
+        p.dead_ends = c.has_dead_ends;
+        p.ranges.emplace_back(0, N);
+        // Bucket the states by the stream's run length (0: ended), then longest first.
+        std::vector<std::size_t> start(static_cast<std::size_t>(m.max_duration) + 2, 0);
+        for (std::size_t x = 0; x < N; ++x)
+          ++start[static_cast<std::size_t>(m.state_run[c.local(x, s)]) + 1];
+        for (std::size_t r = 1; r < start.size(); ++r) start[r] += start[r - 1];
+        std::vector<std::uint32_t> order(N);
+        auto fill = start;
+        for (std::size_t x = 0; x < N; ++x)
+          order[fill[static_cast<std::size_t>(m.state_run[c.local(x, s)])]++] =
+              static_cast<std::uint32_t>(x);
+        for (int r = m.max_duration; r >= 1; --r) {
+          for (std::size_t k = start[static_cast<std::size_t>(r)];
+               k < start[static_cast<std::size_t>(r) + 1]; ++k) {
+            const std::size_t x = order[k];
+            const std::size_t jx = c.local(x, s);
+            const int i = m.state_label[jx];
+            const bool count = in_slot(m.labels[static_cast<std::size_t>(i)]) && r >= a && r <= b;
+            double vv = 0, uu = 0;
+            for (std::uint64_t q = c.row[x]; q < c.row[x + 1]; ++q) {
+              const std::size_t y = c.col[q];
+              const std::size_t jy = c.local(y, s);
+              if (jy == jx + 1 && m.state_label[jy] == i) {
+                vv += c.prob[q] * p.v[y];
+                uu += c.prob[q] * p.u[y];
+              } else {
+                uu += c.prob[q];
+                if (count) vv += c.prob[q];
+              }
+            }
+            p.v[x] = in_slot(m.labels[static_cast<std::size_t>(i)]) ? vv : 0.0;
+            p.u[x] = uu;
+          }
+        }
+      }
+      e.comp_projection[ci].push_back(std::move(p));
+    }
+  }
+}
+
+namespace {
+double dot_range(const double* a, const double* b, std::size_t n) {
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    s0 += a[k] * b[k];
+    s1 += a[k + 1] * b[k + 1];
+    s2 += a[k + 2] * b[k + 2];
+    s3 += a[k + 3] * b[k + 3];
+  }
+  for (; k < n; ++k) s0 += a[k] * b[k];
+  return (s0 + s1) + (s2 + s3);
+}
+}  // namespace
+
+// comp_projected from the current filtered belief: per stream sum_x alpha(x) v(x), divided by
+// sum_x alpha(x) u(x) where dead ends are possible; summed over the streams holding slot labels
+// (clipped to 1). NaN for the composites it does not cover.
+void composite_projection(engine& e) {
+  const tables& t = *e.t;
+  for (std::size_t ci = 0; ci < t.composites.size(); ++ci) {
+    const auto& comp = t.composites[ci];
+    const auto& lv = t.levels[static_cast<std::size_t>(comp.level)];
+    const auto pos = static_cast<std::size_t>(
+        std::find(lv.labels.begin(), lv.labels.end(), comp.label) - lv.labels.begin());
+    double& out = e.comp_projected[static_cast<std::size_t>(comp.level)][pos];
+    if (!e.comp_exact[ci]) {
+      out = std::nan("");
+      continue;
+    }
+    double total = 0;
+    for (const auto& p : e.comp_projection[ci]) {
+      const auto s = static_cast<std::size_t>(p.stream);
+      const double* a = e.product ? e.alpha.data() : e.s_alpha[s].data();
+      const double scale = e.product ? 1.0 : e.s_scale[s];
+      double num = 0;
+      for (const auto& [off, n] : p.ranges) num += dot_range(a + off, p.v.data() + off, n);
+      num *= scale;
+      if (p.dead_ends) {
+        const double den = dot_range(a, p.u.data(), p.u.size()) * scale;
+        num = den > 0 ? num / den : 0.0;
+      }
+      total += num;
+    }
+    out = std::clamp(total, 0.0, 1.0);
+  }
+}
+
+}  // namespace maherp::runtime::filter_detail

@@ -69,6 +69,24 @@ struct cross_pair {
   bool trivial;
 };
 
+// The on-line Viterbi of one stream for fixed-lag recognition (per-stream mode, lag > 0).
+struct fixed_lag_state {
+  struct pointer {
+    int label;  // label position; -1 none, -2 ended
+    int run;    // run length at the time pointed to
+  };
+  std::vector<double> log_g, log_q, log_psi, log_initial;
+  std::vector<std::size_t> first_end;  // per label: the first r - 1 with q > 0
+  std::vector<double> delta, next;     // over local states, relative to `best`
+  std::vector<double> best_end;        // per label: best score of ending now
+  std::vector<int> best_end_run;
+  std::vector<pointer> bp;  // ring (lag + 1) x labels: predecessor of a segment starting then
+  std::vector<std::int64_t> ended_since;  // ring: the sample the stream ended at on the best
+  std::vector<pointer> ended_pred;        // path into `ended`, and the state before it
+  double best = 0;
+  pointer best_state{-1, 0};
+};
+
 // Per-stream evidence factor over local states: exp(lambda(l) - shift) for label states and
 // exp(0 - shift) for ended, shift chosen so the largest factor is 1 among states with mass.
 struct engine {
@@ -108,14 +126,25 @@ struct engine {
   std::vector<std::vector<double>> label_post;  // per stream over labels
   std::vector<std::vector<double>> run_post;    // per stream over r - 1
   std::vector<double> end_now, ended;
-  bool beliefs_dirty = true;  // marginals are computed on first access after a step
+  bool beliefs_dirty = true;  // label posteriors, P(ended), composites: on first access
+  bool marg_dirty = true;     // marg, run_post, end_now: on first access after a step
   std::vector<std::vector<double>> comp_active, comp_error;  // per level over its labels
   std::vector<std::int64_t> comp_start;                      // per composite
   std::vector<int> comp_exact;                               // per composite: 1 exact
+  // Projected belief of single-slot composites (see setup_composite_projection).
+  struct projection {
+    int stream = 0;
+    std::vector<double> v, u;  // over the chain's states (per-stream mode: the stream's)
+    std::vector<std::pair<std::size_t, std::size_t>> ranges;  // (offset, length) where v > 0
+    bool dead_ends = false;                                    // u < 1 somewhere
+  };
+  std::vector<std::vector<projection>> comp_projection;  // per composite
+  std::vector<std::vector<double>> comp_projected;       // per level over its labels
 
   double log_evidence = 0;  // sum of log normalisers (joint with survival)
   double log_survival = 0;  // log Z_t
   std::vector<std::int64_t> contradictions;
+  std::vector<contradiction> contradiction_log;  // where, per stream
   std::vector<double> history;  // recorded evidence, history_limit × label_count
   std::int64_t recorded = 0;
   bool history_note = false;
@@ -123,6 +152,11 @@ struct engine {
   std::vector<double> neutral;  // label_count zeros: the evidence of a malformed row
   // Per-stream chains for recognition and prediction outside product mode (built on first use).
   mutable std::vector<product_chain> stream_chains;
+
+  // Fixed-lag recognition, advanced with every step (see setup_fixed_lag).
+  bool fl_on = false;
+  std::size_t fl_ring = 1;
+  std::vector<fixed_lag_state> fl;
 
   // Composite beliefs by forward filtering, backward sampling over the last `mc_window` samples.
   bool mc_on = false;
@@ -147,5 +181,14 @@ void setup_composite_monte_carlo(engine& e);
 void record_composite_history(engine& e);
 // Fills comp_active / comp_error / comp_start for the composites without an exact form.
 void composite_monte_carlo(engine& e);
+// Fixed-lag recognition: the buffers (constructor), one step of the on-line Viterbi, and the
+// label of stream s at sample target on the MAP path over the evidence up to t.
+void setup_fixed_lag(engine& e);
+void advance_fixed_lag(engine& e, std::int64_t t, std::span<const double> ll, bool restart);
+int fixed_lag_label(const engine& e, std::size_t s, std::int64_t t, std::int64_t target);
+// The projected belief of single-slot composites: the functions v, u (once, after the chains
+// are built), and comp_projected from the current belief.
+void setup_composite_projection(engine& e);
+void composite_projection(engine& e);
 
 }  // namespace maherp::runtime::filter_detail

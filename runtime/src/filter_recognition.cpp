@@ -3,6 +3,7 @@
 // the remaining-duration / next-label prediction from the filtered state (docs/filter.md).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "filter_detail.hpp"
 #include "maherp/runtime/sampler.hpp"
@@ -38,7 +39,7 @@ namespace {
 using filter_detail::chains_of;
 
 // The current filtered belief over a chain's states.
-// (The caller has made the beliefs current, e.g. through label_posterior.)
+// (The caller has made the marginals current, e.g. through run_length_posterior.)
 std::vector<double> belief_on(const engine& e, std::size_t k) {
   if (e.product) return e.alpha;
   return e.marg[k];
@@ -298,6 +299,309 @@ void smoothed_rows(const engine& e, const product_chain& c, std::int64_t T,
   }
 }
 
+// Two doubles per operation with four independent accumulators (SSE2, the x86-64 baseline;
+// GCC and Clang vector extension): the compiler does not reorder floating-point sums itself.
+using v2d = double __attribute__((vector_size(16)));
+inline v2d load2(const double* p) {
+  v2d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store2(double* p, v2d v) { std::memcpy(p, &v, sizeof v); }
+inline double hsum(v2d a, v2d b, v2d c, v2d d) {
+  const v2d s = (a + b) + (c + d);
+  return s[0] + s[1];
+}
+
+// out[k] = a[k] g[k] c for k < n; returns the sum of out.
+inline double scale_store_sum(const double* __restrict a, const double* __restrict g, double c,
+                              double* __restrict out, std::size_t n) {
+  const v2d cv = {c, c};
+  v2d s0 = {0, 0}, s1 = s0, s2 = s0, s3 = s0;
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const v2d x0 = load2(a + k) * load2(g + k) * cv, x1 = load2(a + k + 2) * load2(g + k + 2) * cv;
+    const v2d x2 = load2(a + k + 4) * load2(g + k + 4) * cv,
+              x3 = load2(a + k + 6) * load2(g + k + 6) * cv;
+    store2(out + k, x0);
+    store2(out + k + 2, x1);
+    store2(out + k + 4, x2);
+    store2(out + k + 6, x3);
+    s0 += x0;
+    s1 += x1;
+    s2 += x2;
+    s3 += x3;
+  }
+  double s = hsum(s0, s1, s2, s3);
+  for (; k < n; ++k) s += (out[k] = a[k] * g[k] * c);
+  return s;
+}
+
+// sum_k a[k] b[k] for k < n.
+inline double dot(const double* __restrict a, const double* __restrict b, std::size_t n) {
+  v2d s0 = {0, 0}, s1 = s0, s2 = s0, s3 = s0;
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    s0 += load2(a + k) * load2(b + k);
+    s1 += load2(a + k + 2) * load2(b + k + 2);
+    s2 += load2(a + k + 4) * load2(b + k + 4);
+    s3 += load2(a + k + 6) * load2(b + k + 6);
+  }
+  double s = hsum(s0, s1, s2, s3);
+  for (; k < n; ++k) s += a[k] * b[k];
+  return s;
+}
+
+// out[k] = g[k] c b[k] + q[k] B for k < n; returns the sum of out.
+inline double back_store_sum(const double* __restrict g, const double* __restrict b,
+                             const double* __restrict q, double c, double B,
+                             double* __restrict out, std::size_t n) {
+  const v2d cv = {c, c}, Bv = {B, B};
+  v2d s0 = {0, 0}, s1 = s0, s2 = s0, s3 = s0;
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const v2d x0 = load2(g + k) * cv * load2(b + k) + load2(q + k) * Bv;
+    const v2d x1 = load2(g + k + 2) * cv * load2(b + k + 2) + load2(q + k + 2) * Bv;
+    const v2d x2 = load2(g + k + 4) * cv * load2(b + k + 4) + load2(q + k + 4) * Bv;
+    const v2d x3 = load2(g + k + 6) * cv * load2(b + k + 6) + load2(q + k + 6) * Bv;
+    store2(out + k, x0);
+    store2(out + k + 2, x1);
+    store2(out + k + 4, x2);
+    store2(out + k + 6, x3);
+    s0 += x0;
+    s1 += x1;
+    s2 += x2;
+    s3 += x3;
+  }
+  double s = hsum(s0, s1, s2, s3);
+  for (; k < n; ++k) s += (out[k] = g[k] * c * b[k] + q[k] * B);
+  return s;
+}
+
+// The same forward-backward for one stream's own chain (per-stream mode), on the (label, run
+// length) structure instead of the sparse matrix: a step reads each label's run-length block
+// once (alpha'(l, r + 1) = alpha(l, r) g_l(r), the ending mass sum_r alpha q through the
+// L x (L + 1) table p(n | l) psi(l, n, meets)), and the backward is its transpose,
+// beta(l, r) = g_l(r) f_l beta'(l, r + 1) + q_l(r) sum_n p(n | l) psi(l, n, meets) f_n beta'(n, 1).
+// Forward and backward vectors are kept unnormalised with a scale folded into the next step
+// (the smoothed rows are normalised per sample, so the scales cancel). Same numbers as
+// smoothed_rows on the stream's chain.
+struct stream_pass {
+  const stream_model& m;
+  const double* g;
+  const double* q;
+  const double* psi;  // L x (L + 1)
+  std::vector<double> f, ending;  // per label: evidence factor, ending mass / backward sum
+  std::vector<std::size_t> first_end;  // per label: the first r - 1 with q > 0 (M - 1 at most)
+  double f_end = 1;
+
+  stream_pass(const engine& e, std::size_t k)
+      : m(e.streams[k]),
+        g(e.s_g[k].data()),
+        q(e.s_q[k].data()),
+        psi(e.s_psi_next[k].data()),
+        f(e.streams[k].label_count()),
+        ending(e.streams[k].label_count()),
+        first_end(e.streams[k].label_count()) {
+    for (std::size_t i = 0; i < m.label_count(); ++i) {
+      std::size_t r = 0;
+      const std::size_t M = static_cast<std::size_t>(m.max_run[i]);
+      while (r + 1 < M && !(q[m.offset[i] + r] > 0)) ++r;
+      first_end[i] = r;
+    }
+  }
+
+  // Evidence factors of recorded sample t, as factors_at computes them.
+  void factors(const engine& e, std::int64_t t) {
+    const double* row = e.history.data() + static_cast<std::size_t>(t) * e.t->label_count();
+    double shift = neg_inf;
+    for (int l : m.labels) shift = std::max(shift, row[static_cast<std::size_t>(l)]);
+    if (shift == neg_inf) shift = 0;
+    for (std::size_t i = 0; i < m.label_count(); ++i)
+      f[i] = std::exp(row[static_cast<std::size_t>(m.labels[i])] - shift);
+    f_end = std::exp(std::min(-shift, 700.0));
+  }
+  void unit_factors() {
+    std::fill(f.begin(), f.end(), 1.0);
+    f_end = 1;
+  }
+
+  // out = (prev * scale propagated one step) * f; returns the total.
+  double forward(const double* __restrict prev, double scale, double* __restrict out) {
+    const std::size_t L = m.label_count();
+    double total = 0, to_end = 0;
+    for (std::size_t i = 0; i < L; ++i) {
+      const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
+      const double* __restrict a = prev + off;
+      const double* __restrict gi = g + off;
+      const double* __restrict qi = q + off;
+      double* __restrict o = out + off + 1;
+      const double cf = f[i] * scale;
+      // r = max (k = M - 1) has g = 0; q = 0 below the first run length that may end.
+      const double sum = scale_store_sum(a, gi, cf, o, M - 1);
+      const std::size_t q0 = first_end[i];
+      ending[i] = dot(a + q0, qi + q0, M - q0) * scale;
+      total += sum;
+      to_end += ending[i] * psi[i * (L + 1) + L];
+    }
+    for (std::size_t n = 0; n < L; ++n) {
+      double in = 0;
+      for (std::size_t i = 0; i < L; ++i) in += ending[i] * psi[i * (L + 1) + n];
+      const double v = in * f[n];
+      out[m.offset[n]] = v;
+      total += v;
+    }
+    const double v = (prev[m.ended()] * scale + to_end) * f_end;
+    out[m.ended()] = v;
+    return total + v;
+  }
+
+  // From beta_t (times scale) and f_t: beta_{t-1} unnormalised into nb; returns its sum.
+  double backward(const double* __restrict beta, double scale, double* __restrict nb) {
+    const std::size_t L = m.label_count();
+    const double be = f_end * beta[m.ended()] * scale;
+    for (std::size_t i = 0; i < L; ++i) {
+      double b = psi[i * (L + 1) + L] * be;
+      for (std::size_t n = 0; n < L; ++n)
+        b += psi[i * (L + 1) + n] * f[n] * beta[m.offset[n]] * scale;
+      ending[i] = b;
+    }
+    double total = be;
+    nb[m.ended()] = be;
+    for (std::size_t i = 0; i < L; ++i) {
+      const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
+      const double* __restrict bi = beta + off + 1;
+      const double* __restrict gi = g + off;
+      const double* __restrict qi = q + off;
+      double* __restrict o = nb + off;
+      const double cf = f[i] * scale, B = ending[i];
+      const std::size_t q0 = std::min(first_end[i], M - 1);
+      double sum = scale_store_sum(gi, bi, cf, o, q0);
+      sum += back_store_sum(gi + q0, bi + q0, qi + q0, cf, B, o + q0, M - 1 - q0);
+      const double x = qi[M - 1] * B;
+      o[M - 1] = x;
+      total += sum + x;
+    }
+    return total;
+  }
+};
+
+// The restart after a contradiction on one stream's chain, as restart_log gives it: initial at
+// (l, 1), 1 at `ended`.
+void stream_restart_weights(const stream_model& m, double* out) {
+  std::fill(out, out + m.states, 0.0);
+  for (std::size_t i = 0; i < m.label_count(); ++i)
+    if (m.initial[i] > 0) out[m.offset[i]] = m.initial[i];
+  out[m.ended()] = 1;
+}
+
+// One forward step of the record (the filter's recursion on this chain): out is alpha_t up to
+// the returned scale (alpha_t = out * scale), with the restart at a contradiction.
+double stream_forward_at(const engine& e, stream_pass& p, const product_chain& c, std::int64_t t,
+                         const double* prev, double prev_scale, double* out, char& cut,
+                         char& ignored) {
+  const stream_model& m = p.m;
+  p.factors(e, t);
+  double total = 0;
+  if (t == 0) {
+    for (std::size_t j = 0; j < m.states; ++j) {
+      const int i = m.state_label[j];
+      total += (out[j] = c.initial[j] * (i < 0 ? p.f_end : p.f[static_cast<std::size_t>(i)]));
+    }
+  } else {
+    total = p.forward(prev, prev_scale, out);
+  }
+  cut = ignored = 0;
+  if (!(total > 0) || !std::isfinite(total)) {
+    cut = 1;
+    stream_restart_weights(m, out);
+    total = 0;
+    for (std::size_t j = 0; j < m.states; ++j) {
+      const int i = m.state_label[j];
+      total += (out[j] *= (i < 0 ? p.f_end : p.f[static_cast<std::size_t>(i)]));
+    }
+    if (!(total > 0)) {
+      ignored = 1;
+      stream_restart_weights(m, out);
+      total = 0;
+      for (std::size_t j = 0; j < m.states; ++j) total += out[j];
+    }
+  }
+  return 1 / total;
+}
+
+void smoothed_rows_stream(const engine& e, std::size_t k, const product_chain& c, std::int64_t T,
+                          smoothed_marginals& out) {
+  const stream_model& m = e.streams[k];
+  const std::size_t N = m.states, W = m.label_count() + 1;
+  auto& rows = out.streams[k];
+  rows.assign(static_cast<std::size_t>(T) * W, 0.0);
+  if (T <= 0) return;
+  stream_pass p(e, k);
+  const auto K = static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(T))));
+  const std::size_t blocks = static_cast<std::size_t>((T + K - 1) / K);
+  std::vector<double> checkpoint(blocks * N), checkpoint_scale(blocks);
+  std::vector<char> cut(static_cast<std::size_t>(T), 0), ignored(static_cast<std::size_t>(T), 0);
+  std::vector<double> a(N), b(N);
+  double sa = 1;
+  for (std::int64_t t = 0; t < T; ++t) {
+    sa = stream_forward_at(e, p, c, t, a.data(), sa, b.data(), cut[static_cast<std::size_t>(t)],
+                           ignored[static_cast<std::size_t>(t)]);
+    std::swap(a, b);
+    if (t % K == 0) {
+      std::copy(a.begin(), a.end(), checkpoint.begin() + static_cast<std::ptrdiff_t>(t / K * N));
+      checkpoint_scale[static_cast<std::size_t>(t / K)] = sa;
+    }
+  }
+  std::vector<double> block(static_cast<std::size_t>(K) * N), scale(static_cast<std::size_t>(K));
+  std::vector<double> beta(N, 1.0), nb(N);
+  double sb = 1;
+  for (std::size_t bi = blocks; bi-- > 0;) {
+    const std::int64_t b0 = static_cast<std::int64_t>(bi) * K, b1 = std::min(T, b0 + K);
+    std::copy(checkpoint.begin() + static_cast<std::ptrdiff_t>(bi * N),
+              checkpoint.begin() + static_cast<std::ptrdiff_t>((bi + 1) * N), block.begin());
+    scale[0] = checkpoint_scale[bi];
+    for (std::int64_t t = b0 + 1; t < b1; ++t) {
+      char c1 = 0, c2 = 0;
+      const std::size_t u = static_cast<std::size_t>(t - b0);
+      scale[u] = stream_forward_at(e, p, c, t, block.data() + (u - 1) * N, scale[u - 1],
+                                   block.data() + u * N, c1, c2);
+    }
+    for (std::int64_t t = b1 - 1; t >= b0; --t) {
+      const double* al = block.data() + static_cast<std::size_t>(t - b0) * N;
+      double* r = rows.data() + static_cast<std::size_t>(t) * W;
+      double z = 0;
+      for (std::size_t i = 0; i < m.label_count(); ++i) {
+        const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
+        const double s = dot(al + off, beta.data() + off, M);
+        r[i] = s;
+        z += s;
+      }
+      r[W - 1] = al[m.ended()] * beta[m.ended()];
+      z += r[W - 1];
+      if (z > 0 && std::isfinite(z)) {
+        const double inv = 1 / z;
+        for (std::size_t i = 0; i < W; ++i) r[i] *= inv;
+      } else {
+        std::fill(r, r + W, 0.0);
+      }
+      if (t == 0) break;
+      if (cut[static_cast<std::size_t>(t)]) {
+        std::fill(beta.begin(), beta.end(), 1.0);
+        sb = 1;
+        continue;
+      }
+      if (ignored[static_cast<std::size_t>(t)])
+        p.unit_factors();
+      else
+        p.factors(e, t);
+      const double total = p.backward(beta.data(), sb, nb.data());
+      std::swap(beta, nb);
+      sb = total > 0 && std::isfinite(total) ? 1 / total : 1;
+    }
+  }
+}
+
 // Memory guard for the offline passes: T x N entries for the product Viterbi's traceback,
 // 2 sqrt(T) x N for the checkpointed smoothing.
 constexpr double max_offline_entries = 2.0e8;
@@ -326,7 +630,10 @@ smoothed_marginals smooth(const filter& f) {
   const auto chains = chains_of(e);
   for (std::size_t k = 0; k < chains.size(); ++k) {
     if (!smoothing_fits(*chains[k], e.recorded)) continue;  // too large: left empty
-    smoothed_rows(e, *chains[k], e.recorded, streams_of(e, k), out);
+    if (e.product)
+      smoothed_rows(e, *chains[k], e.recorded, streams_of(e, k), out);
+    else
+      smoothed_rows_stream(e, k, *chains[k], e.recorded, out);
   }
   return out;
 }
@@ -550,7 +857,10 @@ std::vector<recognised_interval> map_segmentation(const filter& f, bool confiden
       level0.insert(level0.end(), segs.begin(), segs.end());
     }
     if (confidences && smoothing_fits(c, e.recorded)) {
-      smoothed_rows(e, c, e.recorded, streams_of(e, k), sm);
+      if (e.product)
+        smoothed_rows(e, c, e.recorded, streams_of(e, k), sm);
+      else
+        smoothed_rows_stream(e, k, c, e.recorded, sm);
       for (int s : streams_of(e, k)) smoothed[static_cast<std::size_t>(s)] = 1;
     }
   }
@@ -596,6 +906,12 @@ std::vector<int> fixed_lag_labels(const filter& f) {
   std::vector<int> out(e.streams.size(), -1);
   const std::int64_t at = e.recorded - 1 - std::max(f.options().lag, 0);
   if (at < 0) return out;
+  if (e.fl_on && e.recorded == e.seen) {
+    // Advanced with every step: a traceback of at most `lag` samples.
+    for (std::size_t s = 0; s < e.streams.size(); ++s)
+      out[s] = filter_detail::fixed_lag_label(e, s, e.seen - 1, at);
+    return out;
+  }
   const auto chains = chains_of(e);
   for (std::size_t k = 0; k < chains.size(); ++k) {
     const product_chain& c = *chains[k];
@@ -629,7 +945,7 @@ prediction predict(const filter& f, std::int64_t horizon) {
   for (std::size_t k = 0; k < chains.size(); ++k) {
     const product_chain& c = *chains[k];
     const auto ts = streams_of(e, k);
-    (void)f.label_posterior(0);  // makes the beliefs current
+    (void)f.run_length_posterior(0);  // makes the marginals current
     const std::vector<double> belief = belief_on(e, k);
     for (std::size_t s = 0; s < c.streams.size(); ++s) {
       const stream_model& m = *c.streams[s];

@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 
@@ -92,25 +94,32 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
     for (std::size_t k = 0; k < level_blocks.size(); ++k) {
       if (!level_ok[k]) continue;
       auto& b = level_blocks[k];
+      // The projected belief (instances in progress count) where it is computed, else the
+      // belief in instances as they stand at t.
+      const auto projected = f.composite_projected(*b.level);
       const auto active = f.composite_active(*b.level);
       const std::size_t n = b.labels.size() - 1;
       double sum = 0;
-      bool finite = active.size() == n;
+      bool finite = active.size() == n && projected.size() == n;
       for (std::size_t j = 0; j < n && finite; ++j) {
-        finite = std::isfinite(active[j]);
-        sum += finite ? probability(active[j]) : 0.0;
+        const double v = std::isfinite(projected[j]) ? projected[j] : active[j];
+        finite = std::isfinite(v);
+        sum += finite ? probability(v) : 0.0;
       }
       if (!finite) {
         level_ok[k] = false;
         continue;
       }
       const double scale = sum > 1 ? 1.0 / sum : 1.0;
-      for (std::size_t j = 0; j < n; ++j) b.values.push_back(probability(active[j]) * scale);
+      for (std::size_t j = 0; j < n; ++j)
+        b.values.push_back(
+            probability(std::isfinite(projected[j]) ? projected[j] : active[j]) * scale);
       b.values.push_back(std::max(0.0, 1.0 - sum * scale));
     }
   }
   out.log_evidence = f.log_evidence();
   for (auto c : f.contradictions()) out.contradictions.push_back(c);
+  for (const auto& c : f.contradiction_notes()) out.contradiction_notes.push_back(c);
   out.notes = f.notes();
 
   if (o.smooth && T > 0) {
@@ -153,6 +162,36 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
     }
   }
   return out;
+}
+
+std::string write_recognition(const tables& t, const intervals_file& file,
+                              const std::vector<contradiction>& contradictions) {
+  std::string text = write_intervals(file);
+  if (contradictions.empty()) return text;
+  // The writer's document ends in "}\n": the field goes before that brace.
+  const auto close = text.rfind('}');
+  if (close == std::string::npos) return text;
+  std::string field = ",\n  \"x-contradictions\": [\n";
+  for (std::size_t k = 0; k < contradictions.size(); ++k) {
+    const auto& c = contradictions[k];
+    const bool named = c.stream >= 0 && static_cast<std::size_t>(c.stream) < t.streams.size();
+    const std::string stream =
+        named ? nlohmann::json(t.streams[static_cast<std::size_t>(c.stream)].name).dump() : "null";
+    const char* note =
+        c.malformed ? "the evidence row holds NaN or +inf: no information used at this sample"
+        : named     ? "the evidence of this stream contradicts the model: the stream restarted "
+                      "from the prior"
+                    : "the evidence of the streams together contradicts the model: every stream "
+                      "restarted from the prior";
+    field += fmt::format("    {{\"sample\": {}, \"stream\": {}, \"note\": \"{}\"}}{}\n",
+                         c.sample, stream, note, k + 1 < contradictions.size() ? "," : "");
+  }
+  field += "  ]\n";
+  // Strip the line end before the closing brace so the field follows the last member.
+  std::size_t at = close;
+  while (at > 0 && (text[at - 1] == '\n' || text[at - 1] == ' ')) --at;
+  text.replace(at, close - at, field);
+  return text;
 }
 
 }  // namespace maherp::runtime

@@ -51,6 +51,15 @@ class evidence_source {
   virtual bool evidence_at(std::int64_t t, std::span<double> out) = 0;
 };
 
+// Where the evidence contradicted the model: the sample, the stream whose evidence had no mass
+// under its predicted belief (-1: only the streams' combination had none, in exact mode, or a
+// malformed row), and whether the row held NaN or +inf.
+struct contradiction {
+  std::int64_t sample = 0;
+  int stream = -1;
+  bool malformed = false;
+};
+
 namespace filter_detail {
 struct engine;
 }
@@ -92,10 +101,17 @@ class filter {
   // Most probable start of the active instance of composite (index into tables::composites), -1
   // if none is active with positive probability.
   std::int64_t composite_start(int composite) const;
+  // P(sample t lies in the hull of an instance of each composite of the level in the completed
+  // timeline | X_0:t): the instances in progress count, their open segments' futures drawn from
+  // the chain's continuation of the filtered state (docs/filter.md, "Composite beliefs").
+  // Computed exactly for single-slot composites over level-0 labels; NaN for the others.
+  std::span<const double> composite_projected(int level) const;
   // Standard error of composite_active for each label of the level (0 where it is exact).
   std::span<const double> composite_active_error(int level) const;
   double log_evidence() const;                           // log p(X_1:t)
   std::span<const std::int64_t> contradictions() const;  // samples where recovery ran
+  // The same, located per stream (a sample can have one entry per stream); at most 4096.
+  std::span<const contradiction> contradiction_notes() const;
   // Product states of exact mode for these tables (what exact_state_limit is compared with).
   std::size_t product_state_count() const;
 

@@ -25,6 +25,7 @@ struct recognition_result {
   filter_mode mode = filter_mode::exact;
   std::vector<std::string> notes;           // the filter's, then ours (e.g. a block left out)
   std::vector<std::int64_t> contradictions;  // samples where the filter restarted
+  std::vector<contradiction> contradiction_notes;  // the same, located per stream
   double log_evidence = 0;
   std::size_t inferred_count = 0, predicted_count = 0;
 };
@@ -36,5 +37,12 @@ struct recognition_result {
 // (not finite) is left out with a note. Never writes NaN.
 recognition_result run_recognition(const tables& t, const evidence_table& e,
                                    const recognition_options& o);
+
+// The intervals file text of `file` (write_intervals) with the located contradictions in the
+// extension field "x-contradictions" (fields beginning with "x-" are ignored by every intervals
+// reader): one object per note, {"sample": t, "stream": name or null, "note": sentence}, in
+// order; the field is absent when there is none.
+std::string write_recognition(const tables& t, const intervals_file& file,
+                              const std::vector<contradiction>& contradictions);
 
 }  // namespace maherp::runtime

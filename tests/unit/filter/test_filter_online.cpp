@@ -1,0 +1,158 @@
+// On-line outputs of the filter against brute force: the projected composite belief (instances
+// in progress count, their future drawn from the model), located contradiction notes, and the
+// incremental fixed-lag labels against the off-line MAP over the evidence seen so far.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "brute_force.hpp"
+#include "maherp/runtime/filter.hpp"
+#include "maherp/runtime/sampler.hpp"
+#include "model_builder.hpp"
+
+using namespace filter_test;
+
+namespace {
+
+// P(sample `now` lies in the hull of an instance of composite c) over the brute-force posterior
+// of every path (the instance search on each path's segments).
+double posterior_in_instance(const tables& t, const brute_force_result& bf, int composite,
+                             std::int64_t now) {
+  double hit = 0, total = 0;
+  for (const auto& [segs, w] : bf.paths) {
+    sample_result r;
+    for (const auto& sg : segs)
+      r.intervals.push_back({sg.label, 0, sg.stream, sg.start, sg.end, {}});
+    find_composite_instances(t, r, 20000);
+    total += w;
+    for (const auto& x : r.intervals)
+      if (x.level == 1 && t.labels[static_cast<std::size_t>(x.label)].composite == composite &&
+          x.start <= now && now < x.end) {
+        hit += w;
+        break;
+      }
+  }
+  return hit / total;
+}
+
+int max_duration(const tables& t) {
+  int d = 1;
+  for (const auto& l : t.labels)
+    if (l.level == 0) d = std::max(d, l.duration.max);
+  return d;
+}
+
+// The evidence followed by `extra` rows that carry no information (every label scored 0, as an
+// ended stream is): the brute force over the longer horizon then draws the future from the prior.
+std::vector<std::vector<double>> with_future(std::vector<std::vector<double>> ev, int extra,
+                                             std::size_t labels) {
+  for (int k = 0; k < extra; ++k) ev.emplace_back(labels, 0.0);
+  return ev;
+}
+
+}  // namespace
+
+TEST(FilterProjectedComposites, SingleSlotEqualsBruteForceOverTheCompletedTimeline) {
+  std::mt19937_64 rng(91);
+  for (int variant = 0; variant < 3; ++variant) {
+    stream_spec sp;
+    sp.labels = 3;
+    sp.min_lo = 1;
+    sp.min_hi = 2;
+    sp.extra = 3;
+    sp.end_weight = variant == 2 ? 0.2 : 0.0;
+    auto t = random_tables(rng, {sp});
+    // Hull bounds narrower than the labels' supports, so that completion matters.
+    add_composite(t, "busy", {{t.streams[0].labels[0], t.streams[0].labels[1]}}, {equals_mask},
+                  2, 3);
+    const int T = 5;
+    auto ev = random_evidence(rng, t, T, 1.0);
+    // Where the stream may end, scores around 0 keep the labels as likely as `ended`.
+    if (variant == 2)
+      for (auto& row : ev)
+        for (double& x : row) x += 3.0;
+    const int H = max_duration(t) + 1;  // the segment covering T - 1 closes within H samples
+    const auto bf = brute_force(t, with_future(ev, H, t.label_count()), true);
+    filter_options o;
+    if (variant == 1) o.mode = filter_mode::factorised;  // one stream: the same chain
+    filter f(t, o);
+    for (const auto& row : ev) f.step(row);
+    const double ref = posterior_in_instance(t, bf, 0, T - 1);
+    SCOPED_TRACE(variant);
+    EXPECT_NEAR(f.composite_projected(1)[0], ref, 1e-9);
+    EXPECT_GT(ref, 0.01);
+    // Not the belief in instances as they stand (the case tells the two apart).
+    EXPECT_GT(std::abs(f.composite_active(1)[0] - ref), 1e-3);
+  }
+}
+
+TEST(FilterProjectedComposites, TwoStreamsExactModeWithACrossStreamRule) {
+  std::mt19937_64 rng(92);
+  stream_spec sp;
+  sp.labels = 2;
+  sp.min_lo = 1;
+  sp.min_hi = 2;
+  sp.extra = 1;
+  auto t = random_tables(rng, {sp, sp});
+  // A soft rule across the streams: stream 1's first label during stream 0's first.
+  add_soft(t, t.streams[1].labels[0], t.streams[0].labels[0],
+           static_cast<relation_mask>(bit(4) | bit(6)), 0.9);
+  add_composite(t, "hold", {{t.streams[0].labels[0]}}, {equals_mask}, 2, 2);
+  const int T = 4;
+  const auto ev = random_evidence(rng, t, T, 1.0);
+  const int H = max_duration(t) + 1;
+  const auto bf = brute_force(t, with_future(ev, H, t.label_count()), true);
+  filter f(t);
+  ASSERT_EQ(f.mode(), filter_mode::exact);
+  for (const auto& row : ev) f.step(row);
+  const double ref = posterior_in_instance(t, bf, 0, T - 1);
+  EXPECT_NEAR(f.composite_projected(1)[0], ref, 1e-9);
+  EXPECT_GT(ref, 0.01);
+}
+
+TEST(FilterProjectedComposites, MultiSlotCompositesAreNotProjected) {
+  std::mt19937_64 rng(93);
+  stream_spec sp;
+  sp.labels = 2;
+  auto t = random_tables(rng, {sp});
+  add_composite(t, "pair", {{t.streams[0].labels[0]}, {t.streams[0].labels[1]}},
+                {equals_mask, bit(1), bit(8), equals_mask}, 2, 9);
+  filter_options o;
+  o.composite_samples = 0;
+  filter f(t, o);
+  f.step(random_evidence(rng, t, 1)[0]);
+  EXPECT_TRUE(std::isnan(f.composite_projected(1)[0]));
+}
+
+TEST(FilterContradictions, NotesSayWhichSampleAndWhichStream) {
+  std::mt19937_64 rng(94);
+  stream_spec sp;
+  sp.labels = 2;
+  for (int variant = 0; variant < 2; ++variant) {
+    auto t = random_tables(rng, {sp, sp});
+    filter_options o;
+    o.mode = variant == 0 ? filter_mode::exact : filter_mode::factorised;
+    filter f(t, o);
+    ASSERT_EQ(f.mode(), o.mode);
+    auto ev = random_evidence(rng, t, 6, 1.0);
+    const double ninf = -std::numeric_limits<double>::infinity();
+    // Sample 2: every label of stream 1 impossible (the stream cannot have ended).
+    for (int l : t.streams[1].labels) ev[2][static_cast<std::size_t>(l)] = ninf;
+    // Sample 4: a malformed row.
+    ev[4][0] = std::numeric_limits<double>::quiet_NaN();
+    for (const auto& row : ev) f.step(row);
+    SCOPED_TRACE(variant);
+    ASSERT_EQ(f.contradictions().size(), 2u);
+    const auto notes = f.contradiction_notes();
+    ASSERT_EQ(notes.size(), 2u);
+    EXPECT_EQ(notes[0].sample, 2);
+    EXPECT_EQ(notes[0].stream, 1);
+    EXPECT_FALSE(notes[0].malformed);
+    EXPECT_EQ(notes[1].sample, 4);
+    EXPECT_EQ(notes[1].stream, -1);
+    EXPECT_TRUE(notes[1].malformed);
+    f.reset();
+    EXPECT_TRUE(f.contradiction_notes().empty());
+  }
+}
