@@ -72,8 +72,9 @@ struct cross_pair {
 // The on-line Viterbi of one stream for fixed-lag recognition (per-stream mode, lag > 0).
 struct fixed_lag_state {
   struct pointer {
-    int label;  // label position; -1 none, -2 ended
-    int run;    // run length at the time pointed to
+    int label;          // label position; -1 none, -2 ended
+    int run;            // run length at `time`
+    std::int64_t time;  // the sample of the state pointed to
   };
   std::vector<double> log_g, log_q, log_psi, log_initial;
   std::vector<std::size_t> first_end;  // per label: the first r - 1 with q > 0
@@ -84,7 +85,11 @@ struct fixed_lag_state {
   std::vector<std::int64_t> ended_since;  // ring: the sample the stream ended at on the best
   std::vector<pointer> ended_pred;        // path into `ended`, and the state before it
   double best = 0;
-  pointer best_state{-1, 0};
+  pointer best_state{-1, 0, -1};
+  // The piece since the last cut (contradiction): its first sample, and the end of the best path
+  // before it (a piece whose evidence has no path leaves no segments, as off line).
+  std::int64_t piece_start = 0;
+  pointer piece_pred{-1, 0, -1};
 };
 
 // Per-stream evidence factor over local states: exp(lambda(l) - shift) for label states and

@@ -42,9 +42,9 @@ void setup_fixed_lag(engine& e) {
     v.next.assign(m.states, neg_inf);
     v.best_end.assign(L, neg_inf);
     v.best_end_run.assign(L, 0);
-    v.bp.assign(e.fl_ring * L, {-1, 0});
+    v.bp.assign(e.fl_ring * L, {-1, 0, -1});
     v.ended_since.assign(e.fl_ring, -1);
-    v.ended_pred.assign(e.fl_ring, {-1, 0});
+    v.ended_pred.assign(e.fl_ring, {-1, 0, -1});
   }
 }
 
@@ -65,8 +65,13 @@ void advance_fixed_lag(engine& e, std::int64_t t, std::span<const double> ll, bo
     std::fill(v.next.begin(), v.next.end(), neg_inf);
     fixed_lag_state::pointer* bp = v.bp.data() + slot * L;
     if (t == 0 || restart) {
-      const fixed_lag_state::pointer pred =
-          t == 0 ? fixed_lag_state::pointer{-1, 0} : v.best_state;
+      // The best path before the cut (or, after a piece without any path, the one before it).
+      if (t == 0)
+        v.piece_pred = {-1, 0, -1};
+      else if (v.best_state.label != -1)
+        v.piece_pred = v.best_state;
+      v.piece_start = t;
+      const fixed_lag_state::pointer pred = v.piece_pred;
       for (std::size_t n = 0; n < L; ++n) {
         v.next[m.offset[n]] = v.log_initial[n] +
                               ll[static_cast<std::size_t>(m.labels[n])] - shift;
@@ -74,7 +79,7 @@ void advance_fixed_lag(engine& e, std::int64_t t, std::span<const double> ll, bo
       }
       if (L == 0) v.next[m.ended()] = 0;
       v.ended_since[slot] = L == 0 ? 0 : -1;
-      v.ended_pred[slot] = {-1, 0};
+      v.ended_pred[slot] = {-1, 0, -1};
     } else {
       for (std::size_t i = 0; i < L; ++i) {
         const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
@@ -105,10 +110,11 @@ void advance_fixed_lag(engine& e, std::int64_t t, std::span<const double> ll, bo
             bl = static_cast<int>(i);
           }
         }
-        const fixed_lag_state::pointer pred{bl, bl < 0 ? 0 : v.best_end_run[static_cast<std::size_t>(bl)]};
+        const fixed_lag_state::pointer pred{
+            bl, bl < 0 ? 0 : v.best_end_run[static_cast<std::size_t>(bl)], t - 1};
         if (n < L) {
           v.next[m.offset[n]] = best + ll[static_cast<std::size_t>(m.labels[n])] - shift;
-          bp[n] = bl < 0 ? fixed_lag_state::pointer{-1, 0} : pred;
+          bp[n] = bl < 0 ? fixed_lag_state::pointer{-1, 0, -1} : pred;
         } else {
           // `ended`: stay ended (evidence 0) or end the stream now.
           const double stay = v.delta[m.ended()] - shift;
@@ -135,10 +141,10 @@ void advance_fixed_lag(engine& e, std::int64_t t, std::span<const double> ll, bo
       }
     std::swap(v.delta, v.next);
     v.best = best == neg_inf ? 0.0 : best;
-    v.best_state = best == neg_inf ? fixed_lag_state::pointer{-1, 0}
+    v.best_state = best == neg_inf ? fixed_lag_state::pointer{-1, 0, -1}
                    : at == m.ended()
-                       ? fixed_lag_state::pointer{-2, 0}
-                       : fixed_lag_state::pointer{m.state_label[at], m.state_run[at]};
+                       ? fixed_lag_state::pointer{-2, 0, t}
+                       : fixed_lag_state::pointer{m.state_label[at], m.state_run[at], t};
   }
 }
 
@@ -148,21 +154,23 @@ int fixed_lag_label(const engine& e, std::size_t s, std::int64_t t, std::int64_t
   const stream_model& m = e.streams[s];
   const auto& v = e.fl[s];
   const std::size_t R = e.fl_ring, L = m.label_count();
+  (void)t;
   fixed_lag_state::pointer x = v.best_state;
-  std::int64_t now = t;
-  while (now >= target) {
-    if (x.label == -1) return -1;
+  if (x.label == -1) {
+    // The current piece has no path: no segments in it; before it, the path that led to the cut.
+    if (target >= v.piece_start) return -1;
+    x = v.piece_pred;
+  }
+  while (x.label != -1 && x.time >= target) {
     if (x.label == -2) {
-      const std::int64_t since = v.ended_since[static_cast<std::size_t>(now) % R];
+      const std::int64_t since = v.ended_since[static_cast<std::size_t>(x.time) % R];
       if (since < 0 || since <= target) return -1;
-      x = v.ended_pred[static_cast<std::size_t>(now) % R];
-      now = since - 1;
+      x = v.ended_pred[static_cast<std::size_t>(x.time) % R];
       continue;
     }
-    const std::int64_t start = now - x.run + 1;
+    const std::int64_t start = x.time - x.run + 1;
     if (start <= target) return m.labels[static_cast<std::size_t>(x.label)];
     x = v.bp[(static_cast<std::size_t>(start) % R) * L + static_cast<std::size_t>(x.label)];
-    now = start - 1;
   }
   return -1;
 }

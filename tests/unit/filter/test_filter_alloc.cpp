@@ -58,6 +58,7 @@ TEST(FilterAllocation, StepAllocatesNothingAfterConstruction) {
     filter_options o;
     o.mode = c.m;
     o.history = 100;
+    o.lag = 3;  // the on-line fixed-lag Viterbi advances with every step too
     filter f(*c.t, o);
     auto contradicting = (*c.ev)[10];
     for (auto& x : contradicting) x = -std::numeric_limits<double>::infinity();
@@ -73,6 +74,7 @@ TEST(FilterAllocation, StepAllocatesNothingAfterConstruction) {
     EXPECT_EQ(after - before, 0) << filter_mode_name(c.m);
     EXPECT_FALSE(std::isnan(sink));
     EXPECT_EQ(f.contradictions().size(), 1u);
+    EXPECT_FALSE(f.contradiction_notes().empty());
   }
 }
 

@@ -156,3 +156,91 @@ TEST(FilterContradictions, NotesSayWhichSampleAndWhichStream) {
     EXPECT_TRUE(f.contradiction_notes().empty());
   }
 }
+
+namespace {
+
+// The label of `stream` at sample u among segments (-1 when none covers u: the stream ended).
+int label_at(const std::vector<bf_segment>& segs, int stream, std::int64_t u) {
+  for (const auto& sg : segs)
+    if (sg.stream == stream && sg.start <= u && u < sg.end) return sg.label;
+  return -1;
+}
+
+}  // namespace
+
+TEST(FilterFixedLag, IncrementalLabelsEqualTheBruteForceMapOfEachPrefix) {
+  std::mt19937_64 rng(95);
+  for (int lag : {1, 3}) {
+    stream_spec sp;
+    sp.labels = 3;
+    sp.min_hi = 2;
+    sp.extra = 2;
+    sp.end_weight = 0.15;
+    const auto t = random_tables(rng, {sp});
+    auto ev = random_evidence(rng, t, 8, 1.5);
+    for (auto& row : ev)
+      for (double& x : row) x += 2.5;  // labels about as likely as `ended`
+    filter_options o;
+    o.lag = lag;
+    filter f(t, o);
+    int checked = 0, ended = 0;
+    for (std::size_t k = 0; k < ev.size(); ++k) {
+      f.step(ev[k]);
+      const auto got = fixed_lag_labels(f);
+      const std::int64_t at = static_cast<std::int64_t>(k) - lag;
+      if (at < 0) {
+        EXPECT_EQ(got[0], -1);
+        continue;
+      }
+      const std::vector<std::vector<double>> prefix(ev.begin(),
+                                                    ev.begin() + static_cast<std::ptrdiff_t>(k + 1));
+      const auto bf = brute_force(t, prefix);
+      const int want = label_at(bf.map_segments, 0, at);
+      SCOPED_TRACE(testing::Message() << "lag " << lag << " t " << k);
+      EXPECT_EQ(got[0], want);
+      ++checked;
+      if (want < 0) ++ended;
+    }
+    EXPECT_EQ(checked, static_cast<int>(ev.size()) - lag);
+  }
+}
+
+TEST(FilterFixedLag, FactorisedStreamsWithAContradictionEqualTheOfflineViterbiOfEachPrefix) {
+  std::mt19937_64 rng(96);
+  stream_spec sp;
+  sp.labels = 3;
+  sp.min_hi = 3;
+  sp.extra = 4;
+  sp.end_weight = 0;  // so that stream 1 cannot explain the impossible sample by ending
+  const auto t = random_tables(rng, {sp, sp});
+  auto ev = random_evidence(rng, t, 40, 2.0);
+  // A contradiction at sample 17 on stream 1: the record is cut there.
+  for (int l : t.streams[1].labels)
+    ev[17][static_cast<std::size_t>(l)] = -std::numeric_limits<double>::infinity();
+  const int lag = 5;
+  filter_options o;
+  o.mode = filter_mode::factorised;
+  o.lag = lag;
+  filter f(t, o);
+  filter_options off = o;
+  off.lag = 0;
+  int cut_crossed = 0;
+  for (std::size_t k = 0; k < ev.size(); ++k) {
+    f.step(ev[k]);
+    const auto got = fixed_lag_labels(f);
+    const std::int64_t at = static_cast<std::int64_t>(k) - lag;
+    if (at < 0) continue;
+    // The off-line reference: the segment Viterbi over samples 0 .. k of a filter that saw the
+    // same evidence.
+    filter g(t, off);
+    for (std::size_t u = 0; u <= k; ++u) g.step(ev[u]);
+    std::vector<bf_segment> segs;
+    for (const auto& r : map_segmentation(g, false))
+      if (r.level == 0) segs.push_back({r.stream, r.label, r.start, r.end});
+    SCOPED_TRACE(testing::Message() << "t " << k);
+    for (int s = 0; s < 2; ++s) EXPECT_EQ(got[static_cast<std::size_t>(s)], label_at(segs, s, at));
+    if (at < 17 && static_cast<std::int64_t>(k) >= 17) ++cut_crossed;
+  }
+  EXPECT_EQ(f.contradictions().size(), 1u);
+  EXPECT_EQ(cut_crossed, lag);  // windows across the cut were checked
+}
