@@ -32,7 +32,10 @@ mode ran (exact or factorised) and why.
                        first track is copied into the output as `truth`, and frame accuracy,
                        segmental edit score and F1@{10,25,50} are printed per level
   --lag N              fixed lag, in samples, of the on-line recognition (filter_options::lag,
-                       default 0); the written `inferred` track is the MAP over all samples
+                       default 0): with N > 0 a track `fixed-lag` holds every sample's label as
+                       recognised N samples later (the MAP label at u given the evidence up to
+                       u + N; the last N samples have none); `inferred` stays the MAP over all
+                       samples
   --smooth             beliefs of the streams smoothed over all samples (forward-backward)
                        instead of filtered
   --horizon T          how far `predicted` reaches, with a unit: 2s, 500ms, 100samples
@@ -150,13 +153,17 @@ int run_filter(std::span<const std::string_view> argv, io& io) {
   for (const auto& n : result.notes) io.out << "  note: " << n << "\n";
   for (std::size_t k = 0; k < result.contradictions.size() && k < 10; ++k)
     io.out << fmt::format("  the evidence contradicts the model at sample {}: restarted from the "
-                          "prior\n",
+                          "prior (noted in the output's x-contradictions)\n",
                           result.contradictions[k]);
   if (result.contradictions.size() > 10)
     io.out << fmt::format("  ... {} contradictions in all\n", result.contradictions.size());
   io.out << fmt::format("  log p(X) = {:.6g}\n", result.log_evidence);
-  io.out << fmt::format("wrote {} (inferred: {} intervals, predicted: {} over {} samples)\n",
-                        *output, result.inferred_count, result.predicted_count, horizon);
+  io.out << fmt::format("wrote {} (inferred: {} intervals, predicted: {} over {} samples{})\n",
+                        *output, result.inferred_count, result.predicted_count, horizon,
+                        result.fixed_lag_count > 0
+                            ? fmt::format(", fixed-lag: {} intervals at lag {}",
+                                          result.fixed_lag_count, opts.lag)
+                            : std::string());
   if (truth) {
     io.out << "scores against the truth (percent):\n";
     io.out << "  level  frame-acc  edit   F1@10  F1@25  F1@50  truth  inferred\n";

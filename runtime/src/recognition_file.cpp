@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 namespace maherp::runtime {
 namespace {
@@ -80,8 +81,29 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
     level_ok.push_back(true);
   }
 
+  // Fixed-lag labels: after sample `time`, the MAP label of every stream at time - lag. In
+  // per-stream mode a traceback of at most lag samples; exact mode over several streams reruns
+  // its Viterbi, so it is done only where that stays small.
+  const std::int64_t lag = fo.lag;
+  const std::size_t product_states = f.product_state_count();
+  bool lagged = lag > 0;
+  if (lagged && f.mode() == filter_mode::exact && t.streams.size() > 1 &&
+      static_cast<double>(T) * static_cast<double>(T) * static_cast<double>(product_states) >
+          1e10) {
+    lagged = false;
+    out.notes.push_back(
+        "fixed-lag labels are not written: in exact mode over several streams each sample would "
+        "rerun the Viterbi over the whole record");
+  }
+  std::vector<std::vector<int>> lag_labels(lagged ? t.streams.size() : 0);
+  for (auto& v : lag_labels) v.reserve(static_cast<std::size_t>(std::max<std::int64_t>(T - lag, 0)));
+
   for (std::int64_t time = 0; time < T; ++time) {
     f.step(e.row(time));
+    if (lagged && time >= lag) {
+      const auto labels = fixed_lag_labels(f);
+      for (std::size_t s = 0; s < lag_labels.size(); ++s) lag_labels[s].push_back(labels[s]);
+    }
     for (std::size_t s = 0; s < S; ++s) {
       auto& b = stream_blocks[s];
       const auto post = f.label_posterior(static_cast<int>(s));
@@ -149,6 +171,35 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
   out.predicted_count = predicted.intervals.size();
   file.tracks.push_back(std::move(inferred));
   file.tracks.push_back(std::move(predicted));
+  if (lagged) {
+    // Runs of equal labels as intervals; sample u's label is the MAP label at u given the
+    // evidence up to u + lag (the last lag samples have none yet).
+    track fixed{std::string(fixed_lag_track), {}};
+    for (std::size_t s = 0; s < lag_labels.size(); ++s) {
+      const auto& v = lag_labels[s];
+      std::size_t from = 0;
+      for (std::size_t u = 1; u <= v.size(); ++u) {
+        if (u < v.size() && v[u] == v[from]) continue;
+        if (v[from] >= 0) {
+          interval iv;
+          iv.label = names[static_cast<std::size_t>(v[from])];
+          iv.level = 0;
+          iv.stream = t.streams[s].name;
+          iv.start = static_cast<std::int64_t>(from);
+          iv.end = static_cast<std::int64_t>(u);
+          iv.confidence = 1.0;
+          fixed.intervals.push_back(std::move(iv));
+        }
+        from = u;
+      }
+    }
+    std::sort(fixed.intervals.begin(), fixed.intervals.end(),
+              [](const interval& a, const interval& b) {
+                return std::tie(a.start, a.stream) < std::tie(b.start, b.stream);
+              });
+    out.fixed_lag_count = fixed.intervals.size();
+    file.tracks.push_back(std::move(fixed));
+  }
 
   if (T > 0) {
     for (auto& b : stream_blocks) file.belief_sets.push_back(std::move(b));

@@ -86,3 +86,71 @@ TEST(recognition_file, impossible_evidence_never_writes_nan) {
     for (double v : b.values) ASSERT_TRUE(std::isfinite(v));
   EXPECT_TRUE(rt::validate_intervals(r.file).empty());
 }
+
+TEST(recognition_file, contradictions_are_located_notes_in_the_written_file) {
+  const auto t = small();
+  rt::sample_result truth;
+  truth.intervals = {{0, 0, 0, 0, 3, {}}, {1, 0, 0, 3, 6, {}}, {2, 0, 1, 0, 2, {}},
+                     {3, 0, 1, 2, 4, {}}, {2, 0, 1, 4, 6, {}}};
+  auto e = rt::synthetic_evidence(t, truth, 6, {2.0, 0.5}, 3);
+  // Sample 3: both labels of `eye` impossible (no stream can end in `small`).
+  e.row(3)[2] = e.row(3)[3] = -std::numeric_limits<double>::infinity();
+  for (auto mode : {rt::filter_mode::exact, rt::filter_mode::factorised}) {
+    rt::recognition_options o;
+    o.filter.mode = mode;
+    const auto r = rt::run_recognition(t, e, o);
+    ASSERT_EQ(r.contradictions, (std::vector<std::int64_t>{3}));
+    ASSERT_EQ(r.contradiction_notes.size(), 1u);
+    EXPECT_EQ(r.contradiction_notes[0].sample, 3);
+    EXPECT_EQ(r.contradiction_notes[0].stream, 1);
+    const std::string text = rt::write_recognition(t, r.file, r.contradiction_notes);
+    EXPECT_NE(text.find("\"x-contradictions\": [\n    {\"sample\": 3, \"stream\": \"eye\", "
+                        "\"note\": \"the evidence of this stream contradicts the model"),
+              std::string::npos)
+        << text.substr(text.size() - 400);
+    // Still an intervals file, the same one (readers ignore x- fields).
+    const auto back = rt::parse_intervals(text);
+    ASSERT_TRUE(back.file) << (back.problems.empty() ? "" : back.problems[0].reason);
+    EXPECT_EQ(*back.file, r.file);
+    // Without contradictions the text is write_intervals'.
+    EXPECT_EQ(rt::write_recognition(t, r.file, {}), rt::write_intervals(r.file));
+  }
+}
+
+TEST(recognition_file, fixed_lag_track_holds_the_map_label_lag_samples_later) {
+  const auto t = small();
+  rt::sample_result truth;
+  truth.intervals = {{0, 0, 0, 0, 3, {}}, {1, 0, 0, 3, 6, {}}, {0, 0, 0, 6, 10, {}},
+                     {2, 0, 1, 0, 2, {}}, {3, 0, 1, 2, 4, {}}, {2, 0, 1, 4, 5, {}},
+                     {3, 0, 1, 5, 7, {}}, {2, 0, 1, 7, 9, {}}, {3, 0, 1, 9, 10, {}}};
+  const auto e = rt::synthetic_evidence(t, truth, 10, {0.5, 1.0}, 7);  // noisy: lag matters
+  const int lag = 2;
+  rt::recognition_options o;
+  o.filter.mode = rt::filter_mode::factorised;
+  o.filter.lag = lag;
+  const auto r = rt::run_recognition(t, e, o);
+  const auto it = std::find_if(r.file.tracks.begin(), r.file.tracks.end(),
+                               [](const rt::track& k) { return k.name == "fixed-lag"; });
+  ASSERT_NE(it, r.file.tracks.end());
+  EXPECT_EQ(r.fixed_lag_count, it->intervals.size());
+  EXPECT_TRUE(rt::validate_intervals(r.file).empty());
+  // Reference: for each sample u, the off-line MAP segmentation of the first u + lag + 1 samples.
+  for (std::int64_t u = 0; u + lag < 10; ++u) {
+    rt::filter_options fo;
+    fo.mode = rt::filter_mode::factorised;
+    rt::filter g(t, fo);
+    for (std::int64_t k = 0; k <= u + lag; ++k) g.step(e.row(k));
+    for (std::size_t s = 0; s < 2; ++s) {
+      std::string want;
+      for (const auto& x : rt::map_segmentation(g, false))
+        if (x.level == 0 && x.stream == static_cast<int>(s) && x.start <= u && u < x.end)
+          want = t.labels[static_cast<std::size_t>(x.label)].name;
+      std::string got;
+      for (const auto& iv : it->intervals)
+        if (iv.stream == t.streams[s].name && iv.start <= u && u < iv.end) got = iv.label;
+      EXPECT_EQ(got, want) << "sample " << u << " stream " << s;
+    }
+  }
+  // Nothing for the last lag samples.
+  for (const auto& iv : it->intervals) EXPECT_LE(iv.end, 10 - lag);
+}

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "maherp/runtime/evidence.hpp"
@@ -13,6 +14,9 @@
 #include "maherp/runtime/tables.hpp"
 
 namespace maherp::runtime {
+
+// The track of per-sample fixed-lag labels (with filter_options::lag > 0).
+inline constexpr std::string_view fixed_lag_track = "fixed-lag";
 
 struct recognition_options {
   filter_options filter;    // `history` is raised to the evidence's length
@@ -28,6 +32,7 @@ struct recognition_result {
   std::vector<contradiction> contradiction_notes;  // the same, located per stream
   double log_evidence = 0;
   std::size_t inferred_count = 0, predicted_count = 0;
+  std::size_t fixed_lag_count = 0;  // intervals of the `fixed-lag` track (lag > 0)
 };
 
 // Steps a filter built from `t` through every sample of `e`. Belief blocks: per stream its
