@@ -148,7 +148,10 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
         }
       }
     }
-    if (S > 1) e.s_dead_ends = false;  // factorised: dead-end mass is not corrected for
+    // Factorised: the survival Z_t comes from a second mean-field recursion with zero evidence,
+    // run where a dead end is possible (a same-stream or cross-stream psi of 0).
+    e.f_survival = S > 1 && e.s_dead_ends;
+    if (S > 1) e.s_dead_ends = false;
     e.cross_pairs.assign(S * S, {});
     for (std::size_t s = 0; s < S && S > 1; ++s)
       for (std::size_t u = 0; u < S; ++u) {
@@ -178,14 +181,31 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
             cp.trivial = cp.c_over == 1 && cp.c_starts == 1 && cp.c_during == 1 && cp.e_over == 1 &&
                          cp.e_starts == 1 && cp.e_during == 1 && cp.e_fby == 1 &&
                          cp.e_equals == 1 && cp.e_fin == 1 && std::abs(mm - 1) < 1e-15;
+            if (!cp.trivial &&
+                (cp.c_over == 0 || cp.c_starts == 0 || cp.c_during == 0 || cp.e_over == 0 ||
+                 cp.e_starts == 0 || cp.e_during == 0 || cp.e_fby == 0 || cp.e_equals == 0 ||
+                 cp.e_fin == 0 || cp.meets_new == 0))
+              e.f_survival = true;
             v.push_back(cp);
           }
       }
-    if (e.s_dead_ends)
+    if (e.s_dead_ends || e.f_survival)
       for (std::size_t s = 0; s < S; ++s) {
         e.s_z[s].assign(e.streams[s].states, 0.0);
         e.s_znext[s].assign(e.streams[s].states, 0.0);
       }
+    if (e.f_survival) {
+      e.z_marg.resize(S);
+      e.z_cont.resize(S);
+      e.z_endw.resize(S);
+      e.z_newf.resize(S);
+      for (std::size_t s = 0; s < S; ++s) {
+        e.z_marg[s].assign(e.streams[s].states, 0.0);
+        e.z_cont[s].assign(e.streams[s].states, 0.0);
+        e.z_endw[s].assign(e.streams[s].states, 0.0);
+        e.z_newf[s].assign(e.streams[s].label_count(), 1.0);
+      }
+    }
   }
   e.marg.resize(S);
   e.label_post.resize(S);
@@ -230,6 +250,7 @@ void reset_engine(engine& e) {
   e.seen = 0;
   e.log_evidence = 0;
   e.log_survival = 0;
+  e.step_log_normaliser = 0;
   e.recorded = 0;
   e.last_cut = 0;
   e.contradictions.clear();
@@ -695,8 +716,16 @@ void note_product_contradiction(engine& e, std::int64_t t, std::span<const doubl
   if (!any) note_contradiction(e, t, -1, false);
 }
 void compute_marginals(engine& e);
+bool engine_step_inner(engine& e, std::span<const double> ll);
 
 bool engine_step(engine& e, std::span<const double> ll) {
+  const double log_p_before = e.log_evidence - e.log_survival;
+  const bool consistent = engine_step_inner(e, ll);
+  e.step_log_normaliser = (e.log_evidence - e.log_survival) - log_p_before;
+  return consistent;
+}
+
+bool engine_step_inner(engine& e, std::span<const double> ll) {
   const std::size_t S = e.streams.size();
   const std::int64_t t = e.seen;
   bool consistent = true;
@@ -742,6 +771,27 @@ bool engine_step(engine& e, std::span<const double> ll) {
       for (std::size_t s = 0; s < S; ++s)
         std::copy(e.s_alpha[s].begin(), e.s_alpha[s].end(), e.marg[s].begin());
       cross_factors(e);
+      if (e.f_survival) {
+        // The prior's survival: the same mean-field step from the zero-evidence beliefs z, its
+        // cross factors from z (computed in the z buffers, swapped in and out without copying).
+        for (std::size_t s = 0; s < S; ++s)
+          std::copy(e.s_z[s].begin(), e.s_z[s].end(), e.z_marg[s].begin());
+        std::swap(e.marg, e.z_marg);
+        std::swap(e.s_cont, e.z_cont);
+        std::swap(e.s_endw, e.z_endw);
+        std::swap(e.s_newf, e.z_newf);
+        cross_factors(e);
+        std::swap(e.marg, e.z_marg);
+        std::swap(e.s_cont, e.z_cont);
+        std::swap(e.s_endw, e.z_endw);
+        std::swap(e.s_newf, e.z_newf);
+        for (std::size_t s = 0; s < S; ++s) {
+          stream_predict(e.streams[s], e.s_psi_next[s], e.z_cont[s], e.z_endw[s], e.z_newf[s],
+                         true, e.s_z[s].data(), e.s_znext[s].data(), e.s_end_mass[s].data());
+          std::swap(e.s_z[s], e.s_znext[s]);
+          normalise(e.s_z[s], e.log_survival);
+        }
+      }
     }
     for (std::size_t s = 0; s < S; ++s) {
       const stream_model& m = e.streams[s];
@@ -792,7 +842,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
       if (t == 0) {
         stream_initial(m, a);
         e.s_scale[s] = 1;
-        if (e.s_dead_ends) stream_initial(m, e.s_z[s]);
+        if (e.s_dead_ends || e.f_survival) stream_initial(m, e.s_z[s]);
       } else {
         if (S == 1)
           fast_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_q[s].data(), a.data(),
@@ -1001,7 +1051,10 @@ std::vector<std::string> filter::notes() const {
     n.push_back(fmt::format("only the first {} samples are kept for recognition and smoothing",
                             engine_->recorded));
   if (engine_->mode == filter_mode::factorised && engine_->streams.size() > 1)
-    n.push_back("factorised mode: log p(X_1:t) is approximate and not corrected for dead ends");
+    n.push_back(engine_->f_survival
+                    ? "factorised mode: log p(X_1:t) is approximate (mean field), its survival "
+                      "Z_t too"
+                    : "factorised mode: log p(X_1:t) is approximate (mean field)");
   return n;
 }
 const tables& filter::model() const {
@@ -1063,6 +1116,12 @@ std::int64_t filter::composite_start(int composite) const {
 }
 double filter::log_evidence() const {
   return engine_->log_evidence - engine_->log_survival;
+}
+double filter::last_log_normaliser() const {
+  return engine_->step_log_normaliser;
+}
+double filter::log_survival() const {
+  return engine_->log_survival;
 }
 std::span<const std::int64_t> filter::contradictions() const {
   return engine_->contradictions;

@@ -148,6 +148,11 @@ struct engine {
 
   double log_evidence = 0;  // sum of log normalisers (joint with survival)
   double log_survival = 0;  // log Z_t
+  double step_log_normaliser = 0;  // log p(X_t | X_0:t-1) of the last step
+  // Factorised mode: the prior's survival by a mean-field recursion with zero evidence (beliefs
+  // in s_z), where a dead end is possible; its cross factors in these buffers.
+  bool f_survival = false;
+  std::vector<std::vector<double>> z_marg, z_cont, z_endw, z_newf;
   std::vector<std::int64_t> contradictions;
   std::vector<contradiction> contradiction_log;  // where, per stream
   std::vector<double> history;  // recorded evidence, history_limit × label_count

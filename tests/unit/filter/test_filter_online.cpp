@@ -244,3 +244,52 @@ TEST(FilterFixedLag, FactorisedStreamsWithAContradictionEqualTheOfflineViterbiOf
   EXPECT_EQ(f.contradictions().size(), 1u);
   EXPECT_EQ(cut_crossed, lag);  // windows across the cut were checked
 }
+
+TEST(FilterSurvival, PerStepNormalisersAndTheSurvivalInBothModes) {
+  std::mt19937_64 rng(97);
+  stream_spec sp;
+  sp.labels = 2;
+  sp.min_hi = 2;
+  sp.extra = 2;
+  auto t = random_tables(rng, {sp, sp});
+  // A trap on stream 0 (dead ends in both modes): its first label may be followed by nothing
+  // (hard same-stream rules exclude `meets` into either label, and no row has `end`), so a
+  // segment of it at its maximum duration has no successor. And a soft cross-stream rule.
+  const int trap = t.streams[0].labels[0];
+  for (int l : t.streams[0].labels)
+    add_hard(t, trap, l, static_cast<relation_mask>(all_relations & ~bit(1)));
+  add_soft(t, t.streams[1].labels[0], t.streams[0].labels[1],
+           static_cast<relation_mask>(bit(4) | bit(6)), 0.8);
+  const int T = 30;
+  const std::vector<std::vector<double>> neutral(T, std::vector<double>(t.label_count(), 0.0));
+  const auto ev = random_evidence(rng, t, T, 1.0);
+  double log_p[2] = {0, 0};
+  for (int mode = 0; mode < 2; ++mode) {
+    filter_options o;
+    o.mode = mode == 0 ? filter_mode::exact : filter_mode::factorised;
+    SCOPED_TRACE(mode);
+    // Evidence that says nothing has probability 1: the survival cancels the lost mass exactly
+    // (in factorised mode the zero-evidence recursion is the same recursion).
+    filter f(t, o);
+    for (const auto& row : neutral) f.step(row);
+    EXPECT_NEAR(f.log_evidence(), 0.0, 1e-9);
+    EXPECT_LT(f.log_survival(), -0.1);  // dead ends do occur
+    // The per-step normalisers sum to log p(X).
+    filter g(t, o);
+    double sum = 0;
+    for (const auto& row : ev) {
+      g.step(row);
+      sum += g.last_log_normaliser();
+      EXPECT_LT(g.last_log_normaliser(), 50.0);
+    }
+    EXPECT_NEAR(sum, g.log_evidence(), 1e-9);
+    log_p[mode] = g.log_evidence();
+  }
+  // The mean-field log p(X) stays close to the exact one on this model (docs/filter.md: at most
+  // 0.01 nats per sample; measured 0.0002).
+  RecordProperty("log_p_exact", std::to_string(log_p[0]));
+  RecordProperty("log_p_factorised", std::to_string(log_p[1]));
+  std::printf("log p exact %.6f factorised %.6f per sample %.4f\n", log_p[0], log_p[1],
+              std::abs(log_p[0] - log_p[1]) / T);
+  EXPECT_LT(std::abs(log_p[0] - log_p[1]) / T, 0.01);
+}

@@ -109,6 +109,12 @@ class filter {
   // Standard error of composite_active for each label of the level (0 where it is exact).
   std::span<const double> composite_active_error(int level) const;
   double log_evidence() const;                           // log p(X_1:t)
+  // log p(X_t | X_0:t-1): the last step's normaliser, corrected for the prior's survival
+  // (log_evidence() is the sum of these). Approximate in factorised mode (docs/filter.md).
+  double last_log_normaliser() const;
+  // log Z_t, the prior's probability of no dead end up to t (exact mode: a zero-evidence
+  // recursion; factorised mode: its mean-field approximation; 0 where no dead end is possible).
+  double log_survival() const;
   std::span<const std::int64_t> contradictions() const;  // samples where recovery ran
   // The same, located per stream (a sample can have one entry per stream); at most 4096.
   std::span<const contradiction> contradiction_notes() const;
