@@ -242,6 +242,14 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
   filter_detail::setup_composite_monte_carlo(e);
   filter_detail::setup_composite_projection(e);
   filter_detail::setup_fixed_lag(e);
+  e.ckpt_every = 0;
+  e.ckpt.clear();
+  if (o.smoothing_checkpoints && !e.product && S == 1 && o.history > 0) {
+    e.ckpt_every =
+        static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(o.history))));
+    const auto blocks = static_cast<std::size_t>((o.history + e.ckpt_every - 1) / e.ckpt_every);
+    e.ckpt.assign(blocks * e.streams[0].states, 0.0);
+  }
   e.contradictions.reserve(4096);  // recorded without allocating; later ones are counted only
   e.contradiction_log.reserve(4096);
 }
@@ -875,6 +883,15 @@ bool engine_step_inner(engine& e, std::span<const double> ll) {
     }
   }
   filter_detail::advance_fixed_lag(e, t, ll, !consistent && t > 0);
+  if (e.ckpt_every > 0 && t % e.ckpt_every == 0) {
+    const std::size_t N = e.streams[0].states, k = static_cast<std::size_t>(t / e.ckpt_every);
+    if ((k + 1) * N <= e.ckpt.size()) {
+      const double sc = e.s_scale[0];
+      const double* a = e.s_alpha[0].data();
+      double* out = e.ckpt.data() + k * N;
+      for (std::size_t j = 0; j < N; ++j) out[j] = a[j] * sc;
+    }
+  }
   if (!consistent && e.contradictions.size() < e.contradictions.capacity())
     e.contradictions.push_back(t);
   if (t < static_cast<std::int64_t>(e.history.size() / std::max<std::size_t>(ll.size(), 1)) &&

@@ -163,6 +163,10 @@ struct engine {
   // Per-stream chains for recognition and prediction outside product mode (built on first use).
   mutable std::vector<product_chain> stream_chains;
 
+  // Smoothing checkpoints (one stream, filter_options::smoothing_checkpoints): the normalised
+  // belief at samples 0, K, 2K, ... (K = ceil(sqrt(history))), row-major.
+  std::int64_t ckpt_every = 0;  // K; 0 when off
+  std::vector<double> ckpt;
   // Fixed-lag recognition, advanced with every step (see setup_fixed_lag).
   bool fl_on = false;
   std::size_t fl_ring = 1;

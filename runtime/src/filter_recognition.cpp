@@ -538,13 +538,20 @@ void smoothed_rows_stream(const engine& e, std::size_t k, const product_chain& c
   rows.assign(static_cast<std::size_t>(T) * W, 0.0);
   if (T <= 0) return;
   stream_pass p(e, k);
-  const auto K = static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(T))));
+  // The filter's own checkpoints where it kept them over this record without a contradiction
+  // (its normalised beliefs are this forward's, up to rounding); else a first forward pass.
+  const bool kept = e.ckpt_every > 0 && e.contradictions.empty() && e.seen == T &&
+                    static_cast<std::size_t>((T + e.ckpt_every - 1) / e.ckpt_every) * N <=
+                        e.ckpt.size();
+  const auto K = kept ? e.ckpt_every
+                      : static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(T))));
   const std::size_t blocks = static_cast<std::size_t>((T + K - 1) / K);
-  std::vector<double> checkpoint(blocks * N), checkpoint_scale(blocks);
+  std::vector<double> checkpoint(kept ? 0 : blocks * N), checkpoint_scale(blocks, 1.0);
+  const double* checkpoints = kept ? e.ckpt.data() : checkpoint.data();
   std::vector<char> cut(static_cast<std::size_t>(T), 0), ignored(static_cast<std::size_t>(T), 0);
   std::vector<double> a(N), b(N);
   double sa = 1;
-  for (std::int64_t t = 0; t < T; ++t) {
+  for (std::int64_t t = 0; t < T && !kept; ++t) {
     sa = stream_forward_at(e, p, c, t, a.data(), sa, b.data(), cut[static_cast<std::size_t>(t)],
                            ignored[static_cast<std::size_t>(t)]);
     std::swap(a, b);
@@ -558,8 +565,7 @@ void smoothed_rows_stream(const engine& e, std::size_t k, const product_chain& c
   double sb = 1;
   for (std::size_t bi = blocks; bi-- > 0;) {
     const std::int64_t b0 = static_cast<std::int64_t>(bi) * K, b1 = std::min(T, b0 + K);
-    std::copy(checkpoint.begin() + static_cast<std::ptrdiff_t>(bi * N),
-              checkpoint.begin() + static_cast<std::ptrdiff_t>((bi + 1) * N), block.begin());
+    std::copy(checkpoints + bi * N, checkpoints + (bi + 1) * N, block.begin());
     scale[0] = checkpoint_scale[bi];
     for (std::int64_t t = b0 + 1; t < b1; ++t) {
       char c1 = 0, c2 = 0;

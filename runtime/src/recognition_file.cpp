@@ -46,6 +46,7 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
   const std::int64_t T = e.samples();
   filter_options fo = o.filter;
   fo.history = std::max<std::int64_t>(fo.history, T);
+  fo.smoothing_checkpoints = true;  // the confidences' smoothing skips a forward pass
   filter f(t, fo);
   out.mode = f.mode();
 

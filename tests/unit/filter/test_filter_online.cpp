@@ -293,3 +293,43 @@ TEST(FilterSurvival, PerStepNormalisersAndTheSurvivalInBothModes) {
               std::abs(log_p[0] - log_p[1]) / T);
   EXPECT_LT(std::abs(log_p[0] - log_p[1]) / T, 0.01);
 }
+
+TEST(FilterSmoothing, KeptCheckpointsGiveTheSameSmoothedMarginalsAsTheBruteForce) {
+  std::mt19937_64 rng(98);
+  stream_spec sp;
+  sp.labels = 3;
+  sp.min_hi = 2;
+  sp.extra = 3;
+  sp.end_weight = 0.1;
+  const auto t = random_tables(rng, {sp});
+  auto ev = random_evidence(rng, t, 8, 1.5);
+  for (auto& row : ev)
+    for (double& x : row) x += 2.5;
+  const auto bf = brute_force(t, ev, true);
+  // Reference: P(label at u | X_0..T-1) over the brute-force posterior paths.
+  const std::size_t W = t.streams[0].labels.size() + 1;
+  std::vector<double> ref(ev.size() * W, 0.0);
+  double total = 0;
+  for (const auto& [segs, w] : bf.paths) {
+    total += w;
+    for (std::size_t u = 0; u < ev.size(); ++u) {
+      const int l = label_at(segs, 0, static_cast<std::int64_t>(u));
+      const auto& ls = t.streams[0].labels;
+      const std::size_t col =
+          l < 0 ? W - 1 : static_cast<std::size_t>(std::find(ls.begin(), ls.end(), l) - ls.begin());
+      ref[u * W + col] += w;
+    }
+  }
+  for (double& x : ref) x /= total;
+  for (std::int64_t history : {8, 9, 30}) {
+    filter_options o;
+    o.history = history;  // checkpoints every ceil(sqrt(history)) samples
+    o.smoothing_checkpoints = true;
+    filter f(t, o);
+    for (const auto& row : ev) f.step(row);
+    const auto sm = smooth(f);
+    ASSERT_EQ(sm.streams[0].size(), ref.size());
+    for (std::size_t k = 0; k < ref.size(); ++k)
+      EXPECT_NEAR(sm.streams[0][k], ref[k], 1e-9) << "history " << history << " entry " << k;
+  }
+}

@@ -34,6 +34,10 @@ struct filter_options {
   // Posterior samples (forward filtering, backward sampling) for composite beliefs that have no
   // exact form; see docs/filter.md.
   int composite_samples = 200;
+  // One stream: keep the filtered belief every ceil(sqrt(history)) samples (about
+  // sqrt(history) x states doubles, allocated in the constructor), so that smoothing and the
+  // confidences of map_segmentation skip one of their forward passes.
+  bool smoothing_checkpoints = false;
 };
 
 // Per-sample evidence: one natural-log likelihood per level-0 label, indexed by *table label
