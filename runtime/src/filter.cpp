@@ -148,7 +148,10 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
         }
       }
     }
-    if (S > 1) e.s_dead_ends = false;  // factorised: dead-end mass is not corrected for
+    // Factorised: the survival Z_t comes from a second mean-field recursion with zero evidence,
+    // run where a dead end is possible (a same-stream or cross-stream psi of 0).
+    e.f_survival = S > 1 && e.s_dead_ends;
+    if (S > 1) e.s_dead_ends = false;
     e.cross_pairs.assign(S * S, {});
     for (std::size_t s = 0; s < S && S > 1; ++s)
       for (std::size_t u = 0; u < S; ++u) {
@@ -178,14 +181,31 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
             cp.trivial = cp.c_over == 1 && cp.c_starts == 1 && cp.c_during == 1 && cp.e_over == 1 &&
                          cp.e_starts == 1 && cp.e_during == 1 && cp.e_fby == 1 &&
                          cp.e_equals == 1 && cp.e_fin == 1 && std::abs(mm - 1) < 1e-15;
+            if (!cp.trivial &&
+                (cp.c_over == 0 || cp.c_starts == 0 || cp.c_during == 0 || cp.e_over == 0 ||
+                 cp.e_starts == 0 || cp.e_during == 0 || cp.e_fby == 0 || cp.e_equals == 0 ||
+                 cp.e_fin == 0 || cp.meets_new == 0))
+              e.f_survival = true;
             v.push_back(cp);
           }
       }
-    if (e.s_dead_ends)
+    if (e.s_dead_ends || e.f_survival)
       for (std::size_t s = 0; s < S; ++s) {
         e.s_z[s].assign(e.streams[s].states, 0.0);
         e.s_znext[s].assign(e.streams[s].states, 0.0);
       }
+    if (e.f_survival) {
+      e.z_marg.resize(S);
+      e.z_cont.resize(S);
+      e.z_endw.resize(S);
+      e.z_newf.resize(S);
+      for (std::size_t s = 0; s < S; ++s) {
+        e.z_marg[s].assign(e.streams[s].states, 0.0);
+        e.z_cont[s].assign(e.streams[s].states, 0.0);
+        e.z_endw[s].assign(e.streams[s].states, 0.0);
+        e.z_newf[s].assign(e.streams[s].label_count(), 1.0);
+      }
+    }
   }
   e.marg.resize(S);
   e.label_post.resize(S);
@@ -199,7 +219,9 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
   e.ended.assign(S, 0.0);
   e.comp_active.resize(t.levels.size());
   e.comp_error.resize(t.levels.size());
+  e.comp_projected.resize(t.levels.size());
   for (std::size_t h = 0; h < t.levels.size(); ++h) {
+    e.comp_projected[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), std::nan(""));
     e.comp_active[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), 0.0);
     e.comp_error[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), 0.0);
   }
@@ -218,16 +240,29 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
   e.scratch.assign(t.label_count(), 0.0);
   e.neutral.assign(t.label_count(), 0.0);
   filter_detail::setup_composite_monte_carlo(e);
+  filter_detail::setup_composite_projection(e);
+  filter_detail::setup_fixed_lag(e);
+  e.ckpt_every = 0;
+  e.ckpt.clear();
+  if (o.smoothing_checkpoints && !e.product && S == 1 && o.history > 0) {
+    e.ckpt_every =
+        static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(o.history))));
+    const auto blocks = static_cast<std::size_t>((o.history + e.ckpt_every - 1) / e.ckpt_every);
+    e.ckpt.assign(blocks * e.streams[0].states, 0.0);
+  }
   e.contradictions.reserve(4096);  // recorded without allocating; later ones are counted only
+  e.contradiction_log.reserve(4096);
 }
 
 void reset_engine(engine& e) {
   e.seen = 0;
   e.log_evidence = 0;
   e.log_survival = 0;
+  e.step_log_normaliser = 0;
   e.recorded = 0;
   e.last_cut = 0;
   e.contradictions.clear();
+  e.contradiction_log.clear();
 }
 
 // Per stream: the shift making the largest evidence factor 1 (labels' lambda, and 0 for `ended`
@@ -664,7 +699,41 @@ void normalise(std::vector<double>& v, double& log_acc) {
 
 void compute_beliefs(engine& e);
 
+// A located note of a contradiction (kept up to the capacity reserved in the constructor).
+void note_contradiction(engine& e, std::int64_t t, int stream, bool malformed) {
+  if (e.contradiction_log.size() < e.contradiction_log.capacity())
+    e.contradiction_log.push_back({t, stream, malformed});
+}
+
+// Exact mode: the streams whose own evidence has no mass under their predictive marginal (left
+// in e.marg by product_update); -1 when only their combination has none.
+void note_product_contradiction(engine& e, std::int64_t t, std::span<const double> ll) {
+  bool any = false;
+  for (std::size_t s = 0; s < e.streams.size(); ++s) {
+    const stream_model& m = e.streams[s];
+    double mass = e.marg[s][m.ended()];
+    for (std::size_t j = 0; j + 1 < m.states; ++j)
+      if (ll[static_cast<std::size_t>(m.labels[static_cast<std::size_t>(m.state_label[j])])] !=
+          neg_inf)
+        mass += e.marg[s][j];
+    if (!(mass > 0)) {
+      note_contradiction(e, t, static_cast<int>(s), false);
+      any = true;
+    }
+  }
+  if (!any) note_contradiction(e, t, -1, false);
+}
+void compute_marginals(engine& e);
+bool engine_step_inner(engine& e, std::span<const double> ll);
+
 bool engine_step(engine& e, std::span<const double> ll) {
+  const double log_p_before = e.log_evidence - e.log_survival;
+  const bool consistent = engine_step_inner(e, ll);
+  e.step_log_normaliser = (e.log_evidence - e.log_survival) - log_p_before;
+  return consistent;
+}
+
+bool engine_step_inner(engine& e, std::span<const double> ll) {
   const std::size_t S = e.streams.size();
   const std::int64_t t = e.seen;
   bool consistent = true;
@@ -673,6 +742,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
   for (double v : ll)
     if (std::isnan(v) || v == std::numeric_limits<double>::infinity()) {
       consistent = false;
+      note_contradiction(e, t, -1, true);
       ll = e.neutral;
       break;
     }
@@ -692,6 +762,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
     double lg = product_update(e, ll);
     if (lg == neg_inf) {
       consistent = false;
+      note_product_contradiction(e, t, ll);
       product_restart(e);
       lg = product_update(e, ll);
       if (lg == neg_inf) {
@@ -708,6 +779,27 @@ bool engine_step(engine& e, std::span<const double> ll) {
       for (std::size_t s = 0; s < S; ++s)
         std::copy(e.s_alpha[s].begin(), e.s_alpha[s].end(), e.marg[s].begin());
       cross_factors(e);
+      if (e.f_survival) {
+        // The prior's survival: the same mean-field step from the zero-evidence beliefs z, its
+        // cross factors from z (computed in the z buffers, swapped in and out without copying).
+        for (std::size_t s = 0; s < S; ++s)
+          std::copy(e.s_z[s].begin(), e.s_z[s].end(), e.z_marg[s].begin());
+        std::swap(e.marg, e.z_marg);
+        std::swap(e.s_cont, e.z_cont);
+        std::swap(e.s_endw, e.z_endw);
+        std::swap(e.s_newf, e.z_newf);
+        cross_factors(e);
+        std::swap(e.marg, e.z_marg);
+        std::swap(e.s_cont, e.z_cont);
+        std::swap(e.s_endw, e.z_endw);
+        std::swap(e.s_newf, e.z_newf);
+        for (std::size_t s = 0; s < S; ++s) {
+          stream_predict(e.streams[s], e.s_psi_next[s], e.z_cont[s], e.z_endw[s], e.z_newf[s],
+                         true, e.s_z[s].data(), e.s_znext[s].data(), e.s_end_mass[s].data());
+          std::swap(e.s_z[s], e.s_znext[s]);
+          normalise(e.s_z[s], e.log_survival);
+        }
+      }
     }
     for (std::size_t s = 0; s < S; ++s) {
       const stream_model& m = e.streams[s];
@@ -739,6 +831,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
         }
         // Contradiction: rebuild the predictive belief (its `ended` mass survives the restart).
         consistent = false;
+        note_contradiction(e, t, static_cast<int>(s), false);
         fast_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_q[s].data(), a.data(),
                   e.s_next[s].data(), e.s_end_mass[s].data());
         std::swap(a, e.s_next[s]);
@@ -757,7 +850,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
       if (t == 0) {
         stream_initial(m, a);
         e.s_scale[s] = 1;
-        if (e.s_dead_ends) stream_initial(m, e.s_z[s]);
+        if (e.s_dead_ends || e.f_survival) stream_initial(m, e.s_z[s]);
       } else {
         if (S == 1)
           fast_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_q[s].data(), a.data(),
@@ -776,6 +869,7 @@ bool engine_step(engine& e, std::span<const double> ll) {
       double lg = stream_update(m, ll, a);
       if (lg == neg_inf) {
         consistent = false;
+        note_contradiction(e, t, static_cast<int>(s), false);
         stream_restart(m, a);
         lg = stream_update(m, ll, a);
         if (lg == neg_inf) {
@@ -786,6 +880,16 @@ bool engine_step(engine& e, std::span<const double> ll) {
       }
       e.log_evidence += lg;
       if (S == 1) refresh_label_mass(m, a, e.s_label_mass[s].data());
+    }
+  }
+  filter_detail::advance_fixed_lag(e, t, ll, !consistent && t > 0);
+  if (e.ckpt_every > 0 && t % e.ckpt_every == 0) {
+    const std::size_t N = e.streams[0].states, k = static_cast<std::size_t>(t / e.ckpt_every);
+    if ((k + 1) * N <= e.ckpt.size()) {
+      const double sc = e.s_scale[0];
+      const double* a = e.s_alpha[0].data();
+      double* out = e.ckpt.data() + k * N;
+      for (std::size_t j = 0; j < N; ++j) out[j] = a[j] * sc;
     }
   }
   if (!consistent && e.contradictions.size() < e.contradictions.capacity())
@@ -801,14 +905,16 @@ bool engine_step(engine& e, std::span<const double> ll) {
   if (!consistent) e.last_cut = t;
   filter_detail::record_composite_history(e);
   e.beliefs_dirty = true;
+  e.marg_dirty = true;
   return consistent;
 }
 
-// Marginals per stream over local states, label and run-length posteriors, P(end now),
-// P(ended), composite beliefs: computed on first access after a step.
-void compute_beliefs(engine& e) {
-  if (!e.beliefs_dirty) return;
-  e.beliefs_dirty = false;
+// Marginals per stream over local states, run-length posteriors and P(end now): computed on
+// first access after a step (they cost a pass over every state; the label posteriors, P(ended)
+// and the composite beliefs below do not need them in per-stream mode).
+void compute_marginals(engine& e) {
+  if (!e.marg_dirty) return;
+  e.marg_dirty = false;
   const std::size_t S = e.streams.size();
   if (e.product) {
     product_marginals(e, e.alpha);
@@ -851,14 +957,54 @@ void compute_beliefs(engine& e) {
   }
   for (std::size_t s = 0; s < S; ++s) {
     const stream_model& m = e.streams[s];
-    std::fill(e.label_post[s].begin(), e.label_post[s].end(), 0.0);
     std::fill(e.run_post[s].begin(), e.run_post[s].end(), 0.0);
-    for (std::size_t j = 0; j + 1 < m.states; ++j) {
-      e.label_post[s][static_cast<std::size_t>(m.state_label[j])] += e.marg[s][j];
-      e.run_post[s][static_cast<std::size_t>(m.state_run[j] - 1)] += e.marg[s][j];
+    for (std::size_t i = 0; i < m.label_count(); ++i) {
+      const double* a = e.marg[s].data() + m.offset[i];
+      double* rp = e.run_post[s].data();
+      for (int r = 0; r < m.max_run[i]; ++r) rp[r] += a[r];
     }
-    e.ended[s] = e.marg[s][m.ended()];
   }
+}
+
+// Label posteriors, P(ended) and composite beliefs: computed on first access after a step. In
+// per-stream mode the label masses come from the step itself (one stream) or one pass over
+// each stream's belief, without the marginals over run lengths.
+void compute_beliefs(engine& e) {
+  if (!e.beliefs_dirty) return;
+  e.beliefs_dirty = false;
+  const std::size_t S = e.streams.size();
+  if (e.product) compute_marginals(e);
+  for (std::size_t s = 0; s < S; ++s) {
+    const stream_model& m = e.streams[s];
+    auto& lp = e.label_post[s];
+    if (e.product) {
+      for (std::size_t i = 0; i < m.label_count(); ++i) {
+        const double* a = e.marg[s].data() + m.offset[i];
+        double sum = 0;
+        for (int r = 0; r < m.max_run[i]; ++r) sum += a[r];
+        lp[i] = sum;
+      }
+      e.ended[s] = e.marg[s][m.ended()];
+      continue;
+    }
+    const double sc = e.s_scale[s];
+    if (S == 1) {
+      // The fused step keeps each label's mass up to date.
+      for (std::size_t i = 0; i < m.label_count(); ++i) lp[i] = e.s_label_mass[s][i] * sc;
+    } else {
+      for (std::size_t i = 0; i < m.label_count(); ++i) {
+        const double* a = e.s_alpha[s].data() + m.offset[i];
+        double sum = 0;
+        for (int r = 0; r < m.max_run[i]; ++r) sum += a[r];
+        lp[i] = sum * sc;
+      }
+    }
+    e.ended[s] = e.s_alpha[s][m.ended()] * sc;
+  }
+  // The filtered mass of local state j of stream s.
+  const auto mass = [&e](std::size_t s, std::size_t j) {
+    return e.product ? e.marg[s][j] : e.s_alpha[s][j] * e.s_scale[s];
+  };
   // Composite beliefs where they are exact: single-slot composites over level-0 labels. The
   // open segment counts as ending at t + 1, so its hull is r samples long.
   const tables& t = *e.t;
@@ -886,7 +1032,7 @@ void compute_beliefs(engine& e) {
           continue;
         for (int r = std::max(1, c.duration_min); r <= std::min(m.max_run[i], c.duration_max);
              ++r) {
-          const double p = e.marg[s][m.offset[i] + static_cast<std::size_t>(r - 1)];
+          const double p = mass(s, m.offset[i] + static_cast<std::size_t>(r - 1));
           active += p;
           if (p > best) {
             best = p;
@@ -898,6 +1044,7 @@ void compute_beliefs(engine& e) {
     e.comp_active[static_cast<std::size_t>(c.level)][pos] = active;
   }
   filter_detail::composite_monte_carlo(e);
+  filter_detail::composite_projection(e);
 }
 
 }  // namespace
@@ -921,7 +1068,10 @@ std::vector<std::string> filter::notes() const {
     n.push_back(fmt::format("only the first {} samples are kept for recognition and smoothing",
                             engine_->recorded));
   if (engine_->mode == filter_mode::factorised && engine_->streams.size() > 1)
-    n.push_back("factorised mode: log p(X_1:t) is approximate and not corrected for dead ends");
+    n.push_back(engine_->f_survival
+                    ? "factorised mode: log p(X_1:t) is approximate (mean field), its survival "
+                      "Z_t too"
+                    : "factorised mode: log p(X_1:t) is approximate (mean field)");
   return n;
 }
 const tables& filter::model() const {
@@ -954,11 +1104,11 @@ std::span<const double> filter::label_posterior(int stream) const {
   return engine_->label_post.at(static_cast<std::size_t>(stream));
 }
 std::span<const double> filter::run_length_posterior(int stream) const {
-  compute_beliefs(*engine_);
+  compute_marginals(*engine_);
   return engine_->run_post.at(static_cast<std::size_t>(stream));
 }
 double filter::end_now_probability(int stream) const {
-  compute_beliefs(*engine_);
+  compute_marginals(*engine_);
   return engine_->end_now.at(static_cast<std::size_t>(stream));
 }
 double filter::stream_ended_probability(int stream) const {
@@ -968,6 +1118,10 @@ double filter::stream_ended_probability(int stream) const {
 std::span<const double> filter::composite_active(int level) const {
   compute_beliefs(*engine_);
   return engine_->comp_active.at(static_cast<std::size_t>(level));
+}
+std::span<const double> filter::composite_projected(int level) const {
+  compute_beliefs(*engine_);
+  return engine_->comp_projected.at(static_cast<std::size_t>(level));
 }
 std::span<const double> filter::composite_active_error(int level) const {
   compute_beliefs(*engine_);
@@ -980,8 +1134,17 @@ std::int64_t filter::composite_start(int composite) const {
 double filter::log_evidence() const {
   return engine_->log_evidence - engine_->log_survival;
 }
+double filter::last_log_normaliser() const {
+  return engine_->step_log_normaliser;
+}
+double filter::log_survival() const {
+  return engine_->log_survival;
+}
 std::span<const std::int64_t> filter::contradictions() const {
   return engine_->contradictions;
+}
+std::span<const contradiction> filter::contradiction_notes() const {
+  return engine_->contradiction_log;
 }
 std::size_t filter::product_state_count() const {
   std::vector<const stream_model*> all;

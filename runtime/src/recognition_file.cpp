@@ -3,8 +3,11 @@
 
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 namespace maherp::runtime {
 namespace {
@@ -43,6 +46,7 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
   const std::int64_t T = e.samples();
   filter_options fo = o.filter;
   fo.history = std::max<std::int64_t>(fo.history, T);
+  fo.smoothing_checkpoints = true;  // the confidences' smoothing skips a forward pass
   filter f(t, fo);
   out.mode = f.mode();
 
@@ -78,8 +82,29 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
     level_ok.push_back(true);
   }
 
+  // Fixed-lag labels: after sample `time`, the MAP label of every stream at time - lag. In
+  // per-stream mode a traceback of at most lag samples; exact mode over several streams reruns
+  // its Viterbi, so it is done only where that stays small.
+  const std::int64_t lag = fo.lag;
+  const std::size_t product_states = f.product_state_count();
+  bool lagged = lag > 0;
+  if (lagged && f.mode() == filter_mode::exact && t.streams.size() > 1 &&
+      static_cast<double>(T) * static_cast<double>(T) * static_cast<double>(product_states) >
+          1e10) {
+    lagged = false;
+    out.notes.push_back(
+        "fixed-lag labels are not written: in exact mode over several streams each sample would "
+        "rerun the Viterbi over the whole record");
+  }
+  std::vector<std::vector<int>> lag_labels(lagged ? t.streams.size() : 0);
+  for (auto& v : lag_labels) v.reserve(static_cast<std::size_t>(std::max<std::int64_t>(T - lag, 0)));
+
   for (std::int64_t time = 0; time < T; ++time) {
     f.step(e.row(time));
+    if (lagged && time >= lag) {
+      const auto labels = fixed_lag_labels(f);
+      for (std::size_t s = 0; s < lag_labels.size(); ++s) lag_labels[s].push_back(labels[s]);
+    }
     for (std::size_t s = 0; s < S; ++s) {
       auto& b = stream_blocks[s];
       const auto post = f.label_posterior(static_cast<int>(s));
@@ -92,25 +117,32 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
     for (std::size_t k = 0; k < level_blocks.size(); ++k) {
       if (!level_ok[k]) continue;
       auto& b = level_blocks[k];
+      // The projected belief (instances in progress count) where it is computed, else the
+      // belief in instances as they stand at t.
+      const auto projected = f.composite_projected(*b.level);
       const auto active = f.composite_active(*b.level);
       const std::size_t n = b.labels.size() - 1;
       double sum = 0;
-      bool finite = active.size() == n;
+      bool finite = active.size() == n && projected.size() == n;
       for (std::size_t j = 0; j < n && finite; ++j) {
-        finite = std::isfinite(active[j]);
-        sum += finite ? probability(active[j]) : 0.0;
+        const double v = std::isfinite(projected[j]) ? projected[j] : active[j];
+        finite = std::isfinite(v);
+        sum += finite ? probability(v) : 0.0;
       }
       if (!finite) {
         level_ok[k] = false;
         continue;
       }
       const double scale = sum > 1 ? 1.0 / sum : 1.0;
-      for (std::size_t j = 0; j < n; ++j) b.values.push_back(probability(active[j]) * scale);
+      for (std::size_t j = 0; j < n; ++j)
+        b.values.push_back(
+            probability(std::isfinite(projected[j]) ? projected[j] : active[j]) * scale);
       b.values.push_back(std::max(0.0, 1.0 - sum * scale));
     }
   }
   out.log_evidence = f.log_evidence();
   for (auto c : f.contradictions()) out.contradictions.push_back(c);
+  for (const auto& c : f.contradiction_notes()) out.contradiction_notes.push_back(c);
   out.notes = f.notes();
 
   if (o.smooth && T > 0) {
@@ -140,6 +172,35 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
   out.predicted_count = predicted.intervals.size();
   file.tracks.push_back(std::move(inferred));
   file.tracks.push_back(std::move(predicted));
+  if (lagged) {
+    // Runs of equal labels as intervals; sample u's label is the MAP label at u given the
+    // evidence up to u + lag (the last lag samples have none yet).
+    track fixed{std::string(fixed_lag_track), {}};
+    for (std::size_t s = 0; s < lag_labels.size(); ++s) {
+      const auto& v = lag_labels[s];
+      std::size_t from = 0;
+      for (std::size_t u = 1; u <= v.size(); ++u) {
+        if (u < v.size() && v[u] == v[from]) continue;
+        if (v[from] >= 0) {
+          interval iv;
+          iv.label = names[static_cast<std::size_t>(v[from])];
+          iv.level = 0;
+          iv.stream = t.streams[s].name;
+          iv.start = static_cast<std::int64_t>(from);
+          iv.end = static_cast<std::int64_t>(u);
+          iv.confidence = 1.0;
+          fixed.intervals.push_back(std::move(iv));
+        }
+        from = u;
+      }
+    }
+    std::sort(fixed.intervals.begin(), fixed.intervals.end(),
+              [](const interval& a, const interval& b) {
+                return std::tie(a.start, a.stream) < std::tie(b.start, b.stream);
+              });
+    out.fixed_lag_count = fixed.intervals.size();
+    file.tracks.push_back(std::move(fixed));
+  }
 
   if (T > 0) {
     for (auto& b : stream_blocks) file.belief_sets.push_back(std::move(b));
@@ -153,6 +214,36 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
     }
   }
   return out;
+}
+
+std::string write_recognition(const tables& t, const intervals_file& file,
+                              const std::vector<contradiction>& contradictions) {
+  std::string text = write_intervals(file);
+  if (contradictions.empty()) return text;
+  // The writer's document ends in "}\n": the field goes before that brace.
+  const auto close = text.rfind('}');
+  if (close == std::string::npos) return text;
+  std::string field = ",\n  \"x-contradictions\": [\n";
+  for (std::size_t k = 0; k < contradictions.size(); ++k) {
+    const auto& c = contradictions[k];
+    const bool named = c.stream >= 0 && static_cast<std::size_t>(c.stream) < t.streams.size();
+    const std::string stream =
+        named ? nlohmann::json(t.streams[static_cast<std::size_t>(c.stream)].name).dump() : "null";
+    const char* note =
+        c.malformed ? "the evidence row holds NaN or +inf: no information used at this sample"
+        : named     ? "the evidence of this stream contradicts the model: the stream restarted "
+                      "from the prior"
+                    : "the evidence of the streams together contradicts the model: every stream "
+                      "restarted from the prior";
+    field += fmt::format("    {{\"sample\": {}, \"stream\": {}, \"note\": \"{}\"}}{}\n",
+                         c.sample, stream, note, k + 1 < contradictions.size() ? "," : "");
+  }
+  field += "  ]\n";
+  // Strip the line end before the closing brace so the field follows the last member.
+  std::size_t at = close;
+  while (at > 0 && (text[at - 1] == '\n' || text[at - 1] == ' ')) --at;
+  text.replace(at, close - at, field);
+  return text;
 }
 
 }  // namespace maherp::runtime

@@ -34,6 +34,10 @@ struct filter_options {
   // Posterior samples (forward filtering, backward sampling) for composite beliefs that have no
   // exact form; see docs/filter.md.
   int composite_samples = 200;
+  // One stream: keep the filtered belief every ceil(sqrt(history)) samples (about
+  // sqrt(history) x states doubles, allocated in the constructor), so that smoothing and the
+  // confidences of map_segmentation skip one of their forward passes.
+  bool smoothing_checkpoints = false;
 };
 
 // Per-sample evidence: one natural-log likelihood per level-0 label, indexed by *table label
@@ -49,6 +53,15 @@ class evidence_source {
   // Writes lambda_t(l) for every level-0 label into out (size tables.label_count()); false when
   // there is no sample t.
   virtual bool evidence_at(std::int64_t t, std::span<double> out) = 0;
+};
+
+// Where the evidence contradicted the model: the sample, the stream whose evidence had no mass
+// under its predicted belief (-1: only the streams' combination had none, in exact mode, or a
+// malformed row), and whether the row held NaN or +inf.
+struct contradiction {
+  std::int64_t sample = 0;
+  int stream = -1;
+  bool malformed = false;
 };
 
 namespace filter_detail {
@@ -92,10 +105,23 @@ class filter {
   // Most probable start of the active instance of composite (index into tables::composites), -1
   // if none is active with positive probability.
   std::int64_t composite_start(int composite) const;
+  // P(sample t lies in the hull of an instance of each composite of the level in the completed
+  // timeline | X_0:t): the instances in progress count, their open segments' futures drawn from
+  // the chain's continuation of the filtered state (docs/filter.md, "Composite beliefs").
+  // Computed exactly for single-slot composites over level-0 labels; NaN for the others.
+  std::span<const double> composite_projected(int level) const;
   // Standard error of composite_active for each label of the level (0 where it is exact).
   std::span<const double> composite_active_error(int level) const;
   double log_evidence() const;                           // log p(X_1:t)
+  // log p(X_t | X_0:t-1): the last step's normaliser, corrected for the prior's survival
+  // (log_evidence() is the sum of these). Approximate in factorised mode (docs/filter.md).
+  double last_log_normaliser() const;
+  // log Z_t, the prior's probability of no dead end up to t (exact mode: a zero-evidence
+  // recursion; factorised mode: its mean-field approximation; 0 where no dead end is possible).
+  double log_survival() const;
   std::span<const std::int64_t> contradictions() const;  // samples where recovery ran
+  // The same, located per stream (a sample can have one entry per stream); at most 4096.
+  std::span<const contradiction> contradiction_notes() const;
   // Product states of exact mode for these tables (what exact_state_limit is compared with).
   std::size_t product_state_count() const;
 

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "maherp/runtime/evidence.hpp"
@@ -13,6 +14,9 @@
 #include "maherp/runtime/tables.hpp"
 
 namespace maherp::runtime {
+
+// The track of per-sample fixed-lag labels (with filter_options::lag > 0).
+inline constexpr std::string_view fixed_lag_track = "fixed-lag";
 
 struct recognition_options {
   filter_options filter;    // `history` is raised to the evidence's length
@@ -25,8 +29,10 @@ struct recognition_result {
   filter_mode mode = filter_mode::exact;
   std::vector<std::string> notes;           // the filter's, then ours (e.g. a block left out)
   std::vector<std::int64_t> contradictions;  // samples where the filter restarted
+  std::vector<contradiction> contradiction_notes;  // the same, located per stream
   double log_evidence = 0;
   std::size_t inferred_count = 0, predicted_count = 0;
+  std::size_t fixed_lag_count = 0;  // intervals of the `fixed-lag` track (lag > 0)
 };
 
 // Steps a filter built from `t` through every sample of `e`. Belief blocks: per stream its
@@ -36,5 +42,12 @@ struct recognition_result {
 // (not finite) is left out with a note. Never writes NaN.
 recognition_result run_recognition(const tables& t, const evidence_table& e,
                                    const recognition_options& o);
+
+// The intervals file text of `file` (write_intervals) with the located contradictions in the
+// extension field "x-contradictions" (fields beginning with "x-" are ignored by every intervals
+// reader): one object per note, {"sample": t, "stream": name or null, "note": sentence}, in
+// order; the field is absent when there is none.
+std::string write_recognition(const tables& t, const intervals_file& file,
+                              const std::vector<contradiction>& contradictions);
 
 }  // namespace maherp::runtime
