@@ -200,7 +200,7 @@ result<std::string> render_line_plot(const line_plot& lp, const plot_options& op
   const int thickness = std::max(2, detail::scaled(2, st.ui));
   for (std::size_t i = 0; i < p.legend.size(); ++i) {
     const auto& item = p.legend[i];
-    const rgb c = label_colour(i);
+    const rgb c = i < lp.lines.size() && lp.lines[i].colour ? *lp.lines[i].colour : label_colour(i);
     const int cy = item.y + st.swatch / 2;
     cv::line(img, {item.x, cy}, {item.x + 2 * st.swatch, cy}, detail::bgr(c), thickness,
              cv::LINE_AA);
@@ -223,7 +223,7 @@ result<std::string> render_line_plot(const line_plot& lp, const plot_options& op
   };
   for (std::size_t i = 0; i < lp.lines.size(); ++i) {
     const auto& s = lp.lines[i];
-    const cv::Scalar c = detail::bgr(label_colour(i));
+    const cv::Scalar c = detail::bgr(s.colour ? *s.colour : label_colour(i));
     std::vector<cv::Point> run;
     auto flush = [&] {
       if (run.size() >= 2) {

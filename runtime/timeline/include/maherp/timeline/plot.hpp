@@ -21,6 +21,7 @@ struct plot_options {
 struct series {
   std::string name;
   std::vector<double> x, y;  // same length; a non-finite point breaks the line
+  std::optional<rgb> colour;  // default label_colour(index of the series)
 };
 
 struct line_plot {

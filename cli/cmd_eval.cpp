@@ -1,0 +1,153 @@
+// `maherp eval forecast|classify|end-to-end|all`: the paper's evaluation on the reaching data
+// (maherp::eval), with a progress bar; the task's tables come from compiling tasks/reaching.task.
+#include <fmt/format.h>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "front_end.hpp"
+#include "maherp/compiler/lower.hpp"
+#include "maherp/eval/reaching.hpp"
+
+namespace maherp::cli {
+namespace {
+
+constexpr const char* help_text = R"(usage: maherp eval forecast|classify|end-to-end|all --data DIR --models DIR -o REPORT_DIR [options]
+
+Reproduces the MA-HERP paper's evaluation on a reaching data set (docs/evaluation.md) and writes
+REPORT_DIR/report.md (the paper's tables, our value beside the paper's), REPORT_DIR/report.json
+(every number) and the figures (PNG).
+
+  --data DIR          a data set directory written by `maherp simulate` (needs a test split)
+  --dataset NAME      evaluate this data set only (D-0, D-0-10-30, ...); default D-0 and D-0-10-30,
+                      those the data has; may be a comma-separated list
+  --models DIR        forecaster-<set>.safetensors, ridge-<set>, constant-velocity-<set>,
+                      classifier-{I_to_ABC,A_to_BC,B_to_AC,C_to_AB}-<set>, each trained on <set>
+                      of this data (its recorded training_data checksum is compared)
+  -o, --output DIR    the report directory (created)
+  --task FILE         the reaching task for the end-to-end filter (default tasks/reaching.task)
+  --stride N          forecast windows every N samples (default 1)
+  --class-stride N    classifier windows every N samples (default 1)
+  --prefix-step N     prefix lengths every N samples (default 10)
+  --reaches N         reaches of the end-to-end accuracy run (default 1000)
+  --table-reaches N   reaches of the end-to-end table (default 15)
+  --noise P1,P2,...   noise levels of the end-to-end run (default 0,10,30)
+  --loop-stride N     the majority-vote loop forecasts every N samples (default 1)
+  --dynamics M        the filter's dynamics evidence: transformer (default), ridge,
+                      constant-velocity or none
+  --dynamics-floor N  per sample, the dynamics evidence moves two labels' odds by at most N
+                      nats (default 5)
+  --generalisation DIR  also evaluate a data set of `maherp simulate --targets uniform`
+  --seed S            seed of the end-to-end chain and its noise (default 1)
+  --no-timing         read no clock (times reported as 0): the report is byte-identical on rerun
+  -q                  no progress bar
+
+Exit status: 0 written; 1 bad input (a missing model, a data set without a test split, a model
+trained on other data: said before any work starts); 2 bad usage.
+)";
+
+class progress_bar {
+ public:
+  progress_bar(io& io, bool on) : io_(io), on_(on && io.err_is_tty) {}
+  void operator()(const std::string& what, std::size_t done, std::size_t total) {
+    if (!on_ || total == 0) return;
+    const int width = 30;
+    const int filled = int(std::size_t(width) * done / total);
+    io_.err << fmt::format("\r\033[K[{}{}] {}/{} {}", std::string(std::size_t(filled), '#'),
+                           std::string(std::size_t(width - filled), '.'), done, total, what)
+            << std::flush;
+    drawn_ = true;
+  }
+  void finish() {
+    if (drawn_) io_.err << "\n" << std::flush;
+  }
+
+ private:
+  io& io_;
+  bool on_;
+  bool drawn_ = false;
+};
+
+int run_eval(std::span<const std::string_view> argv, io& io) {
+  args a;
+  a.flag("help", "h").flag("q", "q").flag("no-timing");
+  a.output_option();
+  a.option("data").option("dataset").option("models").option("task").option("stride");
+  a.option("class-stride").option("prefix-step").option("reaches").option("table-reaches");
+  a.option("noise").option("loop-stride").option("dynamics").option("dynamics-floor").option("generalisation").option("seed");
+  a.parse(argv);
+  if (a.has("help")) {
+    io.out << help_text;
+    return exit_ok;
+  }
+  if (a.positional().size() != 1)
+    throw usage_error{"eval takes one of forecast, classify, end-to-end, all"};
+  const std::string what = a.positional()[0];
+  eval::reaching_eval_options o;
+  o.forecast = what == "forecast" || what == "all";
+  o.classify = what == "classify" || what == "all";
+  o.end_to_end = what == "end-to-end" || what == "all";
+  if (!o.forecast && !o.classify && !o.end_to_end)
+    throw usage_error{fmt::format("unknown evaluation '{}': use forecast, classify, end-to-end or all", what)};
+  auto data = a.value("data");
+  auto models = a.value("models");
+  auto out = a.output();
+  if (!data) throw usage_error{"eval needs --data DIR"};
+  if (!models) throw usage_error{"eval needs --models DIR"};
+  if (!out) throw usage_error{"eval needs -o REPORT_DIR"};
+  o.data = *data;
+  o.models = *models;
+  o.output = *out;
+  if (auto d = a.list("dataset")) o.datasets = *d;
+  if (auto n = a.integer("stride", 1, 100000)) o.stride = int(*n);
+  if (auto n = a.integer("class-stride", 1, 100000)) o.class_stride = int(*n);
+  if (auto n = a.integer("prefix-step", 1, 100000)) o.prefix_step = int(*n);
+  if (auto n = a.integer("reaches", 1, 1000000)) o.reaches = int(*n);
+  if (auto n = a.integer("table-reaches", 0, 1000000)) o.table_reaches = int(*n);
+  if (auto n = a.integer("loop-stride", 1, 100000)) o.loop_stride = int(*n);
+  if (auto v = a.integer_list("noise", 0, 100)) {
+    o.noise.clear();
+    for (auto p : *v) o.noise.push_back(int(p));
+  }
+  if (auto d = a.value("dynamics")) o.dynamics = *d;
+  if (auto f = a.number("dynamics-floor", 0, 1e9)) o.dynamics_floor = *f;
+  if (auto g = a.value("generalisation")) o.generalisation = *g;
+  if (auto s = a.unsigned_integer("seed")) o.seed = *s;
+  o.timing = !a.has("no-timing");
+
+  std::optional<runtime::tables> tables;
+  if (o.end_to_end) {
+    const std::string path = a.value("task").value_or("tasks/reaching.task");
+    grammar::source_manager sources;
+    grammar::diagnostic_sink sink;
+    auto r = load_task(io, path, sources, sink);
+    if (!r) return exit_input_errors;
+    if (r->checked && !sink.has_errors()) {
+      compiler::lower_options lo{path, sources.get(static_cast<std::uint32_t>(sources.size() - 1)).text()};
+      tables = compiler::lower(*r->checked, lo, sink);
+    }
+    if (sink.has_errors() || !tables) {
+      print_diagnostics(io, sources, sink, {});
+      return exit_input_errors;
+    }
+    o.reaching_tables = &*tables;
+  }
+  if (auto e = eval::check_reaching_inputs(o)) {
+    io.err << "maherp eval: " << *e << "\n";
+    return exit_input_errors;
+  }
+  progress_bar bar(io, !a.has("q"));
+  o.progress = [&](const std::string& w, std::size_t d, std::size_t t) { bar(w, d, t); };
+  auto e = eval::run_reaching_eval(o);
+  bar.finish();
+  if (e) {
+    io.err << "maherp eval: " << *e << "\n";
+    return exit_input_errors;
+  }
+  if (!a.has("q")) io.out << fmt::format("wrote {}/report.md, report.json and the figures\n", o.output.string());
+  return exit_ok;
+}
+
+const registrar reg({"eval", "reproduce the paper's evaluation on the reaching data", &run_eval});
+
+}  // namespace
+}  // namespace maherp::cli

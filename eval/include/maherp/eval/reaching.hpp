@@ -1,0 +1,104 @@
+// The paper's evaluation on the reaching data: forecasting (PCC, RMSE, time), classification
+// (sliding-window vote, incremental prefix, filter fusion), the end-to-end chain of reaches (the
+// paper's majority-vote loop against the MA-HERP filter), written as report.md, report.json and
+// PNG figures. The protocols are stated in docs/evaluation.md.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "maherp/runtime/tables.hpp"
+
+namespace maherp::eval {
+
+// ---- Small metrics -----------------------------------------------------------------------------
+
+// Pearson's correlation of x and y, or nullopt when it is undefined: fewer than 2 values, or the
+// standard deviation of either side below `min_sd` (a joint that barely moves over the window).
+std::optional<double> pearson_if_defined(std::span<const double> x, std::span<const double> y,
+                                         double min_sd);
+
+// Wilson score interval of a binomial proportion (correct of n) at z = 1.96; {0, 1} for n = 0.
+struct interval95 {
+  double low = 0, high = 1;
+};
+interval95 wilson_interval(std::size_t correct, std::size_t n);
+
+// Mean and (population) standard deviation; {0, 0} for no values.
+struct mean_sd {
+  double mean = 0, sd = 0;
+  std::size_t count = 0;
+};
+mean_sd mean_and_sd(std::span<const double> v);
+
+// The majority vote of per-window classes over `classes` classes: the most frequent class; a tie
+// goes to the tied class with the largest summed probability (`probability_sums`), then to the
+// lowest index. -1 for no votes.
+int majority_vote(std::span<const int> votes, std::span<const double> probability_sums,
+                  std::size_t classes);
+
+// The first sample s (0-based, within the movement) such that belief[t] > threshold for every
+// t >= s; nullopt when the last belief is not above it.
+std::optional<std::size_t> time_to_decision(std::span<const double> belief, double threshold = 0.9);
+
+// ---- The evaluation ----------------------------------------------------------------------------
+
+// The four classifiers of the paper, by start volume: name and the level-0 labels they separate.
+struct classifier_group {
+  std::string name;  // I_to_ABC, A_to_BC, B_to_AC, C_to_AB
+  char from = 'I';
+  std::vector<std::string> labels;
+};
+const std::vector<classifier_group>& classifier_groups();
+
+struct reaching_eval_options {
+  std::filesystem::path data;    // a maherp.dataset directory
+  std::filesystem::path models;  // forecaster-<set>.safetensors, ridge-<set>, ...
+  std::filesystem::path output;  // report directory (created)
+  std::vector<std::string> datasets;  // empty: D-0 and D-0-10-30, those the data has
+  bool forecast = true, classify = true, end_to_end = true;
+  // Forecasting: history W, horizon P, window starts every `stride` samples.
+  int window = 100, horizon = 50, stride = 1;
+  double pcc_min_sd = 1e-4;  // rad: below it over a window, that joint's PCC is undefined
+  // Classification: sliding windows of `class_window` samples every `class_stride`; prefixes
+  // every `prefix_step` samples.
+  int class_window = 10, class_stride = 1, prefix_step = 10;
+  // End-to-end: reaches in the accuracy run, their noise levels, the table's reach count, seed.
+  int reaches = 1000;
+  std::vector<int> noise = {0, 10, 30};
+  int table_reaches = 15;
+  std::uint64_t seed = 1;
+  // The majority-vote loop forecasts and classifies every `loop_stride` samples after W.
+  int loop_stride = 1;
+  // The forecaster whose one-step forecasts give the filter's dynamics evidence: "transformer"
+  // (forecaster-<set>), "ridge", "constant-velocity" or "none".
+  std::string dynamics = "transformer";
+  // Bounded influence of the dynamics evidence: per sample, a label scores at least the best
+  // label's score minus this many nats (docs/evaluation.md).
+  double dynamics_floor = 5.0;
+  // Tables of the reaching task (tasks/reaching.task compiled), for the end-to-end filter.
+  const runtime::tables* reaching_tables = nullptr;
+  // A second data set (e.g. `maherp simulate --targets uniform`) evaluated with the same models
+  // for the generalisation section; empty for none.
+  std::filesystem::path generalisation;
+  bool timing = true;  // false: no clock is read, times are reported as 0 (byte-identical reports)
+  // (what, done, total), called from the calling thread.
+  std::function<void(const std::string&, std::size_t, std::size_t)> progress;
+};
+
+// Checks everything before any work: the data sets exist and have a test split, every model the
+// chosen parts need is in the models directory, loads, is of the right kind and was trained on
+// the data set it is evaluated on (its `training_data` checksum), the reaching tables are given
+// and know the nine labels. Returns the first problem as one sentence naming the file.
+std::optional<std::string> check_reaching_inputs(const reaching_eval_options& o);
+
+// Runs the evaluation and writes report.md, report.json and the figures into o.output.
+// Returns an error message (bad input found late, a file that cannot be written) or nothing.
+std::optional<std::string> run_reaching_eval(const reaching_eval_options& o);
+
+}  // namespace maherp::eval
