@@ -38,6 +38,8 @@ REPORT_DIR/report.md (the paper's tables, our value beside the paper's), REPORT_
                       nats (default 5)
   --generalisation DIR  also evaluate a data set of `maherp simulate --targets uniform`
   --seed S            seed of the end-to-end chain and its noise (default 1)
+  --other-data        accept models trained on other data (no training_data check): how they
+                      carry over to a new data set
   --no-timing         read no clock (times reported as 0): the report is byte-identical on rerun
   -q                  no progress bar
 
@@ -69,7 +71,7 @@ class progress_bar {
 
 int run_eval(std::span<const std::string_view> argv, io& io) {
   args a;
-  a.flag("help", "h").flag("q", "q").flag("no-timing");
+  a.flag("help", "h").flag("q", "q").flag("no-timing").flag("other-data");
   a.output_option();
   a.option("data").option("dataset").option("models").option("task").option("stride");
   a.option("class-stride").option("prefix-step").option("reaches").option("table-reaches");
@@ -113,6 +115,7 @@ int run_eval(std::span<const std::string_view> argv, io& io) {
   if (auto g = a.value("generalisation")) o.generalisation = *g;
   if (auto s = a.unsigned_integer("seed")) o.seed = *s;
   o.timing = !a.has("no-timing");
+  o.check_training_data = !a.has("other-data");
 
   std::optional<runtime::tables> tables;
   if (o.end_to_end) {

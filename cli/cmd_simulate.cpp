@@ -36,7 +36,9 @@ options:
                        B_to_A,B_to_C,C_to_A,C_to_B); reaches they start from are solved as needed
   --per-label N        trajectories per label, 1..1000 (default 1000)
   --noise P1,P2,...    noise levels in percent of each joint's range of motion (default 0,10,30,50)
-  --seed S             seed of the noise and the train/test split (default 1)
+  --targets T          grid (default: the paper's 5 mm grid in each cube) or uniform (one
+                       uniform point inside each grid cell used, off the grid, seeded by --seed)
+  --seed S             seed of the noise, the train/test split and uniform targets (default 1)
   --threads K          worker threads (default 1); results do not depend on K
   --csv                also write csv/<data set>/<label>.csv
   --centre-a X,Y,Z     centre of volume A in metres (default 0.20,-0.30,0.15); likewise
@@ -111,7 +113,7 @@ int run_simulate(std::span<const std::string_view> argv, io& io) {
   args a;
   a.flag("help", "h").flag("csv").flag("q", "q");
   a.output_option().alias("out", "output");
-  a.option("labels").option("per-label").option("noise").option("seed").option("threads");
+  a.option("labels").option("targets").option("per-label").option("noise").option("seed").option("threads");
   a.option("centre-a").option("centre-b").option("centre-c").option("preview").option("preview-label");
   a.parse(argv);
   if (a.has("help")) {
@@ -140,6 +142,13 @@ int run_simulate(std::span<const std::string_view> argv, io& io) {
     }
   }
   if (auto seed = a.unsigned_integer("seed")) wo.seed = *seed;
+  gen.target_seed = wo.seed;
+  if (auto t = a.value("targets")) {
+    if (*t == "uniform")
+      gen.targets = sim::target_placement::uniform;
+    else if (*t != "grid")
+      throw usage_error{fmt::format("--targets: must be grid or uniform, not '{}'", *t)};
+  }
   wo.csv = a.has("csv");
 
   auto out = a.output();

@@ -264,12 +264,13 @@ std::optional<std::string> check_reaching_inputs(const reaching_eval_options& o)
     if (o.forecast || o.end_to_end)
       for (const auto& k : forecaster_kinds())
         if (auto e = check_model(model_path(o.models, k.stem, set), runtime::model_kind::forecaster,
-                                 *man.value, set, true))
+                                 *man.value, set, o.check_training_data))
           return e;
     if (o.classify || o.end_to_end)
       for (const auto& g : classifier_groups())
         if (auto e = check_model(model_path(o.models, "classifier-" + g.name, set),
-                                 runtime::model_kind::classifier, *man.value, set, true))
+                                 runtime::model_kind::classifier, *man.value, set,
+                                 o.check_training_data))
           return e;
   }
   if (o.window < 2 || o.horizon < 1 || o.stride < 1 || o.class_window < 1 || o.class_stride < 1 ||

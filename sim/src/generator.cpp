@@ -80,6 +80,30 @@ std::vector<vec3> trajectory_targets(const target_volume& v, int count) {
   return out;
 }
 
+std::vector<vec3> uniform_targets(const target_volume& v, int count, std::uint64_t seed) {
+  std::vector<vec3> cells = trajectory_targets(v, count);
+  const double h = v.side / v.grid;
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    // SplitMix64 keyed by (seed, volume, index): the same targets whatever the thread count.
+    std::uint64_t state = seed * 0x9e3779b97f4a7c15ULL ^ (std::uint64_t(k) << 8) ^
+                          std::uint64_t(static_cast<unsigned char>(v.name.empty() ? 0 : v.name[0]));
+    auto uniform = [&state]() {
+      std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      z ^= z >> 31;
+      return static_cast<double>(z >> 11) * 0x1.0p-53;
+    };
+    for (int j = 0; j < 3; ++j) cells[k][j] += (uniform() - 0.5) * h;
+  }
+  return cells;
+}
+
+std::vector<vec3> targets_of(const generation_options& o, const target_volume& v, int count) {
+  return o.targets == target_placement::uniform ? uniform_targets(v, count, o.target_seed)
+                                                : trajectory_targets(v, count);
+}
+
 namespace {
 
 const target_volume& volume_of(const generation_options& o, char name) {
@@ -188,7 +212,7 @@ std::optional<sim_error> validate(const arm_model& arm, const generation_options
       if (lab->to == v.name[0] || lab->from == v.name[0]) used = true;
     }
     if (!used) continue;
-    for (const vec3& p : trajectory_targets(v, o.per_label)) {
+    for (const vec3& p : targets_of(o, v, o.per_label)) {
       if (!arm.inverse_kinematics(p, o.weights.limit_margin)) {
         return sim_error{
             sim_error_kind::unreachable,
@@ -321,7 +345,7 @@ generation_result generate(const arm_model& arm, const generation_options& o) {
       for (std::size_t t; (t = next_task.fetch_add(1)) < tasks.size();) {
         const task& tk = tasks[t];
         const reach_label& l = labels[tk.label];
-        std::vector<vec3> targets = trajectory_targets(volume_of(o, l.to), n);
+        std::vector<vec3> targets = targets_of(o, volume_of(o, l.to), n);
         const reach_solution* ref = &refs[tk.label];
         const bool ref_ok = !ref->x.empty() && ref->converged;
         reach_solution prev;

@@ -86,6 +86,9 @@ struct reaching_eval_options {
   // A second data set (e.g. `maherp simulate --targets uniform`) evaluated with the same models
   // for the generalisation section; empty for none.
   std::filesystem::path generalisation;
+  // false: models trained on other data are accepted (their training_data is not compared), to
+  // measure how they carry over to a new data set.
+  bool check_training_data = true;
   bool timing = true;  // false: no clock is read, times are reported as 0 (byte-identical reports)
   // (what, done, total), called from the calling thread.
   std::function<void(const std::string&, std::size_t, std::size_t)> progress;

@@ -37,8 +37,14 @@ struct reach_label {
 const std::vector<std::string>& standard_labels();
 std::optional<reach_label> parse_label(std::string_view name);
 
+// Where the targets of a volume lie: on its grid (the paper's data), or uniformly inside the cube,
+// off the grid (one uniform point inside each grid cell the grid order would use, seeded).
+enum class target_placement { grid, uniform };
+
 struct generation_options {
   std::vector<std::string> labels = standard_labels();
+  target_placement targets = target_placement::grid;
+  std::uint64_t target_seed = 1;  // for target_placement::uniform
   int per_label = 1000;
   int threads = 1;
   vec3 initial_posture = default_initial_posture();
@@ -118,6 +124,12 @@ label_reach_result solve_label_reach(const arm_model& arm, const generation_opti
 // The trajectory targets of one volume for `count` trajectories: the serpentine order, subsampled
 // evenly when count is smaller than the grid.
 std::vector<vec3> trajectory_targets(const target_volume& v, int count);
+// The same cells in the same order, each target moved to a uniform point inside its cell (of
+// side side / grid), drawn from a generator keyed by (seed, volume name, index): uniform inside the
+// cube when every cell is used; `count` from the evenly spread cells otherwise.
+std::vector<vec3> uniform_targets(const target_volume& v, int count, std::uint64_t seed);
+// trajectory_targets or uniform_targets, as the options say.
+std::vector<vec3> targets_of(const generation_options& o, const target_volume& v, int count);
 
 // Solves every reach the requested labels need. Deterministic: the same options give the same
 // numbers whatever `threads` is.
