@@ -25,6 +25,7 @@ REPORT_DIR/report.md (the paper's tables, our value beside the paper's), REPORT_
                       of this data (its recorded training_data checksum is compared)
   -o, --output DIR    the report directory (created)
   --task FILE         the reaching task for the end-to-end filter (default tasks/reaching.task)
+  --forecasters LIST  forecast rows: transformer,dct_ridge,constant_velocity (default all)
   --stride N          forecast windows every N samples (default 1)
   --class-stride N    classifier windows every N samples (default 1)
   --prefix-step N     prefix lengths every N samples (default 10)
@@ -36,6 +37,7 @@ REPORT_DIR/report.md (the paper's tables, our value beside the paper's), REPORT_
                       constant-velocity or none
   --dynamics-floor N  per sample, the dynamics evidence moves two labels' odds by at most N
                       nats (default 5)
+  --dynamics-weight W each sample's dynamics evidence counts W times (default 0.05)
   --generalisation DIR  also evaluate a data set of `maherp simulate --targets uniform`
   --seed S            seed of the end-to-end chain and its noise (default 1)
   --other-data        accept models trained on other data (no training_data check): how they
@@ -73,9 +75,9 @@ int run_eval(std::span<const std::string_view> argv, io& io) {
   args a;
   a.flag("help", "h").flag("q", "q").flag("no-timing").flag("other-data");
   a.output_option();
-  a.option("data").option("dataset").option("models").option("task").option("stride");
+  a.option("data").option("dataset").option("models").option("task").option("stride").option("forecasters");
   a.option("class-stride").option("prefix-step").option("reaches").option("table-reaches");
-  a.option("noise").option("loop-stride").option("dynamics").option("dynamics-floor").option("generalisation").option("seed");
+  a.option("noise").option("loop-stride").option("dynamics").option("dynamics-floor").option("dynamics-weight").option("generalisation").option("seed");
   a.parse(argv);
   if (a.has("help")) {
     io.out << help_text;
@@ -100,6 +102,7 @@ int run_eval(std::span<const std::string_view> argv, io& io) {
   o.models = *models;
   o.output = *out;
   if (auto d = a.list("dataset")) o.datasets = *d;
+  if (auto f = a.list("forecasters")) o.forecasters = *f;
   if (auto n = a.integer("stride", 1, 100000)) o.stride = int(*n);
   if (auto n = a.integer("class-stride", 1, 100000)) o.class_stride = int(*n);
   if (auto n = a.integer("prefix-step", 1, 100000)) o.prefix_step = int(*n);
@@ -112,6 +115,7 @@ int run_eval(std::span<const std::string_view> argv, io& io) {
   }
   if (auto d = a.value("dynamics")) o.dynamics = *d;
   if (auto f = a.number("dynamics-floor", 0, 1e9)) o.dynamics_floor = *f;
+  if (auto w = a.number("dynamics-weight", 0, 1e9)) o.dynamics_weight = *w;
   if (auto g = a.value("generalisation")) o.generalisation = *g;
   if (auto s = a.unsigned_integer("seed")) o.seed = *s;
   o.timing = !a.has("no-timing");

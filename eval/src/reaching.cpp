@@ -105,6 +105,20 @@ const std::vector<forecaster_kind>& forecaster_kinds() {
   return k;
 }
 
+std::vector<forecaster_kind> needed_forecasters(const reaching_eval_options& o) {
+  std::vector<forecaster_kind> out;
+  for (const auto& k : forecaster_kinds()) {
+    bool need = o.forecast && (o.forecasters.empty() ||
+                               std::find(o.forecasters.begin(), o.forecasters.end(), k.report) !=
+                                   o.forecasters.end());
+    if (o.end_to_end)
+      need = need || k.stem == "forecaster" ||
+             (o.dynamics == "transformer" ? k.stem == "forecaster" : k.stem == o.dynamics);
+    if (need) out.push_back(k);
+  }
+  return out;
+}
+
 double cpu_seconds(bool timing) {
   if (!timing) return 0;
   timespec ts{};
@@ -199,7 +213,7 @@ std::optional<std::string> load_models(const reaching_eval_options& o, const std
                                        bool forecasters, bool classifiers, model_set& out) {
   out.dataset = set;
   if (forecasters) {
-    for (const auto& k : forecaster_kinds()) {
+    for (const auto& k : needed_forecasters(o)) {
       auto f = runtime::load_forecaster(model_path(o.models, k.stem, set));
       if (!f) return f.error;
       out.forecasters[k.stem] = std::move(*f.value);
@@ -261,8 +275,11 @@ std::optional<std::string> check_reaching_inputs(const reaching_eval_options& o)
     bool found = false;
     for (const auto& d : man.value->datasets) found = found || d.name == set;
     if (!found) return fmt::format("{}: the data has no data set '{}'", o.data.string(), set);
+    for (const auto& f : o.forecasters)
+      if (f != "transformer" && f != "dct_ridge" && f != "constant_velocity")
+        return fmt::format("forecaster '{}': use transformer, dct_ridge or constant_velocity", f);
     if (o.forecast || o.end_to_end)
-      for (const auto& k : forecaster_kinds())
+      for (const auto& k : needed_forecasters(o))
         if (auto e = check_model(model_path(o.models, k.stem, set), runtime::model_kind::forecaster,
                                  *man.value, set, o.check_training_data))
           return e;
@@ -350,6 +367,7 @@ std::optional<std::string> run_reaching_eval(const reaching_eval_options& o) {
                           {"prefix_step", o.prefix_step}, {"reaches", o.reaches},
                           {"table_reaches", o.table_reaches}, {"loop_stride", o.loop_stride},
                           {"dynamics", o.dynamics},       {"dynamics_floor", o.dynamics_floor},
+                          {"dynamics_weight", o.dynamics_weight},
                           {"seed", o.seed},
                           {"timing", o.timing}};
     std::map<std::string, model_set> models;

@@ -27,6 +27,9 @@ struct forecaster_kind {
   std::string report;  // transformer, dct_ridge, constant_velocity
 };
 const std::vector<forecaster_kind>& forecaster_kinds();
+// The forecasters the options need: the chosen forecast rows, and for the end-to-end run the
+// Transformer and the dynamics model.
+std::vector<forecaster_kind> needed_forecasters(const reaching_eval_options& o);
 
 // Every model of one data set, loaded and checked.
 struct model_set {

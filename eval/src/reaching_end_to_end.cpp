@@ -232,7 +232,8 @@ std::vector<reach_outcome> run_chain(const reaching_eval_options& o, const std::
           double best = -std::numeric_limits<double>::infinity();
           for (int li : stream.labels) best = std::max(best, part[std::size_t(li)]);
           for (int li : stream.labels)
-            row[std::size_t(li)] += std::max(part[std::size_t(li)], best - o.dynamics_floor);
+            row[std::size_t(li)] +=
+                o.dynamics_weight * std::max(part[std::size_t(li)], best - o.dynamics_floor);
         }
       }
       for (auto& ce : class_ev) {

@@ -46,13 +46,17 @@ json forecast_dataset(const reaching_eval_options& o, const runtime::dataset& da
   const std::size_t T = data.samples, W = std::size_t(o.window), P = std::size_t(o.horizon);
   std::size_t total = 0, done = 0;
   for (const auto& l : data.labels) total += test_trajectories(l).size();
-  total *= forecaster_kinds().size();
+  total *= models.forecasters.size();
   std::vector<float> history(W * 3), forecast(P * 3);
   std::vector<double> f(P), truth(P);
   for (const auto& label : data.labels) {
     const auto* clean_label = clean.find(label.name);
     const auto tests = test_trajectories(label);
     for (const auto& kind : forecaster_kinds()) {
+      if (!models.forecasters.count(kind.stem)) continue;
+      if (!o.forecasters.empty() &&
+          std::find(o.forecasters.begin(), o.forecasters.end(), kind.report) == o.forecasters.end())
+        continue;
       auto& model = *models.forecasters.at(kind.stem);
       const int li = model.info().label_index(label.name);
       if (li < 0) continue;  // checked at load: every forecaster knows the nine labels

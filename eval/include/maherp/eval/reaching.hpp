@@ -64,6 +64,8 @@ struct reaching_eval_options {
   bool forecast = true, classify = true, end_to_end = true;
   // Forecasting: history W, horizon P, window starts every `stride` samples.
   int window = 100, horizon = 50, stride = 1;
+  // The forecast rows (transformer, dct_ridge, constant_velocity); empty: all three.
+  std::vector<std::string> forecasters;
   double pcc_min_sd = 1e-4;  // rad: below it over a window, that joint's PCC is undefined
   // Classification: sliding windows of `class_window` samples every `class_stride`; prefixes
   // every `prefix_step` samples.
@@ -81,6 +83,9 @@ struct reaching_eval_options {
   // Bounded influence of the dynamics evidence: per sample, a label scores at least the best
   // label's score minus this many nats (docs/evaluation.md).
   double dynamics_floor = 5.0;
+  // Weight of the (bounded) dynamics evidence: successive one-step residuals of a smooth motion
+  // are strongly correlated, so each sample counts as this fraction of an independent one.
+  double dynamics_weight = 0.05;
   // Tables of the reaching task (tasks/reaching.task compiled), for the end-to-end filter.
   const runtime::tables* reaching_tables = nullptr;
   // A second data set (e.g. `maherp simulate --targets uniform`) evaluated with the same models
