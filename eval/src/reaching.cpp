@@ -153,7 +153,7 @@ namespace {
 // of every q array of the labels used, in order (docs/models.md, `training_data`).
 std::optional<std::string> check_trained_on(const runtime::model_file& m, const fs::path& file,
                                             const runtime::dataset_manifest& man,
-                                            const std::string& set) {
+                                            const std::string& set, const fs::path& data) {
   auto recorded = runtime::metadata_string(m, "training_data");
   if (!recorded)
     return fmt::format("{}: the model records no training_data checksum, so it cannot be checked "
@@ -181,14 +181,14 @@ std::optional<std::string> check_trained_on(const runtime::model_file& m, const 
     return fmt::format("{}: the model was trained on other data (training_data {}, trained on "
                        "'{}') than data set {} of {} ({}); evaluate it on the data it was "
                        "trained on",
-                       file.string(), *recorded, trained, set, "the data directory", expected);
+                       file.string(), *recorded, trained, set, data.string(), expected);
   }
   return std::nullopt;
 }
 
 std::optional<std::string> check_model(const fs::path& file, runtime::model_kind kind,
                                        const runtime::dataset_manifest& man, const std::string& set,
-                                       bool check_data) {
+                                       bool check_data, const fs::path& data) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec))
     return fmt::format("{}: missing: the evaluation needs this model (docs/evaluation.md)",
@@ -196,7 +196,7 @@ std::optional<std::string> check_model(const fs::path& file, runtime::model_kind
   auto m = runtime::read_model_file(file);
   if (!m) return m.error;
   if (check_data)
-    if (auto e = check_trained_on(*m.value, file, man, set)) return e;
+    if (auto e = check_trained_on(*m.value, file, man, set, data)) return e;
   if (kind == runtime::model_kind::forecaster) {
     auto f = runtime::make_forecaster(std::move(*m.value), file.string());
     if (!f) return f.error;
@@ -281,13 +281,13 @@ std::optional<std::string> check_reaching_inputs(const reaching_eval_options& o)
     if (o.forecast || o.end_to_end)
       for (const auto& k : needed_forecasters(o))
         if (auto e = check_model(model_path(o.models, k.stem, set), runtime::model_kind::forecaster,
-                                 *man.value, set, o.check_training_data))
+                                 *man.value, set, o.check_training_data, o.data))
           return e;
     if (o.classify || o.end_to_end)
       for (const auto& g : classifier_groups())
         if (auto e = check_model(model_path(o.models, "classifier-" + g.name, set),
                                  runtime::model_kind::classifier, *man.value, set,
-                                 o.check_training_data))
+                                 o.check_training_data, o.data))
           return e;
   }
   if (o.window < 2 || o.horizon < 1 || o.stride < 1 || o.class_window < 1 || o.class_stride < 1 ||
