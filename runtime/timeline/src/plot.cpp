@@ -199,7 +199,7 @@ void draw_line_plot(cv::Mat& img, const line_plot& lp, const line_plan& p) {
   const int thickness = std::max(2, detail::scaled(2, st.ui));
   for (std::size_t i = 0; i < p.legend.size(); ++i) {
     const auto& item = p.legend[i];
-    const rgb c = lp.lines[i].colour.value_or(label_colour(i));
+    const rgb c = i < lp.lines.size() && lp.lines[i].colour ? *lp.lines[i].colour : label_colour(i);
     const int cy = item.y + st.swatch / 2;
     cv::line(img, {item.x, cy}, {item.x + 2 * st.swatch, cy}, detail::bgr(c), thickness,
              cv::LINE_AA);
