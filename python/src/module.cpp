@@ -80,7 +80,10 @@ py::array_t<T, py::array::c_style> float_array(py::handle obj, std::string_view 
     throw py::value_error(
         fmt::format("{} must have shape {}, not {}", what, expected, shape_text(given, {})));
   }
-  return py::array_t<T, py::array::c_style>::ensure(a);
+  // forcecast: float64 to float32 (the predictors' type) is a cast NumPy calls unsafe.
+  auto out = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!out) throw py::value_error(fmt::format("{} cannot be converted to {}", what, sizeof(T) == 4 ? "float32" : "float64"));
+  return out;
 }
 
 template py::array_t<double, py::array::c_style> float_array<double>(
