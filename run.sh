@@ -13,6 +13,28 @@ cmake --build --preset app -j "$jobs"
 maherp=build/app/cli/maherp
 mkdir -p out
 
+# The Python module (built above when python3-dev and pybind11-dev are installed): a maherp.pth in
+# the user site of `python3` (and of the Python it was built for) puts build/app/python on the
+# path, so that `python3 -c "import maherp"` works; MAHERP_PYTHON_USER_SITE=0 leaves the user
+# site alone (then use PYTHONPATH=build/app/python).
+python=$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' build/app/CMakeCache.txt 2>/dev/null || true)
+if [[ -d build/app/python/maherp && -n "$python" ]]; then
+  echo "== python"
+  if [[ "${MAHERP_PYTHON_USER_SITE:-1}" == 1 ]]; then
+    for py in python3 "$python"; do
+      command -v "$py" >/dev/null || continue
+      site=$("$py" -m site --user-site 2>/dev/null) || continue
+      [[ -f "$site/maherp.pth" && $(cat "$site/maherp.pth") == "$PWD/build/app/python" ]] && continue
+      mkdir -p "$site" && echo "$PWD/build/app/python" >"$site/maherp.pth"
+      echo "  import     $site/maherp.pth -> $PWD/build/app/python"
+    done
+  else
+    echo "  import     PYTHONPATH=$PWD/build/app/python python3 -c 'import maherp'"
+  fi
+  PYTHONPATH="$PWD/build/app/python" "$python" examples/python/filter_demo.py tasks/coffee.task \
+    --seconds 30 --seed 1 --out out/python | sed 's/^/  /'
+fi
+
 echo "== check"
 "$maherp" check tasks/*.task
 

@@ -7,6 +7,8 @@ packages=(
   libeigen3-dev tao-pegtl-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libopencv-dev libpng-dev
   libtbb-dev zlib1g-dev  # what the static OpenCV archives linked into the tool refer to
+  # the Python module (python/): headers, pybind11, NumPy, its tests and its offline pip build
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-setuptools python3-pip python3-wheel
 )
 # Optional extras: clang and its sanitizer runtime build the fuzz targets.
 if [[ "${MAHERP_WITH_FUZZ:-0}" == 1 ]]; then packages+=(clang-14 libclang-rt-14-dev); fi
