@@ -1,0 +1,91 @@
+// The filter over a whole recording: 10 minutes of 250 Hz synthetic evidence of the bundled
+// reaching task (150000 samples), each sample's stream and composite beliefs read out as the
+// Python module's Filter.run does; the reference for the Python figure (python/bench).
+#include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "maherp/compiler/check.hpp"
+#include "maherp/compiler/lower.hpp"
+#include "maherp/runtime/evidence.hpp"
+#include "maherp/runtime/filter.hpp"
+#include "maherp/runtime/sampler.hpp"
+
+namespace {
+
+namespace g = maherp::grammar;
+namespace c = maherp::compiler;
+namespace r = maherp::runtime;
+
+// Seed, length and noise shared with python/bench/bench_filter.py.
+constexpr std::uint64_t seed = 1;
+constexpr std::int64_t samples = 150000;  // 600 s at 250 Hz
+constexpr r::evidence_noise noise{1.0, 1.0};
+
+struct recording {
+  r::tables t;
+  r::evidence_table e;
+};
+
+const recording& reaching() {
+  static const recording rec = [] {
+    const std::string path = std::string(MAHERP_SOURCE_DIR) + "/tasks/reaching.task";
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    g::source_manager sources;
+    g::diagnostic_sink sink;
+    const auto& src = sources.add(path, ss.str());
+    auto fe = c::parse_and_check(src, sink, {});
+    recording out;
+    if (!fe.checked || sink.has_errors()) return out;
+    auto t = c::lower(*fe.checked, {path, src.text()}, sink);
+    if (!t) return out;
+    out.t = *t;
+    r::sample_options o;
+    o.seed = seed;
+    o.duration = samples;
+    auto truth = r::sample_timeline(out.t, o);
+    if (!truth.failure.empty()) return out;
+    out.e = r::synthetic_evidence(out.t, truth, samples, noise, seed);
+    return out;
+  }();
+  return rec;
+}
+
+// One iteration: a filter built for the recording, every sample stepped, its beliefs copied out.
+void bm_reaching_recording(benchmark::State& state, bool read_beliefs) {
+  const auto& rec = reaching();
+  if (rec.e.samples() != samples) {
+    state.SkipWithError("the reaching task did not compile or sample");
+    return;
+  }
+  const auto& t = rec.t;
+  r::filter_options o;
+  o.composite_samples = 0;
+  o.history = samples;
+  std::vector<double> out(static_cast<std::size_t>(samples) * (t.label_count() + 2));
+  for (auto _ : state) {
+    r::filter f(t, o);
+    std::size_t k = 0;
+    for (std::int64_t time = 0; time < samples; ++time) {
+      f.step(rec.e.row(time));
+      if (!read_beliefs) continue;
+      for (std::size_t s = 0; s < t.streams.size(); ++s) {
+        for (double p : f.label_posterior(static_cast<int>(s))) out[k++ % out.size()] = p;
+        out[k++ % out.size()] = f.stream_ended_probability(static_cast<int>(s));
+      }
+      for (std::size_t h = 1; h < t.levels.size(); ++h)
+        for (double p : f.composite_active(static_cast<int>(h))) out[k++ % out.size()] = p;
+      out[k++ % out.size()] = f.log_evidence();
+    }
+    benchmark::DoNotOptimize(out.data());
+    benchmark::DoNotOptimize(f.log_evidence());
+  }
+  state.counters["samples"] = static_cast<double>(samples);
+}
+BENCHMARK_CAPTURE(bm_reaching_recording, beliefs, true)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(bm_reaching_recording, step_only, false)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
