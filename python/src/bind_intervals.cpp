@@ -2,6 +2,8 @@
 // columns, belief blocks as arrays, and timeline charts as PNG bytes or files.
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "common.hpp"
 #include "maherp/runtime/atomic_file.hpp"
 #include "maherp/timeline/timeline.hpp"

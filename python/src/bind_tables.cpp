@@ -2,6 +2,8 @@
 // lists and NumPy arrays, sampling timelines, and synthetic and file evidence.
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "common.hpp"
 #include "maherp/runtime/atomic_file.hpp"
 #include "maherp/runtime/evidence.hpp"
