@@ -2,6 +2,13 @@
 # sets and timeline charts from Python and NumPy. Built when Python's headers and pybind11 are
 # found; the package folder it builds (python/ in the build tree) is importable as it is.
 
+# A sanitizer build's module could only be loaded into a Python started with the sanitizer's
+# runtime preloaded: the asan and fuzz presets build no module.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  message(STATUS "maherp: sanitizer flags set; the Python module is not built")
+  return()
+endif()
+
 # The interpreter: the one given with -DPython3_EXECUTABLE, else the first of `python3` on PATH
 # and /usr/bin/python3 that can import NumPy (the tests and the examples need it), else the first
 # found.
