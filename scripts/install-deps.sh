@@ -9,6 +9,8 @@ packages=(
   libtbb-dev zlib1g-dev  # what the static OpenCV archives linked into the tool refer to
   python3 neovim  # the language server's protocol test, and Neovim as a real LSP client in a test
   python3-pil  # scripts/make-doc-images.sh draws the editor figure from a real server session
+  # the Python module (python/): headers, pybind11, NumPy, its tests and its offline pip build
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-setuptools python3-pip python3-wheel
 )
 # The VS Code extension's grammar test runs on Node (its packages come from the npm registry);
 # a Node already installed (any source) is used as it is.
