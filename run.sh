@@ -72,3 +72,9 @@ if [[ -f models/reaching/forecaster-D-0.safetensors ]]; then
     --label I_to_B --traj 0 --stride 25 --png out/forecast-I_to_B.png | sed 's/^/    /'
   echo "  forecast   out/forecast-I_to_B.png (forecaster-D-0, I_to_B test trajectory 0: 50 steps every 25 samples)"
 fi
+
+# The paper's evaluation in quick mode (docs/evaluation.md): the shipped models over a small
+# simulated off-grid set; `scripts/reproduce-paper.sh` without --quick is the full run.
+echo "== evaluation (quick)"
+scripts/reproduce-paper.sh --quick out/reproduce "$maherp" | sed 's/^/  /'
+echo "  report     out/reproduce/report/report.md"
