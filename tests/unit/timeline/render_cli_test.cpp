@@ -25,7 +25,9 @@ struct run_result {
 
 #ifdef MAHERP_EXE
 run_result run_render(const std::string& args) {
-  const fs::path err_file = fs::temp_directory_path() / "maherp_render_test.err";
+  // One file per test process: ctest runs the cases of this fixture side by side.
+  const fs::path err_file =
+      fs::temp_directory_path() / ("maherp_render_test." + std::to_string(::getpid()) + ".err");
   const std::string cmd = std::string("'") + MAHERP_EXE + "' render " + args + " 2>'" +
                           err_file.string() + "' >/dev/null";
   const int raw = std::system(cmd.c_str());
