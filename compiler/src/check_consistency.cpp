@@ -185,6 +185,11 @@ std::string blamed_text(const std::vector<std::string>& texts) {
   return (all_durations ? "the durations of slots " + list : list) + " are";
 }
 
+// An abandoned search's verdicts are not answers: nothing more may be concluded from them.
+void throw_if_cancelled(const check_options& opts) {
+  if (opts.cancel && opts.cancel->load(std::memory_order_relaxed)) throw cancelled();
+}
+
 }  // namespace
 
 void check_consistency(context& cx) {
@@ -200,7 +205,9 @@ void check_consistency(context& cx) {
     std::vector<declaration_source> sources;
     allen::composite_problem problem = composite_problem_of(m, ci, cx.src, sources);
     problem.node_limit = cx.opts.budget.search_nodes;
+    problem.cancel = cx.opts.cancel;
     allen::composite_result r = allen::check_composite(problem);
+    throw_if_cancelled(cx.opts);
     const auto n = static_cast<std::size_t>(problem.nodes);
     if (r.result == allen::verdict::unknown) {
       cx.warning("W0314", c.where,
@@ -247,6 +254,7 @@ void check_consistency(context& cx) {
     c.witness.clear();
     for (const auto& t : r.times) c.witness.emplace_back(static_cast<long>(t.start), static_cast<long>(t.end));
     auto hull = allen::hull_duration_bounds(problem, cx.opts.budget.hull_leaves);
+    throw_if_cancelled(cx.opts);
     c.hull_min = static_cast<long>(hull.min);
     c.hull_max = hull.max >= allen::unbounded ? 0 : static_cast<long>(hull.max);
     m.labels[c.label].duration.min = static_cast<int>(std::max<long>(1, c.hull_min));
@@ -257,6 +265,7 @@ void check_consistency(context& cx) {
       std::vector<allen::relation_item> items;
       for (const auto& s : soft) items.push_back(s.item);
       auto ok = allen::satisfiable_with(problem, items);
+      throw_if_cancelled(cx.opts);
       for (std::size_t k = 0; k < soft.size(); ++k) {
         if (ok[k]) continue;
         auto& d = cx.warning("W0315", soft[k].rule->where,

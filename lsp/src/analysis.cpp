@@ -127,6 +127,7 @@ std::shared_ptr<const document_analysis> analyse(std::string uri, std::int64_t v
   co.task_dir = opts.task_dir;
   co.consistency = opts.consistency;
   co.budget = opts.budget;
+  co.cancel = opts.cancel;
   auto r = compiler::parse_and_check(*a->src, sink, co);
   a->tree = std::move(r.tree);
   a->checked = std::move(r.checked);

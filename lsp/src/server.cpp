@@ -82,6 +82,7 @@ void server::stop() {
     std::lock_guard lock(state_mutex_);
     stopping_ = true;
     pending_.clear();
+    cancel_running_ = true;
   }
   work_cv_.notify_all();
   idle_cv_.notify_all();
@@ -127,6 +128,7 @@ void server::update(const std::string& uri, std::int64_t version, std::string te
     d.fast = fast;
     d.text = text;
     pending_.erase(uri);  // a pass for an older version would be discarded anyway
+    if (running_job_ && running_uri_ == uri) cancel_running_ = true;
     publish(*fast);
   }
   if (!opts_.consistency || !needs_consistency(*fast)) return;
@@ -156,6 +158,8 @@ void server::worker_loop() {
       j = std::move(it->second);
       pending_.erase(it);
       running_job_ = true;
+      running_uri_ = j.uri;
+      cancel_running_ = false;
     }
     std::shared_ptr<const document_analysis> full;
     try {
@@ -163,9 +167,12 @@ void server::worker_loop() {
       ao.task_dir = task_dir_of(j.uri);
       ao.budget = opts_.budget;
       ao.consistency = true;
+      ao.cancel = &cancel_running_;
       full = analyse(j.uri, j.version, std::move(j.text), ao);
     } catch (const std::exception&) {
-      full = nullptr;  // the fast diagnostics stay; a failure here must not end the server
+      // Cancelled (a newer version is pending or the document closed), or failed: the fast
+      // diagnostics stay; a failure here must not end the server.
+      full = nullptr;
     }
     {
       std::lock_guard lock(state_mutex_);
@@ -318,6 +325,7 @@ json server::dispatch(const std::string& method, const json& params, bool& respo
       std::lock_guard lock(state_mutex_);
       documents_.erase(uri);
       pending_.erase(uri);
+      if (running_job_ && running_uri_ == uri) cancel_running_ = true;
     }
     send({{"jsonrpc", "2.0"},
           {"method", "textDocument/publishDiagnostics"},
@@ -376,6 +384,15 @@ json server::dispatch(const std::string& method, const json& params, bool& respo
 }
 
 int run_stdio(std::istream& in, std::ostream& out, const server_options& opts) {
+  // An input stream tied to the output (std::cin is tied to std::cout) flushes the output before
+  // every read, on this thread and outside the lock below, while the worker may be writing to it:
+  // a data race on the output's buffer that can lose or garble messages. Every message is flushed
+  // as it is written, so the tie is not needed; it is undone here and restored on return.
+  struct untie {
+    std::istream& in;
+    std::ostream* was = in.tie(nullptr);
+    ~untie() { in.tie(was); }
+  } untied{in};
   // The worker thread publishes too: every write of a framed message holds this lock.
   std::mutex out_mutex;
   auto write = [&](const json& m) {

@@ -89,7 +89,8 @@ network scenario_of(const std::vector<interval_times>& times) {
   return net;
 }
 
-decision decide(const built& b, std::uint64_t node_limit, composite_statistics& stats) {
+// One consistency decision under the problem's search limits (node limit, cancellation).
+decision decide(const built& b, const composite_problem& limits, composite_statistics& stats) {
   decision out;
   ++stats.decisions;
   network closed = b.net;
@@ -105,7 +106,8 @@ decision decide(const built& b, std::uint64_t node_limit, composite_statistics& 
   search_options q;
   q.split = split_class::ord_horn;
   q.want_scenario = trivial;
-  q.node_limit = node_limit;
+  q.node_limit = limits.node_limit;
+  q.cancel = limits.cancel;
   const auto qualitative = solve(closed, q);
   stats.search_nodes += qualitative.stats.nodes;
   stats.revisions += qualitative.stats.revisions;
@@ -128,7 +130,8 @@ decision decide(const built& b, std::uint64_t node_limit, composite_statistics& 
   search_options m;
   m.split = split_class::convex;
   m.want_scenario = false;
-  m.node_limit = node_limit;
+  m.node_limit = limits.node_limit;
+  m.cancel = limits.cancel;
   m.node_check = [&](const network& current, bool leaf) {
     ++stats.stp_solves;
     auto r = solve_metric(current, b.metric);
@@ -196,7 +199,7 @@ composite_result check_composite(const composite_problem& problem) {
   {
     built written = build(problem, everything);
     out.written = written.net;
-    auto d = decide(written, problem.node_limit, out.stats);
+    auto d = decide(written, problem, out.stats);
     out.result = d.result;
     out.closed = std::move(d.closed);
     out.kind = d.kind;
@@ -216,7 +219,7 @@ composite_result check_composite(const composite_problem& problem) {
     for (std::size_t pos = 0; pos < set.size();) {
       std::vector<std::size_t> without = set;
       without.erase(without.begin() + static_cast<std::ptrdiff_t>(pos));
-      const auto d = decide(build(problem, without), problem.node_limit, out.stats);
+      const auto d = decide(build(problem, without), problem, out.stats);
       if (d.result == verdict::inconsistent) {
         set = std::move(without);
       } else {
@@ -224,7 +227,7 @@ composite_result check_composite(const composite_problem& problem) {
         ++pos;
       }
     }
-    out.kind = decide(build(problem, set), problem.node_limit, out.stats).kind;
+    out.kind = decide(build(problem, set), problem, out.stats).kind;
     for (auto k : set) out.conflict.push_back(problem.declarations[k].id);
     std::sort(out.conflict.begin(), out.conflict.end());
   }
@@ -242,7 +245,7 @@ std::vector<bool> satisfiable_with(const composite_problem& problem,
   std::vector<bool> out(soft.size(), false);
   composite_statistics stats;
   const auto everything = all_indices(problem);
-  const auto base = decide(build(problem, everything), problem.node_limit, stats);
+  const auto base = decide(build(problem, everything), problem, stats);
   if (base.result != verdict::consistent) return out;
   for (std::size_t k = 0; k < soft.size(); ++k) {
     // The witness already satisfies it: no search needed.
@@ -252,7 +255,7 @@ std::vector<bool> satisfiable_with(const composite_problem& problem,
       continue;
     }
     out[k] = decide(build(problem, everything, std::span<const relation_item>(&soft[k], 1)),
-                    problem.node_limit, stats)
+                    problem, stats)
                  .result != verdict::inconsistent;  // undecided within the limit: not shown impossible
   }
   return out;
@@ -275,7 +278,7 @@ network feasible_relations(const composite_problem& problem) {
   composite_statistics stats;
   const auto everything = all_indices(problem);
   const auto b = build(problem, everything);
-  const auto base = decide(b, problem.node_limit, stats);
+  const auto base = decide(b, problem, stats);
   if (base.result != verdict::consistent) return network(0);
   const int n = problem.nodes;
   network feasible(n);
@@ -292,7 +295,7 @@ network feasible_relations(const composite_problem& problem) {
         if ((seen[static_cast<std::size_t>(i * n + j)] >> static_cast<int>(x)) & 1u) continue;
         const relation_item probe{i, j, relation(x)};
         const auto d = decide(build(problem, everything, std::span<const relation_item>(&probe, 1)),
-                              problem.node_limit, stats);
+                              problem, stats);
         if (d.result == verdict::consistent) mark(d.scenario);
       }
       feasible.set(i, j, relation{seen[static_cast<std::size_t>(i * n + j)]});
@@ -318,6 +321,7 @@ hull_bounds hull_duration_bounds(const composite_problem& problem, std::uint64_t
   m.want_scenario = false;
   m.visit_all_leaves = true;
   m.node_limit = problem.node_limit;
+  m.cancel = problem.cancel;
   m.node_check = [&](const network& current, bool leaf) {
     if (gave_up) return false;
     const auto r = solve_metric(current, b.metric);

@@ -232,6 +232,7 @@ class search {
   outcome enter() {
     ++stats_.nodes;
     if (options_.node_limit != 0 && stats_.nodes > options_.node_limit) return outcome::limit;
+    if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) return outcome::limit;
     if (options_.time_limit_seconds > 0 && seconds_since(start_) > options_.time_limit_seconds)
       return outcome::limit;
     for (;;) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <random>
 
 #include "reference.hpp"
@@ -535,6 +536,29 @@ TEST(Solver, NodeLimitGivesUnknown) {
     if (solve(net, o).result == verdict::unknown) ++unknown;
   }
   EXPECT_GT(unknown, 0);
+}
+
+// A set cancellation flag stops the search at its first node with verdict::unknown; the same
+// search with the flag clear decides every network.
+TEST(Solver, CancelFlagGivesUnknownAtOnce) {
+  std::mt19937 rng(5);
+  search_options o;
+  o.split = split_class::basic;
+  std::atomic<bool> cancel{true};
+  int searched = 0;
+  for (int k = 0; k < 20; ++k) {
+    const network net = random_network(rng, 8, 1.0, 8);
+    o.cancel = nullptr;
+    const auto free_run = solve(net, o);
+    EXPECT_NE(free_run.result, verdict::unknown);
+    if (free_run.stats.nodes == 0) continue;  // closure alone decided it: no search to stop
+    ++searched;
+    o.cancel = &cancel;
+    const auto stopped = solve(net, o);
+    EXPECT_EQ(stopped.result, verdict::unknown);
+    EXPECT_LE(stopped.stats.nodes, 1u);
+  }
+  EXPECT_GT(searched, 0);
 }
 
 // The kernel changes only the speed: every available one gives the same search, node for node

@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <set>
+#include <thread>
 
 #include "maherp/compiler/check.hpp"
 
@@ -124,4 +127,56 @@ TEST(consistency, a_soft_rule_no_scenario_satisfies_gets_a_warning) {
                "level 1 h { composite c { x: a; y: b; x before y; } }");
   EXPECT_FALSE(r->sink.has_errors());
   EXPECT_NE(r->find("W0315"), nullptr);
+}
+
+namespace {
+
+// Ten slots of one second each that must not overlap, inside a hull of at most nine seconds:
+// inconsistent, but the unlimited search has to rule out the orders one by one (minutes).
+std::string ten_disjoint_slots_in_nine_seconds() {
+  std::string body =
+      "level 0 m { label a duration exactly(1 s); }\n"
+      "transitions { initial : a 1; a -> a 0.5 | end 0.5; }\n"
+      "level 1 h { composite c {";
+  for (int i = 0; i < 10; ++i) body += " s" + std::to_string(i) + ": a;";
+  for (int i = 0; i < 10; ++i)
+    for (int j = i + 1; j < 10; ++j) body += " s" + std::to_string(i) + " before | after s" + std::to_string(j) + ";";
+  return body + " duration within [1 s, 9 s]; } }";
+}
+
+}  // namespace
+
+TEST(consistency, a_cancelled_pass_throws_and_reports_nothing_from_the_search) {
+  g::source_manager sources;
+  const auto& src =
+      sources.add("t.task", "task t {\n sampling 100 Hz;\n" + ten_disjoint_slots_in_nine_seconds() + "\n}\n");
+  std::atomic<bool> cancel{false};
+  c::check_options o;
+  o.budget.search_nodes = 0;  // unlimited: only the flag can end the search early
+  o.cancel = &cancel;
+  std::thread canceller([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    cancel = true;
+  });
+  g::diagnostic_sink sink;
+  EXPECT_THROW(c::parse_and_check(src, sink, o), c::cancelled);
+  canceller.join();
+  for (const auto& d : sink.all()) EXPECT_NE(d.code.substr(0, 3), "E03") << d.code;
+  EXPECT_EQ(sink.all().size(), 0u);
+}
+
+TEST(consistency, a_cancel_flag_left_clear_changes_nothing) {
+  auto plain = run(movements + "level 1 h { composite give { r: a; g: b; r before g; g before r; } }");
+  g::source_manager sources;
+  const auto& src = sources.add(
+      "t.task", "task t {\n sampling 100 Hz;\n" + movements +
+                    "level 1 h { composite give { r: a; g: b; r before g; g before r; } }" + "\n}\n");
+  std::atomic<bool> cancel{false};
+  c::check_options o;
+  o.cancel = &cancel;
+  g::diagnostic_sink sink;
+  c::parse_and_check(src, sink, o);
+  ASSERT_NE(plain->find("E0301"), nullptr);
+  ASSERT_EQ(sink.all().size(), plain->sink.all().size());
+  for (std::size_t k = 0; k < sink.all().size(); ++k) EXPECT_EQ(sink.all()[k].message, plain->sink.all()[k].message);
 }

@@ -1,7 +1,9 @@
 // The checker: resolves names and makes every check of the language spec, section 4.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 
 #include "maherp/compiler/model.hpp"
@@ -29,6 +31,15 @@ struct check_options {
   // Run the composite consistency pass (Allen closure, search, metric durations).
   bool consistency = true;
   consistency_budget budget;
+  // Set by another thread to abandon the consistency pass: its searches stop at their next node
+  // and check() throws `cancelled` (no diagnostics are reported from an abandoned pass).
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+// Thrown by check() and parse_and_check() when check_options::cancel was set during the
+// consistency pass.
+struct cancelled : std::exception {
+  const char* what() const noexcept override { return "the consistency pass was cancelled"; }
 };
 
 // Runs the passes in order; each appends diagnostics and keeps going. The model is complete

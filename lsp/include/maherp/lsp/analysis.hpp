@@ -2,6 +2,7 @@
 // every name occurrence (definitions and references) that the editor features look up.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -33,6 +34,8 @@ struct analysis_options {
   std::string task_dir = ".";  // predictor paths are relative to it
   bool consistency = false;    // run the composite consistency pass
   compiler::consistency_budget budget;
+  // Abandons the consistency pass once set (analyse then throws compiler::cancelled).
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct document_analysis {

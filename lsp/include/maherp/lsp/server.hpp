@@ -1,8 +1,10 @@
 // The language server: JSON-RPC requests and notifications in, responses and diagnostics out.
 // Fast checks are answered on the calling thread; the composite consistency pass runs on a worker
-// thread, and a result for a document version that has since changed is discarded.
+// thread. A newer version of its document (or closing it) cancels a running pass, and a result
+// for a document version that has since changed is never published.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -82,6 +84,9 @@ class server {
   std::map<std::string, document> documents_;
   std::map<std::string, job> pending_;
   bool running_job_ = false;
+  std::string running_uri_;  // the document of the running pass
+  // Abandons the running pass: set when its document changes or closes, or the server stops.
+  std::atomic<bool> cancel_running_{false};
   bool stopping_ = false;
   bool initialized_ = false;
   bool shutdown_ = false;

@@ -28,6 +28,7 @@
 // (without changing contents) reports the same set of declarations.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -72,6 +73,9 @@ struct composite_problem {
   // verdict::unknown instead of an answer; explanations then keep the declarations they could
   // not decide about (the reported set is still inconsistent, but maybe not minimal).
   std::uint64_t node_limit = 200000;
+  // Set by another thread to abandon the work: every search then stops at its next node with
+  // verdict::unknown (the results are of no use afterwards; the caller discards them).
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // Which part of the reasoning found the (minimal) conflict.

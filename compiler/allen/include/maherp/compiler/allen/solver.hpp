@@ -21,6 +21,7 @@
 // to backtrack more than one step (the network stays ORD-Horn, where closure decides).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -46,6 +47,9 @@ struct search_options {
   std::uint64_t node_limit = 0;
   // Stop with verdict::unknown once the search has run this long, in seconds (0: no limit).
   double time_limit_seconds = 0;
+  // Stop with verdict::unknown at the next search node once this flag reads true (another
+  // thread sets it to abandon the search, e.g. a language server when the text has changed).
+  const std::atomic<bool>* cancel = nullptr;
   // Optional extra test at every search node, after closure succeeded: return false to prune the
   // node. `leaf` is true when every relation is in the split class. The metric layer uses it.
   std::function<bool(const network& current, bool leaf)> node_check;
