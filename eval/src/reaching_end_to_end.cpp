@@ -116,9 +116,12 @@ std::string composite_of(char to) { return fmt::format("reach_{}", char(to - 'A'
 struct reach_outcome {
   std::string truth;             // composite
   std::string vote, filtered;    // predicted composites
+  std::string vote_movement;     // the level-0 label the vote decided
   double vote_share = 0, filter_belief = 0;
   std::optional<std::size_t> vote_decision, filter_decision;  // samples after the start
   std::vector<double> filter_beliefs;                        // composites x samples, reach_a..c
+  // Per sample, the filter's most probable level-0 label (table index) and its posterior.
+  std::vector<std::pair<int, double>> filter_movement;
   std::vector<std::pair<std::size_t, std::vector<double>>> forecasts;  // for the figures
 };
 
@@ -214,7 +217,8 @@ std::vector<reach_outcome> run_chain(const reaching_eval_options& o, const std::
       for (std::size_t u = t - 1; u < std::min(T, t - 1 + std::size_t(o.loop_stride)); ++u) share[u] = s;
     }
     const int winner = majority_vote(votes, sums, C);
-    ro.vote = composite_of(groups[g].labels[std::size_t(std::max(0, winner))].back());
+    ro.vote_movement = groups[g].labels[std::size_t(std::max(0, winner))];
+    ro.vote = composite_of(ro.vote_movement.back());
     ro.vote_share = votes.empty() ? 0.0 : double(counts[std::size_t(std::max(0, winner))]) / double(votes.size());
     ro.vote_decision = time_to_decision(share);
     // The MA-HERP filter over the whole chain: it is not told where the movement starts.
@@ -248,7 +252,11 @@ std::vector<reach_outcome> run_chain(const reaching_eval_options& o, const std::
       const double z = comp[0] + comp[1] + comp[2];
       for (auto& c : comp) c = z > 0 ? c / z : 1.0 / 3.0;
       truth_belief.push_back(comp[std::size_t(truth_c)]);
-      if (keep_forecasts) ro.filter_beliefs.insert(ro.filter_beliefs.end(), comp.begin(), comp.end());
+      if (keep_forecasts) {
+        ro.filter_beliefs.insert(ro.filter_beliefs.end(), comp.begin(), comp.end());
+        const std::size_t top = std::size_t(std::max_element(post.begin(), post.end()) - post.begin());
+        ro.filter_movement.push_back({stream.labels[top], post[top]});
+      }
       last = comp;
     }
     const std::size_t best = std::size_t(std::max_element(last.begin(), last.end()) - last.begin());
@@ -282,23 +290,47 @@ json summary(const std::vector<reach_outcome>& r, bool filter) {
                                     {"decided", r.empty() ? 0.0 : double(decided) / double(r.size())}}}};
 }
 
-// The timeline of the table run: truth, the filter's and the vote's composites, the filter's
+// The timeline of the table run: truth; the filter's movements (its most probable level-0 label
+// at each sample, on-line, as runs; confidence the mean posterior over the run) and composites;
+// the vote's movements and composites (it is told where each movement starts); the filter's
 // composite beliefs.
 void timeline_figure(const reaching_eval_options& o, const std::vector<reach>& chain,
                      const std::vector<reach_outcome>& r, int noise) {
   runtime::intervals_file f;
   f.task = o.reaching_tables->task;
   f.dt = o.reaching_tables->dt;
+  const std::string arm = o.reaching_tables->streams[0].name;
   runtime::track truth{"truth", {}}, filtered{"filter", {}}, vote{"majority vote", {}};
   std::int64_t start = 0;
+  int run_label = -1;
+  std::int64_t run_start = 0;
+  double run_sum = 0;
+  auto close_run = [&](std::int64_t end) {
+    if (run_label >= 0 && end > run_start)
+      filtered.intervals.push_back({o.reaching_tables->labels[std::size_t(run_label)].name, 0, arm,
+                                    run_start, end, run_sum / double(end - run_start)});
+  };
   for (std::size_t k = 0; k < r.size(); ++k) {
     const std::int64_t T = std::int64_t(chain[k].q.size() / 3);
-    truth.intervals.push_back({chain[k].label, 0, std::string("right_arm"), start, start + T, 1.0});
+    truth.intervals.push_back({chain[k].label, 0, arm, start, start + T, 1.0});
     truth.intervals.push_back({r[k].truth, 1, std::nullopt, start, start + T, 1.0});
+    for (std::size_t t = 0; t < r[k].filter_movement.size(); ++t) {
+      const auto [label, p] = r[k].filter_movement[t];
+      const std::int64_t at = start + std::int64_t(t);
+      if (label != run_label) {
+        close_run(at);
+        run_label = label;
+        run_start = at;
+        run_sum = 0;
+      }
+      run_sum += p;
+    }
     filtered.intervals.push_back({r[k].filtered, 1, std::nullopt, start, start + T, r[k].filter_belief});
+    vote.intervals.push_back({r[k].vote_movement, 0, arm, start, start + T, r[k].vote_share});
     vote.intervals.push_back({r[k].vote, 1, std::nullopt, start, start + T, r[k].vote_share});
     start += T;
   }
+  close_run(start);
   f.tracks = {truth, filtered, vote};
   runtime::beliefs b;
   b.track = "filter";

@@ -14,6 +14,7 @@
 #include "maherp/eval/reaching.hpp"
 #include "maherp/runtime/dataset.hpp"
 #include "maherp/runtime/hash.hpp"
+#include "maherp/runtime/intervals.hpp"
 #include "maherp/sim/dataset_writer.hpp"
 #include "maherp/sim/generator.hpp"
 
@@ -328,6 +329,41 @@ TEST_F(tiny_run, report_structure_finite_and_byte_identical) {
                         "end-to-end-timeline-noise0.png", "end-to-end-reach-1-q1q2.png",
                         "forecast-D-0-I_to_A-q1q3.png"})
     EXPECT_TRUE(fs::exists(o.output / f)) << f;
+  // The table run's timeline: the truth's movements and composites; the vote's movement and
+  // composite per true movement; the filter's on-line movement runs tiling the whole chain.
+  {
+    auto read = rt::read_intervals_file(o.output / "end-to-end-2-noise0.intervals.json");
+    ASSERT_TRUE(read.file) << (read.problems.empty() ? "" : read.problems[0].location + ": " + read.problems[0].reason);
+    const auto& f = *read.file;
+    ASSERT_EQ(f.tracks.size(), 3u);
+    auto level = [](const rt::track& t, int l) {
+      std::vector<rt::interval> out;
+      for (const auto& i : t.intervals)
+        if (i.level == l) out.push_back(i);
+      return out;
+    };
+    const auto truth0 = level(f.tracks[0], 0), vote0 = level(f.tracks[2], 0);
+    ASSERT_EQ(truth0.size(), 2u);
+    ASSERT_EQ(vote0.size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(vote0[k].start, truth0[k].start);
+      EXPECT_EQ(vote0[k].end, truth0[k].end);
+      EXPECT_EQ(vote0[k].stream, truth0[k].stream);
+      EXPECT_EQ(vote0[k].label.substr(0, 2), truth0[k].label.substr(0, 2));  // its start volume's classes
+    }
+    const auto filter0 = level(f.tracks[1], 0);
+    ASSERT_FALSE(filter0.empty());
+    EXPECT_EQ(filter0.front().start, 0);
+    EXPECT_EQ(filter0.back().end, truth0.back().end);
+    for (std::size_t k = 1; k < filter0.size(); ++k) {
+      EXPECT_EQ(filter0[k].start, filter0[k - 1].end);
+      EXPECT_NE(filter0[k].label, filter0[k - 1].label);  // a run ends where the label changes
+    }
+    for (const auto& i : filter0) {
+      EXPECT_GT(i.confidence, 0.0);
+      EXPECT_LE(i.confidence, 1.0);
+    }
+  }
   // The same seed: the same bytes.
   auto again = options("run2");
   ASSERT_FALSE(ev::run_reaching_eval(again));
