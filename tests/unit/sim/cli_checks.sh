@@ -4,16 +4,8 @@
 maherp=$1
 work=$2
 rm -rf "$work" && mkdir -p "$work" || exit 1
-fail=0
-expect() {  # expect CODE PATTERN ARGS...
-  code=$1; pattern=$2; shift 2
-  "$maherp" simulate "$@" >"$work/out.txt" 2>"$work/err.txt"
-  rc=$?
-  if [ "$rc" -ne "$code" ]; then echo "FAIL: simulate $* exited $rc, expected $code"; cat "$work/err.txt"; fail=1; return; fi
-  if ! grep -q -- "$pattern" "$work/err.txt" "$work/out.txt"; then
-    echo "FAIL: simulate $*: no '$pattern' in the output"; cat "$work/err.txt"; fail=1
-  fi
-}
+subcommand=simulate
+. "$(dirname "$0")/../../cli/expect_exit.sh"
 expect 2 "unknown label 'I_to_Z'" --out "$work/a" --labels I_to_A,I_to_Z --per-label 1
 expect 2 "--per-label: must be a whole number in 1..1000000, not '0'" --out "$work/a" --per-label 0
 expect 2 "--per-label: must be a whole number in 1..1000000, not '-3'" --out "$work/a" --per-label -3

@@ -5,16 +5,8 @@
 maherp=$1
 work=$2
 rm -rf "$work" && mkdir -p "$work" || exit 1
-fail=0
-expect() {  # expect CODE PATTERN ARGS...
-  code=$1; pattern=$2; shift 2
-  "$maherp" train "$@" >"$work/out.txt" 2>"$work/err.txt"
-  rc=$?
-  if [ "$rc" -ne "$code" ]; then echo "FAIL: train $* exited $rc, expected $code"; cat "$work/err.txt"; fail=1; return; fi
-  if ! grep -q -- "$pattern" "$work/err.txt" "$work/out.txt"; then
-    echo "FAIL: train $*: no '$pattern' in the output"; cat "$work/err.txt"; fail=1
-  fi
-}
+subcommand=train
+. "$(dirname "$0")/../../cli/expect_exit.sh"
 "$maherp" simulate --out "$work/data" --labels I_to_A --per-label 10 --noise 0 -q || { echo "FAIL: simulate"; exit 1; }
 small="--window 40 --horizon 10 --stride 20 --d-model 8 --heads 2 --layers 1 --ffn 16"
 tiny="$small -q"
