@@ -17,6 +17,7 @@
 #include "maherp/runtime/intervals.hpp"
 #include "maherp/sim/dataset_writer.hpp"
 #include "maherp/sim/generator.hpp"
+#include "../test_files.hpp"
 
 namespace {
 
@@ -87,19 +88,9 @@ TEST(uniform_targets, inside_their_cells_and_off_the_grid) {
 
 // ---- A tiny full run ---------------------------------------------------------------------------
 
-fs::path scratch(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("maherp_eval_test_" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p.parent_path());
-  return p;
-}
+fs::path scratch(const std::string& name) { return maherp::test::scratch("eval", name); }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using maherp::test::slurp;
 
 // Nine labels x `per_label` synthetic smooth reaches (no solver): a data set written by the
 // simulator's writer.

@@ -11,18 +11,14 @@
 
 #include "maherp/runtime/tables_binary.hpp"
 #include "maherp/runtime/tables_json.hpp"
+#include "../test_files.hpp"
 
 namespace maherp::tables_test {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using maherp::test::slurp;
 
 const fs::path frozen_dir = fs::path(MAHERP_SOURCE_DIR) / "tests/unit/tables/frozen";
 constexpr double inf = std::numeric_limits<double>::infinity();

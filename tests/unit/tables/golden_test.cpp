@@ -11,18 +11,14 @@
 
 #include "helpers.hpp"
 #include "maherp/runtime/tables_json.hpp"
+#include "../test_files.hpp"
 
 namespace maherp::tables_test {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using maherp::test::slurp;
 
 // (task, expected tables), paths relative to the source root, in a fixed order.
 std::vector<std::pair<fs::path, fs::path>> golden_cases() {

@@ -16,6 +16,7 @@
 #include "helpers.hpp"
 #include "maherp/runtime/tables_binary.hpp"
 #include "maherp/runtime/tables_json.hpp"
+#include "../test_files.hpp"
 
 namespace maherp::tables_test {
 namespace {
@@ -49,12 +50,7 @@ const char* zero_mass_task = R"(task zero_mass {
 }
 )";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using maherp::test::slurp;
 
 template <class T>
 void put(std::string& bytes, std::size_t at, T v) {
