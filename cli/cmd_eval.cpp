@@ -40,6 +40,9 @@ REPORT_DIR/report.md (the paper's tables, our value beside the paper's), REPORT_
   --dynamics-weight W each sample's dynamics evidence counts W times (default 0.05)
   --generalisation DIR  also evaluate a data set of `maherp simulate --targets uniform`
   --seed S            seed of the end-to-end chain and its noise (default 1)
+  --model-set NAME    evaluate every data set with the models of data set NAME
+                      (`<stem>-NAME.safetensors`, e.g. the D-0-10-30 models on D-50); their
+                      training data is checked against data set NAME of --data
   --other-data        accept models trained on other data (no training_data check): how they
                       carry over to a new data set
   --no-timing         read no clock (times reported as 0): the report is byte-identical on rerun
@@ -77,7 +80,7 @@ int run_eval(std::span<const std::string_view> argv, io& io) {
   a.output_option();
   a.option("data").option("dataset").option("models").option("task").option("stride").option("forecasters");
   a.option("class-stride").option("prefix-step").option("reaches").option("table-reaches");
-  a.option("noise").option("loop-stride").option("dynamics").option("dynamics-floor").option("dynamics-weight").option("generalisation").option("seed");
+  a.option("noise").option("loop-stride").option("dynamics").option("dynamics-floor").option("dynamics-weight").option("generalisation").option("seed").option("model-set");
   a.parse(argv);
   if (a.has("help")) {
     io.out << help_text;
@@ -120,6 +123,7 @@ int run_eval(std::span<const std::string_view> argv, io& io) {
   if (auto s = a.unsigned_integer("seed")) o.seed = *s;
   o.timing = !a.has("no-timing");
   o.check_training_data = !a.has("other-data");
+  if (auto m = a.value("model-set")) o.model_set = *m;
 
   std::optional<runtime::tables> tables;
   if (o.end_to_end) {

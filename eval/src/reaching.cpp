@@ -98,6 +98,10 @@ fs::path model_path(const fs::path& dir, const std::string& stem, const std::str
   return dir / fmt::format("{}-{}.safetensors", stem, set);
 }
 
+const std::string& models_of(const reaching_eval_options& o, const std::string& set) {
+  return o.model_set.empty() ? set : o.model_set;
+}
+
 const std::vector<forecaster_kind>& forecaster_kinds() {
   static const std::vector<forecaster_kind> k = {{"forecaster", "transformer"},
                                                   {"ridge", "dct_ridge"},
@@ -278,15 +282,24 @@ std::optional<std::string> check_reaching_inputs(const reaching_eval_options& o)
     for (const auto& f : o.forecasters)
       if (f != "transformer" && f != "dct_ridge" && f != "constant_velocity")
         return fmt::format("forecaster '{}': use transformer, dct_ridge or constant_velocity", f);
+    const std::string& mset = models_of(o, set);
+    if (mset != set && o.check_training_data) {
+      bool has = false;
+      for (const auto& d : man.value->datasets) has = has || d.name == mset;
+      if (!has)
+        return fmt::format("{}: the data has no data set '{}' to check the models' training data "
+                           "against; add --other-data to evaluate them anyway",
+                           o.data.string(), mset);
+    }
     if (o.forecast || o.end_to_end)
       for (const auto& k : needed_forecasters(o))
-        if (auto e = check_model(model_path(o.models, k.stem, set), runtime::model_kind::forecaster,
-                                 *man.value, set, o.check_training_data, o.data))
+        if (auto e = check_model(model_path(o.models, k.stem, mset), runtime::model_kind::forecaster,
+                                 *man.value, mset, o.check_training_data, o.data))
           return e;
     if (o.classify || o.end_to_end)
       for (const auto& g : classifier_groups())
-        if (auto e = check_model(model_path(o.models, "classifier-" + g.name, set),
-                                 runtime::model_kind::classifier, *man.value, set,
+        if (auto e = check_model(model_path(o.models, "classifier-" + g.name, mset),
+                                 runtime::model_kind::classifier, *man.value, mset,
                                  o.check_training_data, o.data))
           return e;
   }
@@ -370,10 +383,12 @@ std::optional<std::string> run_reaching_eval(const reaching_eval_options& o) {
                           {"dynamics_weight", o.dynamics_weight},
                           {"seed", o.seed},
                           {"timing", o.timing}};
+    if (!o.model_set.empty()) report["protocol"]["model_set"] = o.model_set;
     std::map<std::string, model_set> models;
     for (const auto& set : sets) {
       model_set m;
-      if (auto e = load_models(o, set, o.forecast || o.end_to_end, o.classify || o.end_to_end, m))
+      if (auto e = load_models(o, models_of(o, set), o.forecast || o.end_to_end,
+                               o.classify || o.end_to_end, m))
         return e;
       models.emplace(set, std::move(m));
     }

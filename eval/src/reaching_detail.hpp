@@ -20,6 +20,8 @@ namespace fs = std::filesystem;
 
 // The file of a model in the models directory: <stem>-<data set>.safetensors.
 fs::path model_path(const fs::path& dir, const std::string& stem, const std::string& set);
+// The data set whose models evaluate `set` (reaching_eval_options::model_set).
+const std::string& models_of(const reaching_eval_options& o, const std::string& set);
 
 // The forecasters' file stems and the report names of their rows.
 struct forecaster_kind {

@@ -94,7 +94,8 @@ using maherp::test::slurp;
 
 // Nine labels x `per_label` synthetic smooth reaches (no solver): a data set written by the
 // simulator's writer.
-fs::path synthetic_data(const std::string& name, int per_label, double test_fraction) {
+fs::path synthetic_data(const std::string& name, int per_label, double test_fraction,
+                        std::vector<int> noise = {0}) {
   sim::arm_model arm;
   sim::generation_options gen;
   gen.per_label = per_label;
@@ -123,7 +124,7 @@ fs::path synthetic_data(const std::string& name, int per_label, double test_frac
     ++li;
   }
   sim::write_options wo;
-  wo.noise = {0};
+  wo.noise = noise;
   wo.test_fraction = test_fraction;
   const fs::path dir = scratch(name);
   if (auto e = sim::write_dataset(dir, arm, gen, result, wo)) throw std::runtime_error(*e);
@@ -361,6 +362,40 @@ TEST_F(tiny_run, report_structure_finite_and_byte_identical) {
   for (const auto& entry : fs::directory_iterator(o.output))
     EXPECT_EQ(slurp(entry.path()), slurp(again.output / entry.path().filename()))
         << entry.path().filename();
+}
+
+// --model-set: the D-0 models evaluate data set D-50 of data that also holds D-0, their training
+// data checked against that D-0; a model set the data lacks is refused unless --other-data.
+TEST_F(tiny_run, models_of_another_data_set) {
+  const fs::path noisy = synthetic_data("noisy", 10, 0.1, {0, 50});
+  auto o = options("model-set");
+  o.data = noisy;
+  o.datasets = {"D-50"};
+  o.model_set = "D-0";
+  o.forecast = false;
+  o.end_to_end = false;
+  ASSERT_FALSE(ev::check_reaching_inputs(o));
+  ASSERT_FALSE(ev::run_reaching_eval(o));
+  const auto r = read_json(o.output / "report.json");
+  EXPECT_TRUE(r["classify"].contains("D-50"));
+  EXPECT_FALSE(r["classify"].contains("D-0"));
+  EXPECT_EQ(r["protocol"]["model_set"], "D-0");
+  // Without --model-set the D-50 models are looked for, and there are none.
+  auto own = o;
+  own.model_set.clear();
+  auto e = ev::check_reaching_inputs(own);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find("classifier-I_to_ABC-D-50.safetensors: missing"), std::string::npos) << *e;
+  // Models of a data set the data does not have: nothing to check them against.
+  auto absent = o;
+  absent.model_set = "D-10";
+  fs::copy_file(models / "classifier-I_to_ABC-D-0.safetensors", models / "classifier-I_to_ABC-D-10.safetensors",
+                fs::copy_options::overwrite_existing);
+  e = ev::check_reaching_inputs(absent);
+  fs::remove(models / "classifier-I_to_ABC-D-10.safetensors");
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find("no data set 'D-10'"), std::string::npos) << *e;
+  EXPECT_NE(e->find("--other-data"), std::string::npos) << *e;
 }
 
 }  // namespace

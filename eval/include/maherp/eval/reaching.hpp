@@ -94,6 +94,10 @@ struct reaching_eval_options {
   // false: models trained on other data are accepted (their training_data is not compared), to
   // measure how they carry over to a new data set.
   bool check_training_data = true;
+  // The data set whose models evaluate every data set (`<stem>-<model_set>.safetensors`, e.g.
+  // the D-0-10-30 models on D-50); empty: each data set's own. The training-data check then
+  // compares against this data set of the evaluated data.
+  std::string model_set;
   bool timing = true;  // false: no clock is read, times are reported as 0 (byte-identical reports)
   // (what, done, total), called from the calling thread.
   std::function<void(const std::string&, std::size_t, std::size_t)> progress;
