@@ -71,18 +71,6 @@ py::array_t<T> span_array(std::span<const T> s) {
   return a;
 }
 
-runtime::interval to_interval(const tables& t, const runtime::recognised_interval& r) {
-  runtime::interval iv;
-  iv.label = t.labels[static_cast<std::size_t>(r.label)].name;
-  iv.level = r.level;
-  if (r.stream >= 0) iv.stream = t.streams[static_cast<std::size_t>(r.stream)].name;
-  iv.start = r.start;
-  iv.end = r.end;
-  // The intervals format holds confidences in [0, 1]; map_segmentation gives -1 when not computed.
-  iv.confidence = std::isfinite(r.confidence) ? std::clamp(r.confidence, 0.0, 1.0) : 0.0;
-  return iv;
-}
-
 runtime::intervals_file single_track(const tables& t, std::string name,
                                      const std::vector<runtime::recognised_interval>& rs) {
   runtime::intervals_file f;
@@ -93,7 +81,7 @@ runtime::intervals_file single_track(const tables& t, std::string name,
   f.labels = names;
   runtime::track tr{std::move(name), {}};
   for (const auto& r : rs)
-    if (r.end > r.start) tr.intervals.push_back(to_interval(t, r));
+    if (r.end > r.start) tr.intervals.push_back(runtime::to_interval(t, r));
   f.tracks.push_back(std::move(tr));
   return f;
 }

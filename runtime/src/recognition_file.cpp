@@ -14,17 +14,6 @@ namespace {
 
 double probability(double x) { return std::isfinite(x) ? std::clamp(x, 0.0, 1.0) : 0.0; }
 
-interval to_interval(const tables& t, const recognised_interval& r) {
-  interval iv;
-  iv.label = t.labels[static_cast<std::size_t>(r.label)].name;
-  iv.level = r.level;
-  if (r.stream >= 0) iv.stream = t.streams[static_cast<std::size_t>(r.stream)].name;
-  iv.start = r.start;
-  iv.end = r.end;
-  iv.confidence = probability(r.confidence);
-  return iv;
-}
-
 // Rows that sum to 1 within rounding: tiny negative values and drift removed.
 void normalise_row(std::span<double> row) {
   double sum = 0;
@@ -39,6 +28,17 @@ void normalise_row(std::span<double> row) {
 }
 
 }  // namespace
+
+interval to_interval(const tables& t, const recognised_interval& r) {
+  interval iv;
+  iv.label = t.labels[static_cast<std::size_t>(r.label)].name;
+  iv.level = r.level;
+  if (r.stream >= 0) iv.stream = t.streams[static_cast<std::size_t>(r.stream)].name;
+  iv.start = r.start;
+  iv.end = r.end;
+  iv.confidence = probability(r.confidence);
+  return iv;
+}
 
 recognition_result run_recognition(const tables& t, const evidence_table& e,
                                    const recognition_options& o) {

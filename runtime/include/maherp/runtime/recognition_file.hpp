@@ -18,6 +18,10 @@ namespace maherp::runtime {
 // The track of per-sample fixed-lag labels (with filter_options::lag > 0).
 inline constexpr std::string_view fixed_lag_track = "fixed-lag";
 
+// One recognised interval in the intervals format: names from the tables, the confidence clamped
+// to [0, 1] (0 when not computed: map_segmentation gives -1 then).
+interval to_interval(const tables& t, const recognised_interval& r);
+
 struct recognition_options {
   filter_options filter;    // `history` is raised to the evidence's length
   std::int64_t horizon = 0;  // samples the `predicted` track reaches past the last sample
