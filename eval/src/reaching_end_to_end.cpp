@@ -13,22 +13,11 @@
 #include "maherp/sim/dataset_writer.hpp"
 #include "maherp/sim/generator.hpp"
 #include "maherp/timeline/timeline.hpp"
+#include "maherp/runtime/sampler.hpp"
 #include "reaching_detail.hpp"
 
 namespace maherp::eval::detail {
 namespace {
-
-// SplitMix64: a seeded stream, identical on every platform.
-struct splitmix64 {
-  std::uint64_t state;
-  std::uint64_t next() {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
-};
 
 struct reach {
   char from = 'I', to = 'A';
@@ -66,7 +55,7 @@ std::vector<reach> simulate_chain(const reaching_eval_options& o, int count) {
   for (char a : {'A', 'B', 'C'})
     for (char b : {'A', 'B', 'C'})
       if (a != b) solve_ref(a, b, centre_end[a]);
-  splitmix64 rng{o.seed * 0x9e3779b97f4a7c15ULL + 17};
+  runtime::splitmix64_stream rng{o.seed * 0x9e3779b97f4a7c15ULL + 17};
   std::vector<reach> out;
   sim::state x0 = x_initial;
   char from = 'I';

@@ -19,24 +19,13 @@
 
 #include "maherp/runtime/dataset.hpp"
 #include "maherp/version.hpp"
+#include "maherp/runtime/sampler.hpp"
 
 namespace maherp::sim {
 namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
-
-// SplitMix64 (Steele, Lea & Flood 2014): a counter-based stream, identical on every platform.
-struct splitmix64 {
-  std::uint64_t state;
-  std::uint64_t next() {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
-};
 
 std::uint64_t stream_key(std::uint64_t seed, std::string_view purpose, std::string_view label,
                          std::uint64_t a, std::uint64_t b) {
@@ -170,7 +159,7 @@ vec3 add_noise(std::vector<double>& q, int percent, std::uint64_t seed, std::str
     }
     half_width[j] = percent / 100.0 * (hi - lo);
   }
-  splitmix64 rng{stream_key(seed, "noise", label, static_cast<std::uint64_t>(percent), trajectory)};
+  runtime::splitmix64_stream rng{stream_key(seed, "noise", label, static_cast<std::uint64_t>(percent), trajectory)};
   for (std::size_t t = 0; t < samples; ++t)
     for (int j = 0; j < 3; ++j) q[3 * t + j] += (2.0 * rng.uniform() - 1.0) * half_width[j];
   return half_width;
@@ -180,7 +169,7 @@ std::vector<std::size_t> test_split(std::size_t count, double fraction, std::uin
                                     std::string_view label) {
   std::vector<std::size_t> idx(count);
   for (std::size_t i = 0; i < count; ++i) idx[i] = i;
-  splitmix64 rng{stream_key(seed, "split", label, 0, 0)};
+  runtime::splitmix64_stream rng{stream_key(seed, "split", label, 0, 0)};
   for (std::size_t i = count; i > 1; --i) {
     std::size_t j = static_cast<std::size_t>(rng.next() % i);  // Fisher-Yates, modulo bias < 2^-50
     std::swap(idx[i - 1], idx[j]);

@@ -22,6 +22,14 @@ namespace maherp::runtime {
 // splitmix64 (Steele, Lea, Flood 2014): one step of the seeding sequence.
 std::uint64_t splitmix64(std::uint64_t& state);
 
+// A seeded splitmix64 stream, identical on every platform (the data writer's noise and splits,
+// the evaluation's chain of reaches).
+struct splitmix64_stream {
+  std::uint64_t state;
+  std::uint64_t next() { return splitmix64(state); }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
+};
+
 // xoshiro256** 1.0 (Blackman, Vigna 2018), its state filled from the seed by splitmix64.
 class random_source {
  public:
