@@ -4,6 +4,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "progress_bar.hpp"
 #include "front_end.hpp"
 #include "maherp/compiler/lower.hpp"
 #include "maherp/eval/reaching.hpp"
@@ -51,28 +52,6 @@ REPORT_DIR/report.md (the paper's tables, our value beside the paper's), REPORT_
 Exit status: 0 written; 1 bad input (a missing model, a data set without a test split, a model
 trained on other data: said before any work starts); 2 bad usage.
 )";
-
-class progress_bar {
- public:
-  progress_bar(io& io, bool on) : io_(io), on_(on && io.err_is_tty) {}
-  void operator()(const std::string& what, std::size_t done, std::size_t total) {
-    if (!on_ || total == 0) return;
-    const int width = 30;
-    const int filled = int(std::size_t(width) * done / total);
-    io_.err << fmt::format("\r\033[K[{}{}] {}/{} {}", std::string(std::size_t(filled), '#'),
-                           std::string(std::size_t(width - filled), '.'), done, total, what)
-            << std::flush;
-    drawn_ = true;
-  }
-  void finish() {
-    if (drawn_) io_.err << "\n" << std::flush;
-  }
-
- private:
-  io& io_;
-  bool on_;
-  bool drawn_ = false;
-};
 
 int run_eval(std::span<const std::string_view> argv, io& io) {
   args a;

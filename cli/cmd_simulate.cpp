@@ -14,6 +14,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "progress_bar.hpp"
 #include "maherp/sim/dataset_writer.hpp"
 #include "maherp/sim/generator.hpp"
 #include "maherp/sim/preview.hpp"
@@ -66,27 +67,6 @@ std::optional<std::string> check_output(const fs::path& out) {
     return fmt::format("cannot write in '{}': permission denied", parent.string());
   return std::nullopt;
 }
-
-class progress_bar {
- public:
-  explicit progress_bar(io& io) : io_(io) {}
-  void operator()(std::size_t done, std::size_t total) {
-    if (!io_.err_is_tty || total == 0) return;
-    const int width = 30;
-    int filled = static_cast<int>(width * done / total);
-    io_.err << fmt::format("\r[{}{}] {}/{} reaches", std::string(filled, '#'), std::string(width - filled, '.'),
-                           done, total)
-            << std::flush;
-    drawn_ = true;
-  }
-  void finish() {
-    if (drawn_) io_.err << "\n" << std::flush;
-  }
-
- private:
-  io& io_;
-  bool drawn_ = false;
-};
 
 int run_preview(const std::string& out, const std::string& label_name, const sim::generation_options& gen,
                 const sim::arm_model& arm, io& io, bool quiet) {
@@ -166,8 +146,8 @@ int run_simulate(std::span<const std::string_view> argv, io& io) {
     io.err << "maherp simulate: " << *e << "\n";
     return exit_usage;
   }
-  progress_bar bar(io);
-  gen.progress = [&](std::size_t done, std::size_t total) { bar(done, total); };
+  progress_bar bar(io, !quiet);
+  gen.progress = [&](std::size_t done, std::size_t total) { bar("reaches", done, total); };
   sim::generation_result result = sim::generate(arm, gen);
   bar.finish();
   if (result.failed > 0) {
