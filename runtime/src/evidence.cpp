@@ -21,9 +21,9 @@ struct field {
   int column = 1;         // 1-based byte column of the field's first character (after trimming)
 };
 
-// Splits one line (without its line end) at commas.
-std::vector<field> split(std::string_view line) {
-  std::vector<field> out;
+// Splits one line (without its line end) at commas into out (its capacity reused row to row).
+void split_into(std::string_view line, std::vector<field>& out) {
+  out.clear();
   std::size_t begin = 0;
   while (true) {
     const std::size_t comma = line.find(',', begin);
@@ -35,6 +35,11 @@ std::vector<field> split(std::string_view line) {
     if (comma == std::string_view::npos) break;
     begin = comma + 1;
   }
+}
+
+std::vector<field> split(std::string_view line) {
+  std::vector<field> out;
+  split_into(line, out);
   return out;
 }
 
@@ -189,13 +194,19 @@ evidence_read_result parse_evidence(std::string_view csv, const tables& t) {
   if (last > 1 && lines.back().empty()) --last;  // the final newline
   if (last == 1) sink.add(2, 1, "no samples: expected rows t = 0, 1, 2, ... after the header");
   std::vector<double> row(e.label_count, 0.0);
+  std::vector<field> fields;
+  // One allocation for the values: a sound row takes at least 2 bytes per header column (a digit
+  // and a comma or the line end), which bounds the reservation by the text's size even when the
+  // rows are not sound.
+  if (last > 1)
+    e.values.reserve(std::min(last - 1, csv.size() / (2 * header.size()) + 1) * e.label_count);
   for (std::size_t i = 1; i < last && !sink.full(); ++i) {
     const int line_no = static_cast<int>(i) + 1;
     if (lines[i].empty()) {
       sink.add(line_no, 1, "an empty line; every line after the header is one sample");
       continue;
     }
-    const auto fields = split(lines[i]);
+    split_into(lines[i], fields);
     std::int64_t tv = 0;
     const field& tf = fields.front();
     const auto [ptr, ec] = std::from_chars(tf.text.data(), tf.text.data() + tf.text.size(), tv);

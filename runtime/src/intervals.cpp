@@ -323,6 +323,27 @@ std::string dump_stream(const std::optional<std::string>& s) {
   return s ? dump(json(*s)) : std::string("null");
 }
 
+// A double appended as dump(json(x)) writes it (Grisu2 through nlohmann's own to_chars, "null"
+// when not finite), without building a json value and a string per number: the belief blocks
+// hold millions of them.
+void append_number(std::string& out, double x) {
+  if (!std::isfinite(x)) {
+    out += "null";
+    return;
+  }
+  if (x == 0 && !std::signbit(x)) {
+    out += "0.0";
+    return;
+  }
+  if (x == 1) {
+    out += "1.0";
+    return;
+  }
+  char buffer[64];
+  const char* end = nlohmann::detail::to_chars(buffer, buffer + sizeof buffer, x);
+  out.append(buffer, static_cast<std::size_t>(end - buffer));
+}
+
 }  // namespace
 
 intervals_read_result parse_intervals(std::string_view json_text) {
@@ -400,18 +421,25 @@ std::string write_intervals(const intervals_file& file) {
     out += fmt::format("{}  \"start\": {},\n", indent, b.start);
     out += indent + "  \"values\": [";
     const std::size_t rows = b.rows();
+    const std::string row_open = indent + "    [";
     for (std::size_t r = 0; r < rows; ++r) {
       out += r ? ",\n" : "\n";
-      out += indent + "    [";
+      out += row_open;
       for (std::size_t c = 0; c < b.labels.size(); ++c) {
         if (c) out += ", ";
-        out += dump(json(b.at(r, c)));
+        append_number(out, b.at(r, c));
       }
       out += "]";
     }
     out += rows ? "\n" + indent + "  ]\n" : "]\n";
     out += indent + "}";
   };
+  // At most 26 bytes a number and its separator, reserved at once (pages never written to are
+  // not touched): the belief rows are then written without reallocating.
+  std::size_t reserve = out.size() + 64;
+  for (const auto& b : file.belief_sets)
+    reserve += 256 + b.rows() * (b.labels.size() * 26 + 16);
+  out.reserve(reserve);
   if (file.belief_sets.size() == 1) {
     write_beliefs(file.belief_sets[0], "  ", ",\n  \"beliefs\": ");
   } else if (file.belief_sets.size() > 1) {

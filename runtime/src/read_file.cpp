@@ -31,6 +31,25 @@ read_file_result read_file(const std::filesystem::path& path, std::size_t max_by
     return r;
   };
   if (!ec && size > max_bytes) return too_large(size);
+  if (!ec && std::filesystem::is_regular_file(path, ec) && !ec) {
+    // Known size: one read into the final string (no stream buffer growing and copying); what
+    // a file that grew meanwhile has beyond that size is read by the loop below.
+    std::string text(static_cast<std::size_t>(size), '\0');
+    in.read(text.data(), static_cast<std::streamsize>(size));
+    if (in.bad()) {
+      r.error = fmt::format("cannot read '{}': {}", name, std::strerror(errno));
+      return r;
+    }
+    text.resize(static_cast<std::size_t>(in.gcount()));
+    if (in) {
+      std::ostringstream rest;
+      rest << in.rdbuf();
+      text += std::move(rest).str();
+    }
+    if (text.size() > max_bytes) return too_large(text.size());
+    r.text = std::move(text);
+    return r;
+  }
   std::ostringstream buffer;
   buffer << in.rdbuf();
   if (in.bad()) {
