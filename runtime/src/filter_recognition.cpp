@@ -560,50 +560,94 @@ void smoothed_rows_stream(const engine& e, std::size_t k, const product_chain& c
       checkpoint_scale[static_cast<std::size_t>(t / K)] = sa;
     }
   }
-  std::vector<double> block(static_cast<std::size_t>(K) * N), scale(static_cast<std::size_t>(K));
+  // The way back goes through each block of K samples in sub-blocks of J samples whose forward
+  // vectors fit in the core's cache (J N doubles of about sub_block_bytes): a first forward
+  // pass over the block keeps the vector at every J-th sample, and each sub-block's vectors are
+  // recomputed from it on the way back. That is one more forward pass, but the backward reads
+  // its vectors from the cache instead of from a K N block in memory. Each forward step depends
+  // only on its predecessor and the sample, so the numbers are those of one pass.
+  constexpr std::size_t sub_block_bytes = std::size_t{1} << 19;
+  const auto J = std::clamp<std::int64_t>(
+      static_cast<std::int64_t>(sub_block_bytes / (N * sizeof(double))), 1, K);
+  const std::size_t subs = static_cast<std::size_t>((K + J - 1) / J);
+  const std::size_t FW = m.label_count() + 1;  // evidence factors of a sample: labels, ended
+  std::vector<double> block(static_cast<std::size_t>(J) * N), scale(static_cast<std::size_t>(J));
+  std::vector<double> factors(static_cast<std::size_t>(J) * FW);
+  std::vector<double> sub(subs > 1 ? subs * N : 0), sub_scale(subs, 1.0);
   std::vector<double> beta(N, 1.0), nb(N);
   double sb = 1;
   for (std::size_t bi = blocks; bi-- > 0;) {
     const std::int64_t b0 = static_cast<std::int64_t>(bi) * K, b1 = std::min(T, b0 + K);
-    std::copy(checkpoints + bi * N, checkpoints + (bi + 1) * N, block.begin());
-    scale[0] = checkpoint_scale[bi];
-    for (std::int64_t t = b0 + 1; t < b1; ++t) {
-      char c1 = 0, c2 = 0;
-      const std::size_t u = static_cast<std::size_t>(t - b0);
-      scale[u] = stream_forward_at(e, p, c, t, block.data() + (u - 1) * N, scale[u - 1],
-                                   block.data() + u * N, c1, c2);
+    const double* start = checkpoints + bi * N;
+    const std::size_t nsub = static_cast<std::size_t>((b1 - b0 + J - 1) / J);
+    if (nsub > 1) {
+      // Forward over the block up to its last sub-block's start, keeping each sub-block's first
+      // vector and scale.
+      std::copy(start, start + N, a.begin());
+      sa = checkpoint_scale[bi];
+      for (std::int64_t t = b0 + 1; t <= b0 + static_cast<std::int64_t>(nsub - 1) * J; ++t) {
+        char c1 = 0, c2 = 0;
+        sa = stream_forward_at(e, p, c, t, a.data(), sa, b.data(), c1, c2);
+        std::swap(a, b);
+        if ((t - b0) % J == 0) {
+          const auto at = static_cast<std::size_t>((t - b0) / J);
+          std::copy(a.begin(), a.end(), sub.begin() + static_cast<std::ptrdiff_t>(at * N));
+          sub_scale[at] = sa;
+        }
+      }
     }
-    for (std::int64_t t = b1 - 1; t >= b0; --t) {
-      const double* al = block.data() + static_cast<std::size_t>(t - b0) * N;
-      double* r = rows.data() + static_cast<std::size_t>(t) * W;
-      double z = 0;
-      for (std::size_t i = 0; i < m.label_count(); ++i) {
-        const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
-        const double s = dot(al + off, beta.data() + off, M);
-        r[i] = s;
-        z += s;
+    for (std::size_t sj = nsub; sj-- > 0;) {
+      const std::int64_t s0 = b0 + static_cast<std::int64_t>(sj) * J, s1 = std::min(b1, s0 + J);
+      const double* first = sj == 0 ? start : sub.data() + sj * N;
+      std::copy(first, first + N, block.begin());
+      scale[0] = sj == 0 ? checkpoint_scale[bi] : sub_scale[sj];
+      for (std::int64_t t = s0 + 1; t < s1; ++t) {
+        char c1 = 0, c2 = 0;
+        const std::size_t u = static_cast<std::size_t>(t - s0);
+        scale[u] = stream_forward_at(e, p, c, t, block.data() + (u - 1) * N, scale[u - 1],
+                                     block.data() + u * N, c1, c2);
+        // The backward step at t uses the same factors.
+        std::copy(p.f.begin(), p.f.end(), factors.begin() + static_cast<std::ptrdiff_t>(u * FW));
+        factors[u * FW + FW - 1] = p.f_end;
       }
-      r[W - 1] = al[m.ended()] * beta[m.ended()];
-      z += r[W - 1];
-      if (z > 0 && std::isfinite(z)) {
-        const double inv = 1 / z;
-        for (std::size_t i = 0; i < W; ++i) r[i] *= inv;
-      } else {
-        std::fill(r, r + W, 0.0);
+      for (std::int64_t t = s1 - 1; t >= s0; --t) {
+        const std::size_t u = static_cast<std::size_t>(t - s0);
+        const double* al = block.data() + u * N;
+        double* r = rows.data() + static_cast<std::size_t>(t) * W;
+        double z = 0;
+        for (std::size_t i = 0; i < m.label_count(); ++i) {
+          const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
+          const double s = dot(al + off, beta.data() + off, M);
+          r[i] = s;
+          z += s;
+        }
+        r[W - 1] = al[m.ended()] * beta[m.ended()];
+        z += r[W - 1];
+        if (z > 0 && std::isfinite(z)) {
+          const double inv = 1 / z;
+          for (std::size_t i = 0; i < W; ++i) r[i] *= inv;
+        } else {
+          std::fill(r, r + W, 0.0);
+        }
+        if (t == 0) break;
+        if (cut[static_cast<std::size_t>(t)]) {
+          std::fill(beta.begin(), beta.end(), 1.0);
+          sb = 1;
+          continue;
+        }
+        if (ignored[static_cast<std::size_t>(t)]) {
+          p.unit_factors();
+        } else if (u > 0) {
+          std::copy(factors.begin() + static_cast<std::ptrdiff_t>(u * FW),
+                    factors.begin() + static_cast<std::ptrdiff_t>(u * FW + FW - 1), p.f.begin());
+          p.f_end = factors[u * FW + FW - 1];
+        } else {
+          p.factors(e, t);
+        }
+        const double total = p.backward(beta.data(), sb, nb.data());
+        std::swap(beta, nb);
+        sb = total > 0 && std::isfinite(total) ? 1 / total : 1;
       }
-      if (t == 0) break;
-      if (cut[static_cast<std::size_t>(t)]) {
-        std::fill(beta.begin(), beta.end(), 1.0);
-        sb = 1;
-        continue;
-      }
-      if (ignored[static_cast<std::size_t>(t)])
-        p.unit_factors();
-      else
-        p.factors(e, t);
-      const double total = p.backward(beta.data(), sb, nb.data());
-      std::swap(beta, nb);
-      sb = total > 0 && std::isfinite(total) ? 1 / total : 1;
     }
   }
 }

@@ -183,6 +183,51 @@ TEST(FilterRecognition, SingleStreamSmoothingEqualsBruteForcePosterior) {
   }
 }
 
+// Long durations (about 4 500 (label, run length) states): the per-stream smoothing walks each
+// checkpoint block back in sub-blocks that fit in the cache (three per block here), recomputing
+// their forward vectors; it must agree with the sparse-chain smoothing of exact mode, with and
+// without the filter's own checkpoints.
+TEST(FilterRecognition, SingleStreamSmoothingInSubBlocksEqualsTheSparseChainSmoothing) {
+  std::mt19937_64 rng(81);
+  stream_spec sp;
+  sp.labels = 3;
+  sp.min_lo = 1;
+  sp.min_hi = 2;
+  sp.end_weight = 0.1;
+  auto t = random_tables(rng, {sp});
+  for (int l : t.streams[0].labels) {
+    auto& d = t.labels[static_cast<std::size_t>(l)].duration;
+    d.min = 1;
+    d.max = 1500;
+    d.pmf = random_simplex(rng, 1500);
+    derive_duration(d);
+  }
+  const int T = 900;  // blocks of 30 samples
+  auto ev = random_evidence(rng, t, T, 1.5);
+  for (auto& row : ev)
+    for (double& x : row) x += 3;
+  filter_options exact;
+  exact.mode = filter_mode::exact;
+  filter fe(t, exact);
+  ASSERT_GT(fe.product_state_count(), 4000u);
+  for (const auto& row : ev) fe.step(row);
+  const auto ref = smooth(fe);
+  ASSERT_EQ(ref.streams[0].size(), static_cast<std::size_t>(T) * 4);
+  for (bool kept : {true, false}) {
+    filter_options o;
+    o.history = T;
+    o.smoothing_checkpoints = kept;
+    filter f(t, o);
+    for (const auto& row : ev) f.step(row);
+    const auto sm = smooth(f);
+    ASSERT_EQ(sm.streams[0].size(), ref.streams[0].size());
+    double worst = 0;
+    for (std::size_t k = 0; k < ref.streams[0].size(); ++k)
+      worst = std::max(worst, std::abs(sm.streams[0][k] - ref.streams[0][k]));
+    EXPECT_LT(worst, 1e-9) << (kept ? "with" : "without") << " the filter's checkpoints";
+  }
+}
+
 namespace {
 
 // Rolls the single-stream chain out from (label position i, run r) until the segment ends;
