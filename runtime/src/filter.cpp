@@ -95,6 +95,7 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
     e.s_g.resize(S);
     e.s_q.resize(S);
     e.s_inv_c.resize(S);
+    e.s_unit_g.resize(S);
     e.s_f.resize(S);
     e.s_scale.assign(S, 1.0);
     e.s_label_mass.resize(S);
@@ -129,6 +130,7 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
       e.s_g[s].assign(m.states, 0.0);
       e.s_q[s].assign(m.states, 0.0);
       e.s_inv_c[s].assign(L, 0.0);
+      e.s_unit_g[s].assign(L, 0);
       e.s_f[s].assign(L, 0.0);
       e.s_label_mass[s].assign(L, 0.0);
       e.s_f_saved[s].assign(L, 0.0);
@@ -146,6 +148,9 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
             e.s_q[s][j] = h / W;
           }
         }
+        const double* gi = e.s_g[s].data() + m.offset[i];
+        e.s_unit_g[s][i] =
+            std::all_of(gi, gi + (m.max_run[i] - 1), [](double g) { return g == 1.0; }) ? 1 : 0;
       }
     }
     // Factorised: the survival Z_t comes from a second mean-field recursion with zero evidence,
@@ -577,42 +582,51 @@ inline void store2(double* p, v2d v) {
   std::memcpy(p, &v, sizeof v);
 }
 
+// x = a[k] g[k] (a[k] itself where g = 1: unit), out[k] = x c for k < n; returns the sum of x,
+// with four two-double accumulators (element k in accumulator (k mod 8) / 2).
+template <bool unit>
+inline double continue_sum(const double* __restrict a, const double* __restrict g, double c,
+                           double* __restrict out, std::size_t n) {
+  const v2d cv = {c, c};
+  v2d G0 = {0, 0}, G1 = {0, 0}, G2 = {0, 0}, G3 = {0, 0};
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const v2d x0 = unit ? load2(a + k) : load2(a + k) * load2(g + k);
+    const v2d x1 = unit ? load2(a + k + 2) : load2(a + k + 2) * load2(g + k + 2);
+    const v2d x2 = unit ? load2(a + k + 4) : load2(a + k + 4) * load2(g + k + 4);
+    const v2d x3 = unit ? load2(a + k + 6) : load2(a + k + 6) * load2(g + k + 6);
+    store2(out + k, x0 * cv);
+    store2(out + k + 2, x1 * cv);
+    store2(out + k + 4, x2 * cv);
+    store2(out + k + 6, x3 * cv);
+    G0 += x0;
+    G1 += x1;
+    G2 += x2;
+    G3 += x3;
+  }
+  const v2d Gv = (G0 + G1) + (G2 + G3);
+  double G = Gv[0] + Gv[1];
+  for (; k < n; ++k) {
+    const double x = unit ? a[k] : a[k] * g[k];
+    out[k] = x * c;
+    G += x;
+  }
+  return G;
+}
+
 double fused_step(const stream_model& m, const std::vector<double>& psi_next, const double* g,
-                  const double* inv_c, const double* f, double f_end, double scale, const double* a,
-                  double* out, double* end_mass, double* label_mass) {
+                  const char* unit_g, const double* inv_c, const double* f, double f_end,
+                  double scale, const double* a, double* out, double* end_mass,
+                  double* label_mass) {
   const std::size_t L = m.label_count();
   double total = 0, to_end = 0;
   for (std::size_t i = 0; i < L; ++i) {
     const std::size_t off = m.offset[i];
     const std::size_t M = static_cast<std::size_t>(m.max_run[i]);
-    const double* __restrict ai = a + off;
-    const double* __restrict gi = g + off;
-    double* __restrict oi = out + off + 1;
     const double cf = f[i] * scale;
-    const v2d cfv = {cf, cf};
-    v2d G0 = {0, 0}, G1 = {0, 0}, G2 = {0, 0}, G3 = {0, 0};
-    std::size_t k = 0;
     // r = max (k = M - 1) has g = 0: all of its mass ends.
-    for (; k + 8 < M; k += 8) {
-      const v2d x0 = load2(ai + k) * load2(gi + k), x1 = load2(ai + k + 2) * load2(gi + k + 2);
-      const v2d x2 = load2(ai + k + 4) * load2(gi + k + 4),
-                x3 = load2(ai + k + 6) * load2(gi + k + 6);
-      store2(oi + k, x0 * cfv);
-      store2(oi + k + 2, x1 * cfv);
-      store2(oi + k + 4, x2 * cfv);
-      store2(oi + k + 6, x3 * cfv);
-      G0 += x0;
-      G1 += x1;
-      G2 += x2;
-      G3 += x3;
-    }
-    const v2d Gv = (G0 + G1) + (G2 + G3);
-    double G = Gv[0] + Gv[1];
-    for (; k + 1 < M; ++k) {
-      const double x = ai[k] * gi[k];
-      oi[k] = x * cf;
-      G += x;
-    }
+    const double G = unit_g[i] ? continue_sum<true>(a + off, g + off, cf, out + off + 1, M - 1)
+                               : continue_sum<false>(a + off, g + off, cf, out + off + 1, M - 1);
     // The label's mass A (kept from the previous step) minus what continues is what ends.
     const double A = label_mass[i];
     label_mass[i] = G * cf;
@@ -813,7 +827,8 @@ bool engine_step_inner(engine& e, std::span<const double> ll) {
           auto& f = e.s_f[s];
           for (std::size_t i = 0; i < m.label_count(); ++i)
             f[i] = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift);
-          total = fused_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_inv_c[s].data(), f.data(),
+          total = fused_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_unit_g[s].data(),
+                             e.s_inv_c[s].data(), f.data(),
                              std::exp(-shift), e.s_scale[s], a.data(), e.s_next[s].data(),
                              e.s_end_mass[s].data(), e.s_label_mass[s].data());
         }

@@ -113,6 +113,9 @@ struct engine {
   // Same-stream factors: c_i = sum_n p(n|i) psi(i, n, meets) + p(end|i) (x cross factors).
   std::vector<std::vector<double>> s_g, s_q;  // single-stream kernel: (1 - h) / W, h / W
   std::vector<std::vector<double>> s_inv_c;   // per label 1 / c_i (0 where c_i = 0)
+  // Per label: g = 1 at every run length below the longest (no hazard before it, as with a
+  // fixed duration); the kernels then skip reading g, a x 1 being a.
+  std::vector<std::vector<char>> s_unit_g;
   std::vector<std::vector<double>> s_f;       // per label evidence factor of the current step
   std::vector<std::vector<double>> s_label_mass, s_f_saved;  // per label mass of s_alpha
   std::vector<double> s_scale;                  // s_alpha[s] * s_scale[s] is the normalised belief

@@ -313,16 +313,18 @@ inline double hsum(v2d a, v2d b, v2d c, v2d d) {
   return s[0] + s[1];
 }
 
-// out[k] = a[k] g[k] c for k < n; returns the sum of out.
+// out[k] = a[k] g[k] c for k < n; returns the sum of out. With unit (g = 1 throughout) g is not
+// read: a x 1 is a.
+template <bool unit = false>
 inline double scale_store_sum(const double* __restrict a, const double* __restrict g, double c,
                               double* __restrict out, std::size_t n) {
   const v2d cv = {c, c};
   v2d s0 = {0, 0}, s1 = s0, s2 = s0, s3 = s0;
+  const auto ag = [a, g](std::size_t k) { return unit ? load2(a + k) : load2(a + k) * load2(g + k); };
   std::size_t k = 0;
   for (; k + 8 <= n; k += 8) {
-    const v2d x0 = load2(a + k) * load2(g + k) * cv, x1 = load2(a + k + 2) * load2(g + k + 2) * cv;
-    const v2d x2 = load2(a + k + 4) * load2(g + k + 4) * cv,
-              x3 = load2(a + k + 6) * load2(g + k + 6) * cv;
+    const v2d x0 = ag(k) * cv, x1 = ag(k + 2) * cv;
+    const v2d x2 = ag(k + 4) * cv, x3 = ag(k + 6) * cv;
     store2(out + k, x0);
     store2(out + k + 2, x1);
     store2(out + k + 4, x2);
@@ -333,7 +335,7 @@ inline double scale_store_sum(const double* __restrict a, const double* __restri
     s3 += x3;
   }
   double s = hsum(s0, s1, s2, s3);
-  for (; k < n; ++k) s += (out[k] = a[k] * g[k] * c);
+  for (; k < n; ++k) s += (out[k] = (unit ? a[k] : a[k] * g[k]) * c);
   return s;
 }
 
@@ -393,6 +395,7 @@ struct stream_pass {
   const double* psi;  // L x (L + 1)
   std::vector<double> f, ending;  // per label: evidence factor, ending mass / backward sum
   std::vector<std::size_t> first_end;  // per label: the first r - 1 with q > 0 (M - 1 at most)
+  const std::vector<char>& unit_g;     // per label: g = 1 below the longest run
   double f_end = 1;
 
   stream_pass(const engine& e, std::size_t k)
@@ -402,7 +405,8 @@ struct stream_pass {
         psi(e.s_psi_next[k].data()),
         f(e.streams[k].label_count()),
         ending(e.streams[k].label_count()),
-        first_end(e.streams[k].label_count()) {
+        first_end(e.streams[k].label_count()),
+        unit_g(e.s_unit_g[k]) {
     for (std::size_t i = 0; i < m.label_count(); ++i) {
       std::size_t r = 0;
       const std::size_t M = static_cast<std::size_t>(m.max_run[i]);
@@ -438,7 +442,8 @@ struct stream_pass {
       double* __restrict o = out + off + 1;
       const double cf = f[i] * scale;
       // r = max (k = M - 1) has g = 0; q = 0 below the first run length that may end.
-      const double sum = scale_store_sum(a, gi, cf, o, M - 1);
+      const double sum = unit_g[i] ? scale_store_sum<true>(a, gi, cf, o, M - 1)
+                                   : scale_store_sum(a, gi, cf, o, M - 1);
       const std::size_t q0 = first_end[i];
       ending[i] = dot(a + q0, qi + q0, M - q0) * scale;
       total += sum;
@@ -476,7 +481,9 @@ struct stream_pass {
       double* __restrict o = nb + off;
       const double cf = f[i] * scale, B = ending[i];
       const std::size_t q0 = std::min(first_end[i], M - 1);
-      double sum = scale_store_sum(gi, bi, cf, o, q0);
+      // g x b = b where g = 1 (the same as b x g).
+      double sum = unit_g[i] ? scale_store_sum<true>(bi, gi, cf, o, q0)
+                             : scale_store_sum(gi, bi, cf, o, q0);
       sum += back_store_sum(gi + q0, bi + q0, qi + q0, cf, B, o + q0, M - 1 - q0);
       const double x = qi[M - 1] * B;
       o[M - 1] = x;

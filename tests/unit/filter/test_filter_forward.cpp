@@ -141,6 +141,33 @@ TEST(FilterForward, MatchesNaiveForwardOnRandomSingleStreamModels) {
   }
 }
 
+// Fixed durations (no hazard below the longest run: the kernels skip reading g there), alone and
+// mixed with spread ones, long enough for the unrolled loops.
+TEST(FilterForward, MatchesNaiveForwardWithFixedDurations) {
+  std::mt19937_64 rng(17);
+  for (int trial = 0; trial < 4; ++trial) {
+    stream_spec sp;
+    sp.labels = 3 + trial;
+    sp.min_lo = 2;
+    sp.min_hi = 21;
+    sp.extra = 0;
+    sp.end_weight = trial % 2 == 0 ? 0.1 : 0.0;
+    auto t = random_tables(rng, {sp});
+    if (trial >= 2) {
+      auto& d = t.labels[static_cast<std::size_t>(t.streams[0].labels[0])].duration;
+      d.min = 3;
+      d.max = 19;
+      d.pmf = random_simplex(rng, 17);
+      derive_duration(d);
+    }
+    auto ev = random_evidence(rng, t, 70, 1.0);
+    for (auto& row : ev)
+      for (double& x : row) x += 3;
+    SCOPED_TRACE(trial);
+    compare(t, ev, filter_mode::automatic);
+  }
+}
+
 TEST(FilterForward, SoftAndHardSameStreamRulesAndDeadEnds) {
   std::mt19937_64 rng(11);
   for (int trial = 0; trial < 8; ++trial) {

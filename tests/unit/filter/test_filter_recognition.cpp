@@ -228,6 +228,43 @@ TEST(FilterRecognition, SingleStreamSmoothingInSubBlocksEqualsTheSparseChainSmoo
   }
 }
 
+// Fixed durations (the kernels skip g where it is 1): the per-stream smoothing agrees with the
+// sparse-chain smoothing of exact mode.
+TEST(FilterRecognition, SingleStreamSmoothingWithFixedDurationsEqualsTheSparseChainSmoothing) {
+  std::mt19937_64 rng(82);
+  stream_spec sp;
+  sp.labels = 5;
+  sp.min_lo = 9;
+  sp.min_hi = 30;
+  sp.extra = 0;
+  sp.end_weight = 0.05;
+  auto t = random_tables(rng, {sp});
+  auto& d = t.labels[static_cast<std::size_t>(t.streams[0].labels[1])].duration;
+  d.min = 4;
+  d.max = 25;
+  d.pmf = random_simplex(rng, 22);
+  derive_duration(d);
+  const int T = 300;
+  auto ev = random_evidence(rng, t, T, 1.0);
+  for (auto& row : ev)
+    for (double& x : row) x += 3;
+  filter_options exact;
+  exact.mode = filter_mode::exact;
+  filter fe(t, exact);
+  for (const auto& row : ev) fe.step(row);
+  const auto ref = smooth(fe);
+  filter_options o;
+  o.history = T;
+  o.smoothing_checkpoints = true;
+  filter f(t, o);
+  for (const auto& row : ev) f.step(row);
+  const auto sm = smooth(f);
+  ASSERT_EQ(sm.streams[0].size(), static_cast<std::size_t>(T) * 6);
+  ASSERT_EQ(ref.streams[0].size(), sm.streams[0].size());
+  for (std::size_t k = 0; k < sm.streams[0].size(); ++k)
+    EXPECT_NEAR(sm.streams[0][k], ref.streams[0][k], 1e-9) << k;
+}
+
 namespace {
 
 // Rolls the single-stream chain out from (label position i, run r) until the segment ends;
