@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "filter_detail.hpp"
 #include "maherp/runtime/sampler.hpp"
@@ -284,6 +285,11 @@ void setup_composite_projection(engine& e) {
           }
         }
       }
+      p.unit_v = true;
+      for (const auto& [off, n] : p.ranges)
+        p.unit_v = p.unit_v && std::all_of(p.v.begin() + static_cast<std::ptrdiff_t>(off),
+                                           p.v.begin() + static_cast<std::ptrdiff_t>(off + n),
+                                           [](double x) { return x == 1.0; });
       e.comp_projection[ci].push_back(std::move(p));
     }
   }
@@ -301,6 +307,68 @@ double dot_range(const double* a, const double* b, std::size_t n) {
   }
   for (; k < n; ++k) s0 += a[k] * b[k];
   return (s0 + s1) + (s2 + s3);
+}
+
+// dot_range of C ranges (offset, length) of a and b at once, the same numbers: each keeps its
+// four sums (element k in sum k mod 4, here two lanes of two two-double vectors), and the
+// ranges' independent sums overlap in the pipeline instead of waiting on one another.
+using v2d = double __attribute__((vector_size(16)));
+inline v2d load2(const double* p) {
+  v2d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+template <int C, bool unit>
+void dot_ranges(const double* a, const double* b,
+                const std::pair<std::size_t, std::size_t>* ranges, double* out) {
+  v2d lo[C], hi[C];  // (s0, s1) and (s2, s3) of each range
+  std::size_t common = ranges[0].second;
+  for (int j = 0; j < C; ++j) {
+    lo[j] = v2d{0, 0};
+    hi[j] = v2d{0, 0};
+    common = std::min(common, ranges[j].second);
+  }
+  common = common / 4 * 4;
+  for (std::size_t k = 0; k < common; k += 4)
+    for (int j = 0; j < C; ++j) {
+      const double* x = a + ranges[j].first + k;
+      const double* y = b + ranges[j].first + k;
+      lo[j] += unit ? load2(x) : load2(x) * load2(y);
+      hi[j] += unit ? load2(x + 2) : load2(x + 2) * load2(y + 2);
+    }
+  for (int j = 0; j < C; ++j) {
+    const double* x = a + ranges[j].first;
+    const double* y = b + ranges[j].first;
+    const std::size_t n = ranges[j].second;
+    std::size_t k = common;
+    for (; k + 4 <= n; k += 4) {
+      lo[j] += unit ? load2(x + k) : load2(x + k) * load2(y + k);
+      hi[j] += unit ? load2(x + k + 2) : load2(x + k + 2) * load2(y + k + 2);
+    }
+    double s0 = lo[j][0];
+    for (; k < n; ++k) s0 += unit ? x[k] : x[k] * y[k];
+    out[j] = (s0 + lo[j][1]) + (hi[j][0] + hi[j][1]);
+  }
+}
+
+// sum over the ranges, in their order, of dot_range(a + offset, b + offset, length); unit: b = 1
+// over every range.
+template <bool unit>
+double sum_of_dots(const double* a, const double* b,
+                   const std::vector<std::pair<std::size_t, std::size_t>>& ranges) {
+  double num = 0, d[4];
+  for (std::size_t r = 0; r < ranges.size(); r += 4) {
+    const std::size_t n = std::min<std::size_t>(4, ranges.size() - r);
+    switch (n) {
+      case 4: dot_ranges<4, unit>(a, b, ranges.data() + r, d); break;
+      case 3: dot_ranges<3, unit>(a, b, ranges.data() + r, d); break;
+      case 2: dot_ranges<2, unit>(a, b, ranges.data() + r, d); break;
+      default: dot_ranges<1, unit>(a, b, ranges.data() + r, d); break;
+    }
+    for (std::size_t j = 0; j < n; ++j) num += d[j];
+  }
+  return num;
 }
 }  // namespace
 
@@ -325,7 +393,8 @@ void composite_projection(engine& e) {
       const double* a = e.product ? e.alpha.data() : e.s_alpha[s].data();
       const double scale = e.product ? 1.0 : e.s_scale[s];
       double num = 0;
-      for (const auto& [off, n] : p.ranges) num += dot_range(a + off, p.v.data() + off, n);
+      num += p.unit_v ? sum_of_dots<true>(a, p.v.data(), p.ranges)
+                      : sum_of_dots<false>(a, p.v.data(), p.ranges);
       num *= scale;
       if (p.dead_ends) {
         const double den = dot_range(a, p.u.data(), p.u.size()) * scale;

@@ -145,6 +145,7 @@ struct engine {
     std::vector<double> v, u;  // over the chain's states (per-stream mode: the stream's)
     std::vector<std::pair<std::size_t, std::size_t>> ranges;  // (offset, length) where v > 0
     bool dead_ends = false;                                    // u < 1 somewhere
+    bool unit_v = false;  // v = 1 over every range: the dots skip reading it (a x 1 is a)
   };
   std::vector<std::vector<projection>> comp_projection;  // per composite
   std::vector<std::vector<double>> comp_projected;       // per level over its labels

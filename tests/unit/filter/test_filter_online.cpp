@@ -55,7 +55,7 @@ std::vector<std::vector<double>> with_future(std::vector<std::vector<double>> ev
 
 TEST(FilterProjectedComposites, SingleSlotEqualsBruteForceOverTheCompletedTimeline) {
   std::mt19937_64 rng(91);
-  for (int variant = 0; variant < 3; ++variant) {
+  for (int variant = 0; variant < 4; ++variant) {
     stream_spec sp;
     sp.labels = 3;
     sp.min_lo = 1;
@@ -63,9 +63,10 @@ TEST(FilterProjectedComposites, SingleSlotEqualsBruteForceOverTheCompletedTimeli
     sp.extra = 3;
     sp.end_weight = variant == 2 ? 0.2 : 0.0;
     auto t = random_tables(rng, {sp});
-    // Hull bounds narrower than the labels' supports, so that completion matters.
+    // Hull bounds narrower than the labels' supports, so that completion matters; in variant 3
+    // wider (every instance in progress completes: the projection weights are all 1).
     add_composite(t, "busy", {{t.streams[0].labels[0], t.streams[0].labels[1]}}, {equals_mask},
-                  2, 3);
+                  variant == 3 ? 1 : 2, variant == 3 ? 100 : 3);
     const int T = 5;
     auto ev = random_evidence(rng, t, T, 1.0);
     // Where the stream may end, scores around 0 keep the labels as likely as `ended`.
@@ -83,7 +84,7 @@ TEST(FilterProjectedComposites, SingleSlotEqualsBruteForceOverTheCompletedTimeli
     EXPECT_NEAR(f.composite_projected(1)[0], ref, 1e-9);
     EXPECT_GT(ref, 0.01);
     // Not the belief in instances as they stand (the case tells the two apart).
-    EXPECT_GT(std::abs(f.composite_active(1)[0] - ref), 1e-3);
+    if (variant != 3) EXPECT_GT(std::abs(f.composite_active(1)[0] - ref), 1e-3);
   }
 }
 
