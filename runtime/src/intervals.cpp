@@ -293,20 +293,22 @@ void validate_into(const intervals_file& file, problem_sink& sink) {
     if (b.start + static_cast<std::int64_t>(rows) > intervals_max_sample) {
       sink.add(child(at, "values"), "the rows run past the largest sample index");
     }
+    // A row's location is spelled out only for a problem (the rows may number millions).
+    const std::string values_at = child(at, "values");
     for (std::size_t r = 0; r < rows && !sink.full(); ++r) {
-      std::string row_at = child(child(at, "values"), r);
+      const auto row_at = [&values_at, r] { return child(values_at, r); };
       double sum = 0.0;
       bool row_ok = true;
       for (std::size_t c = 0; c < b.labels.size(); ++c) {
         double x = b.at(r, c);
         if (!(x >= 0.0 && x <= 1.0)) {
-          sink.add(child(row_at, c), fmt::format("{} is not a probability in [0, 1]", x));
+          sink.add(child(row_at(), c), fmt::format("{} is not a probability in [0, 1]", x));
           row_ok = false;
         }
         sum += x;
       }
       if (row_ok && !(std::abs(sum - 1.0) <= beliefs_row_sum_tolerance)) {
-        sink.add(row_at, fmt::format("the row sums to {:.6g}, not 1 (tolerance {})", sum,
+        sink.add(row_at(), fmt::format("the row sums to {:.6g}, not 1 (tolerance {})", sum,
                                      beliefs_row_sum_tolerance));
       }
     }
