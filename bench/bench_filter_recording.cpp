@@ -10,6 +10,7 @@
 #include "maherp/compiler/lower.hpp"
 #include "maherp/runtime/evidence.hpp"
 #include "maherp/runtime/filter.hpp"
+#include "maherp/runtime/recognition_file.hpp"
 #include "maherp/runtime/sampler.hpp"
 
 namespace {
@@ -87,5 +88,63 @@ void bm_reaching_recording(benchmark::State& state, bool read_beliefs) {
 }
 BENCHMARK_CAPTURE(bm_reaching_recording, beliefs, true)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK_CAPTURE(bm_reaching_recording, step_only, false)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// `maherp filter`'s reading: the recording's evidence CSV (27 MB, as `maherp sample --evidence`
+// writes it) parsed and checked.
+void bm_reaching_evidence_parse(benchmark::State& state) {
+  const auto& rec = reaching();
+  if (rec.e.samples() != samples) {
+    state.SkipWithError("the reaching task did not compile or sample");
+    return;
+  }
+  const std::string csv = r::write_evidence(rec.t, rec.e);
+  for (auto _ : state) {
+    auto read = r::parse_evidence(csv, rec.t);
+    if (!read.evidence) state.SkipWithError("the evidence did not parse");
+    benchmark::DoNotOptimize(read.evidence);
+  }
+  state.counters["bytes"] = static_cast<double>(csv.size());
+}
+BENCHMARK(bm_reaching_evidence_parse)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// `maherp filter`'s writing: the intervals file of the whole recording (tracks and belief
+// blocks, 24 MB of JSON) as text.
+void bm_reaching_write_recognition(benchmark::State& state) {
+  const auto& rec = reaching();
+  if (rec.e.samples() != samples) {
+    state.SkipWithError("the reaching task did not compile or sample");
+    return;
+  }
+  static const r::recognition_result res = [&] {
+    r::recognition_options o;
+    o.horizon = 250;
+    return r::run_recognition(rec.t, rec.e, o);
+  }();
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const std::string text = r::write_recognition(rec.t, res.file, res.contradiction_notes);
+    bytes = text.size();
+    benchmark::DoNotOptimize(text.data());
+  }
+  state.counters["bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(bm_reaching_write_recognition)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The whole recognition of the recording as `maherp filter` runs it (stepping, belief strips,
+// MAP segmentation with its smoothed confidences, prediction), without the files.
+void bm_reaching_recording_recognition(benchmark::State& state) {
+  const auto& rec = reaching();
+  if (rec.e.samples() != samples) {
+    state.SkipWithError("the reaching task did not compile or sample");
+    return;
+  }
+  r::recognition_options o;
+  o.horizon = 250;
+  for (auto _ : state) {
+    auto res = r::run_recognition(rec.t, rec.e, o);
+    benchmark::DoNotOptimize(res.log_evidence);
+  }
+}
+BENCHMARK(bm_reaching_recording_recognition)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace

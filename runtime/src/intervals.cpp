@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <set>
 #include <tuple>
 #include <unordered_map>
 #include <unordered_set>
+#include <vector>
 
 #include "maherp/runtime/detail/json_reader.hpp"
 #include "maherp/runtime/read_file.hpp"
@@ -328,22 +330,16 @@ std::string dump_stream(const std::optional<std::string>& s) {
 // A double appended as dump(json(x)) writes it (Grisu2 through nlohmann's own to_chars, "null"
 // when not finite), without building a json value and a string per number: the belief blocks
 // hold millions of them.
-void append_number(std::string& out, double x) {
-  if (!std::isfinite(x)) {
-    out += "null";
-    return;
-  }
-  if (x == 0 && !std::signbit(x)) {
-    out += "0.0";
-    return;
-  }
-  if (x == 1) {
-    out += "1.0";
-    return;
-  }
-  char buffer[64];
-  const char* end = nlohmann::detail::to_chars(buffer, buffer + sizeof buffer, x);
-  out.append(buffer, static_cast<std::size_t>(end - buffer));
+// Writes at p (at least 32 bytes free); returns the end.
+char* write_number(char* p, double x) {
+  const auto put = [p](const char* text, std::size_t n) {
+    std::memcpy(p, text, n);
+    return p + n;
+  };
+  if (!std::isfinite(x)) return put("null", 4);
+  if (x == 0 && !std::signbit(x)) return put("0.0", 3);
+  if (x == 1) return put("1.0", 3);
+  return nlohmann::detail::to_chars(p, p + 32, x);
 }
 
 }  // namespace
@@ -424,20 +420,29 @@ std::string write_intervals(const intervals_file& file) {
     out += indent + "  \"values\": [";
     const std::size_t rows = b.rows();
     const std::string row_open = indent + "    [";
+    // At most 24 bytes a number ("-2.2250738585072014e-308") and 2 for its separator.
+    std::vector<char> line(row_open.size() + 8 + b.labels.size() * 26 + 32);
     for (std::size_t r = 0; r < rows; ++r) {
-      out += r ? ",\n" : "\n";
-      out += row_open;
+      // The row is formatted in `line`, then appended at once.
+      char* p = line.data();
+      if (r) *p++ = ',';
+      *p++ = '\n';
+      p = std::copy(row_open.begin(), row_open.end(), p);
       for (std::size_t c = 0; c < b.labels.size(); ++c) {
-        if (c) out += ", ";
-        append_number(out, b.at(r, c));
+        if (c) {
+          *p++ = ',';
+          *p++ = ' ';
+        }
+        p = write_number(p, b.at(r, c));
       }
-      out += "]";
+      *p++ = ']';
+      out.append(line.data(), static_cast<std::size_t>(p - line.data()));
     }
     out += rows ? "\n" + indent + "  ]\n" : "]\n";
     out += indent + "}";
   };
   // At most 26 bytes a number and its separator, reserved at once (pages never written to are
-  // not touched): the belief rows are then written without reallocating.
+  // not touched): the belief rows are then appended without reallocating.
   std::size_t reserve = out.size() + 64;
   for (const auto& b : file.belief_sets)
     reserve += 256 + b.rows() * (b.labels.size() * 26 + 16);

@@ -2,6 +2,12 @@
 // needed, read back equal; version-1 files still read.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
+#include <cstring>
+#include <limits>
+#include <random>
+
 #include "maherp/runtime/intervals.hpp"
 
 namespace rt = maherp::runtime;
@@ -97,4 +103,66 @@ TEST(intervals_v2, two_blocks_for_one_level_are_refused) {
   ASSERT_FALSE(p.empty());
   EXPECT_NE(p.front().reason.find("a second beliefs entry for track 'inferred' and level 1"),
             std::string::npos);
+}
+
+// The belief rows are written without a json value per number: every number must read as
+// nlohmann's dump of it (shortest round trip, ".0" on whole numbers, "null" where not finite),
+// over special values and random bit patterns of every exponent.
+TEST(intervals_v2, belief_numbers_are_written_as_nlohmann_dumps_them) {
+  std::vector<double> values = {0.0,
+                                -0.0,
+                                1.0,
+                                -1.0,
+                                0.5,
+                                0.1,
+                                1.0 / 3.0,
+                                1e-300,
+                                5e-324,
+                                2.2250738585072014e-308,
+                                -1.7976931348623157e308,
+                                1e15,
+                                1e16,
+                                123456789012345680000.0,
+                                1e-5,
+                                1e-4,
+                                0.9999999999999999,
+                                std::numeric_limits<double>::quiet_NaN(),
+                                std::numeric_limits<double>::infinity(),
+                                -std::numeric_limits<double>::infinity()};
+  std::mt19937_64 rng(5);
+  while (values.size() < 3000) {
+    const std::uint64_t bits = rng();
+    double x;
+    std::memcpy(&x, &bits, sizeof x);
+    values.push_back(x);
+  }
+  rt::intervals_file f;
+  f.task = "numbers";
+  f.dt = 0.1;
+  f.tracks.push_back({"inferred", {}});
+  f.belief_sets.push_back({"inferred", "hand", {"a", "b", "c", "d", "e"}, 0, values});
+  const std::string text = rt::write_intervals(f);
+  // The rows, in order: each "[x, y, ...]" line after "values".
+  std::vector<std::string> rows;
+  std::size_t at = text.find("\"values\": [");
+  ASSERT_NE(at, std::string::npos);
+  at = text.find('\n', at);
+  while (at != std::string::npos && at + 1 < text.size()) {
+    const std::size_t end = text.find('\n', at + 1);
+    const std::string line = text.substr(at + 1, end == std::string::npos ? std::string::npos
+                                                                          : end - at - 1);
+    const std::size_t open = line.find_first_not_of(' ');
+    if (open == std::string::npos || line[open] != '[') break;
+    rows.push_back(line.substr(open + 1, line.rfind(']') - open - 1));
+    at = end;
+  }
+  ASSERT_EQ(rows.size(), values.size() / 5);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    std::string expected;
+    for (std::size_t c = 0; c < 5; ++c) {
+      if (c) expected += ", ";
+      expected += nlohmann::json(values[r * 5 + c]).dump();
+    }
+    EXPECT_EQ(rows[r], expected) << "row " << r;
+  }
 }
