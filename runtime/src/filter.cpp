@@ -827,10 +827,10 @@ bool engine_step_inner(engine& e, std::span<const double> ll) {
           auto& f = e.s_f[s];
           for (std::size_t i = 0; i < m.label_count(); ++i)
             f[i] = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift);
-          total = fused_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_unit_g[s].data(),
-                             e.s_inv_c[s].data(), f.data(),
-                             std::exp(-shift), e.s_scale[s], a.data(), e.s_next[s].data(),
-                             e.s_end_mass[s].data(), e.s_label_mass[s].data());
+          total =
+              fused_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_unit_g[s].data(),
+                         e.s_inv_c[s].data(), f.data(), std::exp(-shift), e.s_scale[s], a.data(),
+                         e.s_next[s].data(), e.s_end_mass[s].data(), e.s_label_mass[s].data());
         }
         if (e.s_dead_ends) {
           fast_step(m, e.s_psi_next[s], e.s_g[s].data(), e.s_q[s].data(), e.s_z[s].data(),

@@ -320,8 +320,8 @@ inline v2d load2(const double* p) {
 }
 
 template <int C, bool unit>
-void dot_ranges(const double* a, const double* b,
-                const std::pair<std::size_t, std::size_t>* ranges, double* out) {
+void dot_ranges(const double* a, const double* b, const std::pair<std::size_t, std::size_t>* ranges,
+                double* out) {
   v2d lo[C], hi[C];  // (s0, s1) and (s2, s3) of each range
   std::size_t common = ranges[0].second;
   for (int j = 0; j < C; ++j) {
@@ -361,10 +361,18 @@ double sum_of_dots(const double* a, const double* b,
   for (std::size_t r = 0; r < ranges.size(); r += 4) {
     const std::size_t n = std::min<std::size_t>(4, ranges.size() - r);
     switch (n) {
-      case 4: dot_ranges<4, unit>(a, b, ranges.data() + r, d); break;
-      case 3: dot_ranges<3, unit>(a, b, ranges.data() + r, d); break;
-      case 2: dot_ranges<2, unit>(a, b, ranges.data() + r, d); break;
-      default: dot_ranges<1, unit>(a, b, ranges.data() + r, d); break;
+      case 4:
+        dot_ranges<4, unit>(a, b, ranges.data() + r, d);
+        break;
+      case 3:
+        dot_ranges<3, unit>(a, b, ranges.data() + r, d);
+        break;
+      case 2:
+        dot_ranges<2, unit>(a, b, ranges.data() + r, d);
+        break;
+      default:
+        dot_ranges<1, unit>(a, b, ranges.data() + r, d);
+        break;
     }
     for (std::size_t j = 0; j < n; ++j) num += d[j];
   }

@@ -113,9 +113,6 @@ struct engine {
   // Same-stream factors: c_i = sum_n p(n|i) psi(i, n, meets) + p(end|i) (x cross factors).
   std::vector<std::vector<double>> s_g, s_q;  // single-stream kernel: (1 - h) / W, h / W
   std::vector<std::vector<double>> s_inv_c;   // per label 1 / c_i (0 where c_i = 0)
-  // Per label: g = 1 at every run length below the longest (no hazard before it, as with a
-  // fixed duration); the kernels then skip reading g, a x 1 being a.
-  std::vector<std::vector<char>> s_unit_g;
   std::vector<std::vector<double>> s_f;       // per label evidence factor of the current step
   std::vector<std::vector<double>> s_label_mass, s_f_saved;  // per label mass of s_alpha
   std::vector<double> s_scale;                  // s_alpha[s] * s_scale[s] is the normalised belief
@@ -124,6 +121,9 @@ struct engine {
   std::vector<std::vector<double>> s_cont, s_endw;  // per local state: cross factors (factorised)
   std::vector<std::vector<double>> s_newf;          // per label: cross factor on new segments
   std::vector<std::vector<double>> s_end_mass;      // per label: mass of ending segments
+  // Per label: g = 1 at every run length below the longest (no hazard before it, as with a
+  // fixed duration); the kernels then skip reading g, a x 1 being a.
+  std::vector<std::vector<char>> s_unit_g;
   bool s_dead_ends = false;
   // Factorised cross terms: prefix sums over r of continuing / ending mass per label.
   std::vector<std::vector<double>> cross_c, cross_e;  // per stream: labels × (Dmax + 1)
@@ -145,7 +145,8 @@ struct engine {
     std::vector<double> v, u;  // over the chain's states (per-stream mode: the stream's)
     std::vector<std::pair<std::size_t, std::size_t>> ranges;  // (offset, length) where v > 0
     bool dead_ends = false;                                    // u < 1 somewhere
-    bool unit_v = false;  // v = 1 over every range: the dots skip reading it (a x 1 is a)
+    // v = 1 over every range: the dots skip reading it (a x 1 is a).
+    bool unit_v = false;
   };
   std::vector<std::vector<projection>> comp_projection;  // per composite
   std::vector<std::vector<double>> comp_projected;       // per level over its labels

@@ -320,7 +320,9 @@ inline double scale_store_sum(const double* __restrict a, const double* __restri
                               double* __restrict out, std::size_t n) {
   const v2d cv = {c, c};
   v2d s0 = {0, 0}, s1 = s0, s2 = s0, s3 = s0;
-  const auto ag = [a, g](std::size_t k) { return unit ? load2(a + k) : load2(a + k) * load2(g + k); };
+  const auto ag = [a, g](std::size_t k) {
+    return unit ? load2(a + k) : load2(a + k) * load2(g + k);
+  };
   std::size_t k = 0;
   for (; k + 8 <= n; k += 8) {
     const v2d x0 = ag(k) * cv, x1 = ag(k + 2) * cv;
@@ -482,8 +484,8 @@ struct stream_pass {
       const double cf = f[i] * scale, B = ending[i];
       const std::size_t q0 = std::min(first_end[i], M - 1);
       // g x b = b where g = 1 (the same as b x g).
-      double sum = unit_g[i] ? scale_store_sum<true>(bi, gi, cf, o, q0)
-                             : scale_store_sum(gi, bi, cf, o, q0);
+      double sum =
+          unit_g[i] ? scale_store_sum<true>(bi, gi, cf, o, q0) : scale_store_sum(gi, bi, cf, o, q0);
       sum += back_store_sum(gi + q0, bi + q0, qi + q0, cf, B, o + q0, M - 1 - q0);
       const double x = qi[M - 1] * B;
       o[M - 1] = x;

@@ -444,8 +444,7 @@ std::string write_intervals(const intervals_file& file) {
   // At most 26 bytes a number and its separator, reserved at once (pages never written to are
   // not touched): the belief rows are then appended without reallocating.
   std::size_t reserve = out.size() + 64;
-  for (const auto& b : file.belief_sets)
-    reserve += 256 + b.rows() * (b.labels.size() * 26 + 16);
+  for (const auto& b : file.belief_sets) reserve += 256 + b.rows() * (b.labels.size() * 26 + 16);
   out.reserve(reserve);
   if (file.belief_sets.size() == 1) {
     write_beliefs(file.belief_sets[0], "  ", ",\n  \"beliefs\": ");

@@ -149,8 +149,8 @@ TEST(intervals_v2, belief_numbers_are_written_as_nlohmann_dumps_them) {
   at = text.find('\n', at);
   while (at != std::string::npos && at + 1 < text.size()) {
     const std::size_t end = text.find('\n', at + 1);
-    const std::string line = text.substr(at + 1, end == std::string::npos ? std::string::npos
-                                                                          : end - at - 1);
+    const std::string line =
+        text.substr(at + 1, end == std::string::npos ? std::string::npos : end - at - 1);
     const std::size_t open = line.find_first_not_of(' ');
     if (open == std::string::npos || line[open] != '[') break;
     rows.push_back(line.substr(open + 1, line.rfind(']') - open - 1));
