@@ -33,7 +33,7 @@ read_file_result read_file(const std::filesystem::path& path, std::size_t max_by
   if (!ec && size > max_bytes) return too_large(size);
   if (!ec && std::filesystem::is_regular_file(path, ec) && !ec) {
     // Known size: one read into the final string (no stream buffer growing and copying); what
-    // a file that grew meanwhile has beyond that size is read by the loop below.
+    // a file that grew meanwhile holds beyond that size is appended after it.
     std::string text(static_cast<std::size_t>(size), '\0');
     in.read(text.data(), static_cast<std::streamsize>(size));
     if (in.bad()) {
