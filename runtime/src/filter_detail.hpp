@@ -121,6 +121,9 @@ struct engine {
   std::vector<std::vector<double>> s_cont, s_endw;  // per local state: cross factors (factorised)
   std::vector<std::vector<double>> s_newf;          // per label: cross factor on new segments
   std::vector<std::vector<double>> s_end_mass;      // per label: mass of ending segments
+  // Per label: g = 1 at every run length below the longest (no hazard before it, as with a
+  // fixed duration); the kernels then skip reading g, a x 1 being a.
+  std::vector<std::vector<char>> s_unit_g;
   bool s_dead_ends = false;
   // Factorised cross terms: prefix sums over r of continuing / ending mass per label.
   std::vector<std::vector<double>> cross_c, cross_e;  // per stream: labels × (Dmax + 1)
@@ -142,6 +145,8 @@ struct engine {
     std::vector<double> v, u;  // over the chain's states (per-stream mode: the stream's)
     std::vector<std::pair<std::size_t, std::size_t>> ranges;  // (offset, length) where v > 0
     bool dead_ends = false;                                    // u < 1 somewhere
+    // v = 1 over every range: the dots skip reading it (a x 1 is a).
+    bool unit_v = false;
   };
   std::vector<std::vector<projection>> comp_projection;  // per composite
   std::vector<std::vector<double>> comp_projected;       // per level over its labels

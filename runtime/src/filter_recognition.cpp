@@ -313,16 +313,20 @@ inline double hsum(v2d a, v2d b, v2d c, v2d d) {
   return s[0] + s[1];
 }
 
-// out[k] = a[k] g[k] c for k < n; returns the sum of out.
+// out[k] = a[k] g[k] c for k < n; returns the sum of out. With unit (g = 1 throughout) g is not
+// read: a x 1 is a.
+template <bool unit = false>
 inline double scale_store_sum(const double* __restrict a, const double* __restrict g, double c,
                               double* __restrict out, std::size_t n) {
   const v2d cv = {c, c};
   v2d s0 = {0, 0}, s1 = s0, s2 = s0, s3 = s0;
+  const auto ag = [a, g](std::size_t k) {
+    return unit ? load2(a + k) : load2(a + k) * load2(g + k);
+  };
   std::size_t k = 0;
   for (; k + 8 <= n; k += 8) {
-    const v2d x0 = load2(a + k) * load2(g + k) * cv, x1 = load2(a + k + 2) * load2(g + k + 2) * cv;
-    const v2d x2 = load2(a + k + 4) * load2(g + k + 4) * cv,
-              x3 = load2(a + k + 6) * load2(g + k + 6) * cv;
+    const v2d x0 = ag(k) * cv, x1 = ag(k + 2) * cv;
+    const v2d x2 = ag(k + 4) * cv, x3 = ag(k + 6) * cv;
     store2(out + k, x0);
     store2(out + k + 2, x1);
     store2(out + k + 4, x2);
@@ -333,7 +337,7 @@ inline double scale_store_sum(const double* __restrict a, const double* __restri
     s3 += x3;
   }
   double s = hsum(s0, s1, s2, s3);
-  for (; k < n; ++k) s += (out[k] = a[k] * g[k] * c);
+  for (; k < n; ++k) s += (out[k] = (unit ? a[k] : a[k] * g[k]) * c);
   return s;
 }
 
@@ -393,6 +397,7 @@ struct stream_pass {
   const double* psi;  // L x (L + 1)
   std::vector<double> f, ending;  // per label: evidence factor, ending mass / backward sum
   std::vector<std::size_t> first_end;  // per label: the first r - 1 with q > 0 (M - 1 at most)
+  const std::vector<char>& unit_g;     // per label: g = 1 below the longest run
   double f_end = 1;
 
   stream_pass(const engine& e, std::size_t k)
@@ -402,7 +407,8 @@ struct stream_pass {
         psi(e.s_psi_next[k].data()),
         f(e.streams[k].label_count()),
         ending(e.streams[k].label_count()),
-        first_end(e.streams[k].label_count()) {
+        first_end(e.streams[k].label_count()),
+        unit_g(e.s_unit_g[k]) {
     for (std::size_t i = 0; i < m.label_count(); ++i) {
       std::size_t r = 0;
       const std::size_t M = static_cast<std::size_t>(m.max_run[i]);
@@ -438,7 +444,8 @@ struct stream_pass {
       double* __restrict o = out + off + 1;
       const double cf = f[i] * scale;
       // r = max (k = M - 1) has g = 0; q = 0 below the first run length that may end.
-      const double sum = scale_store_sum(a, gi, cf, o, M - 1);
+      const double sum = unit_g[i] ? scale_store_sum<true>(a, gi, cf, o, M - 1)
+                                   : scale_store_sum(a, gi, cf, o, M - 1);
       const std::size_t q0 = first_end[i];
       ending[i] = dot(a + q0, qi + q0, M - q0) * scale;
       total += sum;
@@ -476,7 +483,9 @@ struct stream_pass {
       double* __restrict o = nb + off;
       const double cf = f[i] * scale, B = ending[i];
       const std::size_t q0 = std::min(first_end[i], M - 1);
-      double sum = scale_store_sum(gi, bi, cf, o, q0);
+      // g x b = b where g = 1 (the same as b x g).
+      double sum =
+          unit_g[i] ? scale_store_sum<true>(bi, gi, cf, o, q0) : scale_store_sum(gi, bi, cf, o, q0);
       sum += back_store_sum(gi + q0, bi + q0, qi + q0, cf, B, o + q0, M - 1 - q0);
       const double x = qi[M - 1] * B;
       o[M - 1] = x;
@@ -560,50 +569,94 @@ void smoothed_rows_stream(const engine& e, std::size_t k, const product_chain& c
       checkpoint_scale[static_cast<std::size_t>(t / K)] = sa;
     }
   }
-  std::vector<double> block(static_cast<std::size_t>(K) * N), scale(static_cast<std::size_t>(K));
+  // The way back goes through each block of K samples in sub-blocks of J samples whose forward
+  // vectors fit in the core's cache (J N doubles of about sub_block_bytes): a first forward
+  // pass over the block keeps the vector at every J-th sample, and each sub-block's vectors are
+  // recomputed from it on the way back. That is one more forward pass, but the backward reads
+  // its vectors from the cache instead of from a K N block in memory. Each forward step depends
+  // only on its predecessor and the sample, so the numbers are those of one pass.
+  constexpr std::size_t sub_block_bytes = std::size_t{1} << 19;
+  const auto J = std::clamp<std::int64_t>(
+      static_cast<std::int64_t>(sub_block_bytes / (N * sizeof(double))), 1, K);
+  const std::size_t subs = static_cast<std::size_t>((K + J - 1) / J);
+  const std::size_t FW = m.label_count() + 1;  // evidence factors of a sample: labels, ended
+  std::vector<double> block(static_cast<std::size_t>(J) * N), scale(static_cast<std::size_t>(J));
+  std::vector<double> factors(static_cast<std::size_t>(J) * FW);
+  std::vector<double> sub(subs > 1 ? subs * N : 0), sub_scale(subs, 1.0);
   std::vector<double> beta(N, 1.0), nb(N);
   double sb = 1;
   for (std::size_t bi = blocks; bi-- > 0;) {
     const std::int64_t b0 = static_cast<std::int64_t>(bi) * K, b1 = std::min(T, b0 + K);
-    std::copy(checkpoints + bi * N, checkpoints + (bi + 1) * N, block.begin());
-    scale[0] = checkpoint_scale[bi];
-    for (std::int64_t t = b0 + 1; t < b1; ++t) {
-      char c1 = 0, c2 = 0;
-      const std::size_t u = static_cast<std::size_t>(t - b0);
-      scale[u] = stream_forward_at(e, p, c, t, block.data() + (u - 1) * N, scale[u - 1],
-                                   block.data() + u * N, c1, c2);
+    const double* start = checkpoints + bi * N;
+    const std::size_t nsub = static_cast<std::size_t>((b1 - b0 + J - 1) / J);
+    if (nsub > 1) {
+      // Forward over the block up to its last sub-block's start, keeping each sub-block's first
+      // vector and scale.
+      std::copy(start, start + N, a.begin());
+      sa = checkpoint_scale[bi];
+      for (std::int64_t t = b0 + 1; t <= b0 + static_cast<std::int64_t>(nsub - 1) * J; ++t) {
+        char c1 = 0, c2 = 0;
+        sa = stream_forward_at(e, p, c, t, a.data(), sa, b.data(), c1, c2);
+        std::swap(a, b);
+        if ((t - b0) % J == 0) {
+          const auto at = static_cast<std::size_t>((t - b0) / J);
+          std::copy(a.begin(), a.end(), sub.begin() + static_cast<std::ptrdiff_t>(at * N));
+          sub_scale[at] = sa;
+        }
+      }
     }
-    for (std::int64_t t = b1 - 1; t >= b0; --t) {
-      const double* al = block.data() + static_cast<std::size_t>(t - b0) * N;
-      double* r = rows.data() + static_cast<std::size_t>(t) * W;
-      double z = 0;
-      for (std::size_t i = 0; i < m.label_count(); ++i) {
-        const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
-        const double s = dot(al + off, beta.data() + off, M);
-        r[i] = s;
-        z += s;
+    for (std::size_t sj = nsub; sj-- > 0;) {
+      const std::int64_t s0 = b0 + static_cast<std::int64_t>(sj) * J, s1 = std::min(b1, s0 + J);
+      const double* first = sj == 0 ? start : sub.data() + sj * N;
+      std::copy(first, first + N, block.begin());
+      scale[0] = sj == 0 ? checkpoint_scale[bi] : sub_scale[sj];
+      for (std::int64_t t = s0 + 1; t < s1; ++t) {
+        char c1 = 0, c2 = 0;
+        const std::size_t u = static_cast<std::size_t>(t - s0);
+        scale[u] = stream_forward_at(e, p, c, t, block.data() + (u - 1) * N, scale[u - 1],
+                                     block.data() + u * N, c1, c2);
+        // The backward step at t uses the same factors.
+        std::copy(p.f.begin(), p.f.end(), factors.begin() + static_cast<std::ptrdiff_t>(u * FW));
+        factors[u * FW + FW - 1] = p.f_end;
       }
-      r[W - 1] = al[m.ended()] * beta[m.ended()];
-      z += r[W - 1];
-      if (z > 0 && std::isfinite(z)) {
-        const double inv = 1 / z;
-        for (std::size_t i = 0; i < W; ++i) r[i] *= inv;
-      } else {
-        std::fill(r, r + W, 0.0);
+      for (std::int64_t t = s1 - 1; t >= s0; --t) {
+        const std::size_t u = static_cast<std::size_t>(t - s0);
+        const double* al = block.data() + u * N;
+        double* r = rows.data() + static_cast<std::size_t>(t) * W;
+        double z = 0;
+        for (std::size_t i = 0; i < m.label_count(); ++i) {
+          const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
+          const double s = dot(al + off, beta.data() + off, M);
+          r[i] = s;
+          z += s;
+        }
+        r[W - 1] = al[m.ended()] * beta[m.ended()];
+        z += r[W - 1];
+        if (z > 0 && std::isfinite(z)) {
+          const double inv = 1 / z;
+          for (std::size_t i = 0; i < W; ++i) r[i] *= inv;
+        } else {
+          std::fill(r, r + W, 0.0);
+        }
+        if (t == 0) break;
+        if (cut[static_cast<std::size_t>(t)]) {
+          std::fill(beta.begin(), beta.end(), 1.0);
+          sb = 1;
+          continue;
+        }
+        if (ignored[static_cast<std::size_t>(t)]) {
+          p.unit_factors();
+        } else if (u > 0) {
+          std::copy(factors.begin() + static_cast<std::ptrdiff_t>(u * FW),
+                    factors.begin() + static_cast<std::ptrdiff_t>(u * FW + FW - 1), p.f.begin());
+          p.f_end = factors[u * FW + FW - 1];
+        } else {
+          p.factors(e, t);
+        }
+        const double total = p.backward(beta.data(), sb, nb.data());
+        std::swap(beta, nb);
+        sb = total > 0 && std::isfinite(total) ? 1 / total : 1;
       }
-      if (t == 0) break;
-      if (cut[static_cast<std::size_t>(t)]) {
-        std::fill(beta.begin(), beta.end(), 1.0);
-        sb = 1;
-        continue;
-      }
-      if (ignored[static_cast<std::size_t>(t)])
-        p.unit_factors();
-      else
-        p.factors(e, t);
-      const double total = p.backward(beta.data(), sb, nb.data());
-      std::swap(beta, nb);
-      sb = total > 0 && std::isfinite(total) ? 1 / total : 1;
     }
   }
 }

@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <set>
 #include <tuple>
 #include <unordered_map>
 #include <unordered_set>
+#include <vector>
 
 #include "maherp/runtime/detail/json_reader.hpp"
 #include "maherp/runtime/read_file.hpp"
@@ -293,20 +295,22 @@ void validate_into(const intervals_file& file, problem_sink& sink) {
     if (b.start + static_cast<std::int64_t>(rows) > intervals_max_sample) {
       sink.add(child(at, "values"), "the rows run past the largest sample index");
     }
+    // A row's location is spelled out only for a problem (the rows may number millions).
+    const std::string values_at = child(at, "values");
     for (std::size_t r = 0; r < rows && !sink.full(); ++r) {
-      std::string row_at = child(child(at, "values"), r);
+      const auto row_at = [&values_at, r] { return child(values_at, r); };
       double sum = 0.0;
       bool row_ok = true;
       for (std::size_t c = 0; c < b.labels.size(); ++c) {
         double x = b.at(r, c);
         if (!(x >= 0.0 && x <= 1.0)) {
-          sink.add(child(row_at, c), fmt::format("{} is not a probability in [0, 1]", x));
+          sink.add(child(row_at(), c), fmt::format("{} is not a probability in [0, 1]", x));
           row_ok = false;
         }
         sum += x;
       }
       if (row_ok && !(std::abs(sum - 1.0) <= beliefs_row_sum_tolerance)) {
-        sink.add(row_at, fmt::format("the row sums to {:.6g}, not 1 (tolerance {})", sum,
+        sink.add(row_at(), fmt::format("the row sums to {:.6g}, not 1 (tolerance {})", sum,
                                      beliefs_row_sum_tolerance));
       }
     }
@@ -321,6 +325,21 @@ std::string dump(const json& v) {
 
 std::string dump_stream(const std::optional<std::string>& s) {
   return s ? dump(json(*s)) : std::string("null");
+}
+
+// A double appended as dump(json(x)) writes it (Grisu2 through nlohmann's own to_chars, "null"
+// when not finite), without building a json value and a string per number: the belief blocks
+// hold millions of them.
+// Writes at p (at least 32 bytes free); returns the end.
+char* write_number(char* p, double x) {
+  const auto put = [p](const char* text, std::size_t n) {
+    std::memcpy(p, text, n);
+    return p + n;
+  };
+  if (!std::isfinite(x)) return put("null", 4);
+  if (x == 0 && !std::signbit(x)) return put("0.0", 3);
+  if (x == 1) return put("1.0", 3);
+  return nlohmann::detail::to_chars(p, p + 32, x);
 }
 
 }  // namespace
@@ -400,18 +419,33 @@ std::string write_intervals(const intervals_file& file) {
     out += fmt::format("{}  \"start\": {},\n", indent, b.start);
     out += indent + "  \"values\": [";
     const std::size_t rows = b.rows();
+    const std::string row_open = indent + "    [";
+    // At most 24 bytes a number ("-2.2250738585072014e-308") and 2 for its separator.
+    std::vector<char> line(row_open.size() + 8 + b.labels.size() * 26 + 32);
     for (std::size_t r = 0; r < rows; ++r) {
-      out += r ? ",\n" : "\n";
-      out += indent + "    [";
+      // The row is formatted in `line`, then appended at once.
+      char* p = line.data();
+      if (r) *p++ = ',';
+      *p++ = '\n';
+      p = std::copy(row_open.begin(), row_open.end(), p);
       for (std::size_t c = 0; c < b.labels.size(); ++c) {
-        if (c) out += ", ";
-        out += dump(json(b.at(r, c)));
+        if (c) {
+          *p++ = ',';
+          *p++ = ' ';
+        }
+        p = write_number(p, b.at(r, c));
       }
-      out += "]";
+      *p++ = ']';
+      out.append(line.data(), static_cast<std::size_t>(p - line.data()));
     }
     out += rows ? "\n" + indent + "  ]\n" : "]\n";
     out += indent + "}";
   };
+  // At most 26 bytes a number and its separator, reserved at once (pages never written to are
+  // not touched): the belief rows are then appended without reallocating.
+  std::size_t reserve = out.size() + 64;
+  for (const auto& b : file.belief_sets) reserve += 256 + b.rows() * (b.labels.size() * 26 + 16);
+  out.reserve(reserve);
   if (file.belief_sets.size() == 1) {
     write_beliefs(file.belief_sets[0], "  ", ",\n  \"beliefs\": ");
   } else if (file.belief_sets.size() > 1) {
