@@ -67,13 +67,20 @@ std::string printable(std::string_view line) {
   std::string out;
   out.reserve(line.size());
   std::size_t i = 0;
+  auto plain = [&](std::size_t k) {
+    auto c = static_cast<unsigned char>(line[k]);
+    return c == '\t' || (c >= 0x20 && c < 0x7f);
+  };
   while (i < line.size()) {
-    auto c = static_cast<unsigned char>(line[i]);
-    if (c == '\t' || (c >= 0x20 && c < 0x7f)) {
-      out += static_cast<char>(c);
-      ++i;
+    // A run of printable ASCII is copied whole: messages and source lines are mostly that.
+    std::size_t run = i;
+    while (run < line.size() && plain(run)) ++run;
+    if (run > i) {
+      out.append(line.substr(i, run - i));
+      i = run;
       continue;
     }
+    auto c = static_cast<unsigned char>(line[i]);
     std::size_t len = c >= 0xf0 && c < 0xf5 ? 4 : c >= 0xe0 ? 3 : c >= 0xc2 && c < 0xe0 ? 2 : 0;
     bool ok = len > 0 && i + len <= line.size();
     for (std::size_t k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(line[i + k]) & 0xc0) == 0x80;
@@ -87,6 +94,25 @@ std::string printable(std::string_view line) {
     }
   }
   return out;
+}
+
+// printable(line).substr(b, e - b) without making the whole line printable: printable() keeps
+// the byte count and decides a byte from the UTF-8 sequence it is in (at most 3 bytes before it,
+// 3 after), so the scan starts at the nearest byte that begins a sequence and stops 3 bytes past e.
+// A very long line with many diagnostics then costs each one its window, not the line.
+std::string printable_range(std::string_view line, std::size_t b, std::size_t e) {
+  auto continuation = [&](std::size_t i) { return (static_cast<unsigned char>(line[i]) & 0xc0) == 0x80; };
+  // A byte that is no continuation byte begins a sequence; so does one with no such byte among
+  // the 3 before it (no lead byte can reach it).
+  std::size_t s = b;
+  for (std::size_t k = b + 1; k-- > (b >= 3 ? b - 3 : 0);) {
+    if (k < line.size() && !continuation(k)) {
+      s = k;
+      break;
+    }
+  }
+  std::string out = printable(line.substr(s, std::min(line.size(), e + 3) - s));
+  return out.substr(b - s, e - b);
 }
 
 // Padding under `line` up to byte column `col` (1-based): tabs are kept, a multi-byte character
@@ -114,19 +140,28 @@ void render_one(std::ostream& os, const source_manager& sources, const diagnosti
   position p = f.position_of(d.where.begin);
   os << fmt::format("{}:{}:{}: {}[{}]: {}\n", f.name(), p.line, p.column, severity_name(d.level), d.code,
                     printable(d.message));
-  std::string line = printable(f.line_text(p.line));
+  std::string_view raw = f.line_text(p.line);
+  std::string line;
   std::uint32_t col = p.column;
   std::string prefix;
-  if (line.size() > max_shown_line) {
-    // Show a window around the column of a very long line.
-    std::size_t from = col > 60 ? col - 60 : 0;
-    while (from > 0 && (static_cast<unsigned char>(line[from]) & 0xc0) == 0x80) --from;
-    std::size_t to = std::min(line.size(), from + max_shown_line);
-    while (to < line.size() && to > from && (static_cast<unsigned char>(line[to]) & 0xc0) == 0x80) --to;
-    std::string window = line.substr(from, to - from);
+  if (raw.size() > max_shown_line) {
+    // Show a window around the column of a very long line. The window's ends move back off
+    // continuation bytes of the printable line (at most 3 each), so only the bytes from 3 before
+    // the first guess to just past the last are made printable.
+    std::size_t guess = col > 60 ? col - 60 : 0;
+    std::size_t b = guess >= 3 ? guess - 3 : 0;
+    std::string near = printable_range(raw, b, std::min(raw.size(), guess + max_shown_line + 1));
+    auto continuation = [&](std::size_t i) { return (static_cast<unsigned char>(near[i - b]) & 0xc0) == 0x80; };
+    std::size_t from = guess;
+    while (from > 0 && continuation(from)) --from;
+    std::size_t to = std::min(raw.size(), from + max_shown_line);
+    while (to < raw.size() && to > from && continuation(to)) --to;
+    std::string window = near.substr(from - b, to - from);
     prefix = from > 0 ? "..." : "";
     line = prefix + window;
     col = static_cast<std::uint32_t>(col - from + prefix.size());
+  } else {
+    line = printable(raw);
   }
   position e = f.position_of(d.where.end);
   std::size_t width = 1;
@@ -165,6 +200,16 @@ std::string json_escape(std::string_view s) {
   std::string out;
   out.reserve(s.size() + 2);
   for (std::size_t i = 0; i < s.size(); ++i) {
+    // A run of characters that need no escape is copied whole.
+    std::size_t run = i;
+    while (run < s.size() && static_cast<unsigned char>(s[run]) >= 0x20 && s[run] != '"' && s[run] != '\\' &&
+           s[run] != 0x7f)
+      ++run;
+    if (run > i) {
+      out.append(s.substr(i, run - i));
+      i = run - 1;
+      continue;
+    }
     auto c = static_cast<unsigned char>(s[i]);
     switch (c) {
       case '"': out += "\\\""; break;

@@ -5,6 +5,7 @@
 
 #include <cctype>
 #include <map>
+#include <type_traits>
 
 #include "builders.hpp"
 #include "errors.hpp"
@@ -93,8 +94,25 @@ struct parse_state {
 };
 
 
+// Whether matching Rule can leave AST values behind: it or a rule below it has a builder. Only
+// such rules (and ws, comment, which record spans) need the control's bookkeeping; the rest -- the
+// lexical rules, tried at every character -- are matched without start/success/failure calls.
+template <typename Rule>
+constexpr bool builds();
+template <typename... Rules>
+constexpr bool any_builds(p::type_list<Rules...>) {
+  return (builds<Rules>() || ...);
+}
+template <typename Rule>
+constexpr bool builds() {
+  return build::builder<Rule>::enabled || any_builds(typename Rule::subs_t{});
+}
+
 template <typename Rule>
 struct control : p::normal<Rule> {
+  static constexpr bool enable = p::normal<Rule>::enable && (std::is_same_v<Rule, rules::ws> ||
+                                                            std::is_same_v<Rule, rules::comment> || builds<Rule>());
+
   template <typename Input>
   static void start(const Input& in, parse_state& st) {
     if constexpr (std::is_same_v<Rule, rules::ws>) {

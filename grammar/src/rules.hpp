@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string_view>
 
 #include <tao/pegtl.hpp>
 
@@ -55,8 +56,25 @@ struct guarded {
 };
 
 // ---- lexical -------------------------------------------------------------------------------
-struct line_comment : seq<p::two<'/'>, until<p::eolf>> {};
-struct block_comment : seq<p::string<'/', '*'>, until<sor<p::string<'*', '/'>, eof>>> {};
+// The rest of a comment, found with one search instead of a rule tried at every character:
+// `until<eolf>` (through the next '\n', or to the end) and `until<sor<string<'*', '/'>, eof>>`
+// (through the next "*/", or to the end). Both always succeed.
+template <bool Block>
+struct comment_rest {
+  using rule_t = comment_rest;
+  using subs_t = p::empty_list;
+
+  template <p::apply_mode A, p::rewind_mode M, template <typename...> class Action,
+            template <typename...> class Control, typename Input, typename... States>
+  static bool match(Input& in, States&&...) {
+    std::string_view rest(in.current(), in.size());
+    std::size_t at = Block ? rest.find("*/") : rest.find('\n');
+    in.bump(at == std::string_view::npos ? rest.size() : at + (Block ? 2 : 1));
+    return true;
+  }
+};
+struct line_comment : seq<p::two<'/'>, comment_rest<false>> {};
+struct block_comment : seq<p::string<'/', '*'>, comment_rest<true>> {};
 struct comment : sor<line_comment, block_comment> {};
 struct ws : star<sor<p::ascii::space, comment>> {};
 struct bom : p::string<'\xEF', '\xBB', '\xBF'> {};

@@ -20,11 +20,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   opts.budget.hull_leaves = 16;
   auto r = maherp::compiler::parse_and_check(src, sink, opts);
   // Rendering must cope with every span the stages produce.
-  std::string out;
   {
+    const auto diagnostics = sink.sorted();
     std::ostringstream os;
-    g::render_text(os, sources, sink.sorted());
-    g::render_json(os, sources, sink.sorted());
+    g::render_text(os, sources, diagnostics);
+    g::render_json(os, sources, diagnostics);
   }
   // A file without syntax errors formats to a file that parses to the same layout again.
   if (r.tree.root && !sink.has_errors()) {

@@ -8,6 +8,9 @@
 namespace tao::pegtl {
 template <typename Name, typename R>
 struct analyze_traits<Name, maherp::grammar::rules::guarded<R>> : analyze_traits<Name, typename seq<R>::rule_t> {};
+// The rest of a comment may be empty and always succeeds, as `star<any>`.
+template <typename Name, bool Block>
+struct analyze_traits<Name, maherp::grammar::rules::comment_rest<Block>> : analyze_traits<Name, typename star<any>::rule_t> {};
 }  // namespace tao::pegtl
 
 TEST(grammar_analysis, finds_no_problems) {
