@@ -12,8 +12,8 @@
 # that reaches every code edge any of them reaches; the generated inputs (named by their SHA-1)
 # become that set, hand-written seeds (any other name) always stay. MINUTES 0 only minimises.
 # Crashes, leaks, timeouts and sanitizer reports are written to build/fuzz/findings/NAME/.
-# Prints per target the executions, executions per second, inputs merged and findings; exits 1
-# when any target found something.
+# Prints per target the executions, the run's CPU seconds, executions per CPU second and per
+# second, inputs merged and findings; exits 1 when any target found something.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -63,12 +63,17 @@ for name in "${names[@]}"; do
   echo "fuzz: $name for $seconds s (runs limit $runs), corpus $corpus" >&2
   # New inputs go to the scratch folder (the first one named); the corpus is only read.
   rc=0
+  cpu=0
   if [[ $minutes != 0 ]]; then
     set +e
-    nice -n 10 "$exe" "${dict[@]}" "${extra[@]}" -max_total_time="$seconds" -runs="$runs" -timeout=30 \
-      -print_final_stats=1 -artifact_prefix="$findings/" "$scratch" "$corpus" > "$log" 2>&1
+    # The run's CPU time (user + system, all threads): on a shared machine the executions per CPU
+    # second say what the target costs, the executions per second what the machine gave it.
+    TIMEFORMAT='%U %S'
+    cpu=$( { time nice -n 10 "$exe" "${dict[@]}" "${extra[@]}" -max_total_time="$seconds" -runs="$runs" -timeout=30 \
+      -print_final_stats=1 -artifact_prefix="$findings/" "$scratch" "$corpus" > "$log" 2>&1; } 2>&1 )
     rc=$?
     set -e
+    cpu=$(awk '{ printf "%.1f", $1 + $2 }' <<< "$cpu")
   else
     : > "$log"
   fi
@@ -89,7 +94,8 @@ for name in "${names[@]}"; do
   rm -rf "$scratch" "$cover"
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
-  line="$name: ${execs:-0} executions, ${speed:-0} exec/s, corpus $before -> $after inputs, exit $rc"
+  per_cpu=$(awk -v e="${execs:-0}" -v c="$cpu" 'BEGIN { if (c > 0) printf "%.0f", e / c; else print "-" }')
+  line="$name: ${execs:-0} executions, $cpu CPU s, $per_cpu exec per CPU s, ${speed:-0} exec/s, corpus $before -> $after inputs, exit $rc"
   if [[ $rc -ne 0 ]]; then
     line+=" -- FINDING: see $log and $findings/"
     status=1
