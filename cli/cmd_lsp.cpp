@@ -13,7 +13,8 @@ constexpr const char* help = R"(usage: maherp lsp [--stdio] [--max-nodes N] [--n
 Serves the Language Server Protocol for .task files on stdin and stdout (JSON-RPC with
 Content-Length framing, full document sync): diagnostics as `maherp check` reports them, hover,
 definition, references, rename, outline, folding, completion, formatting, semantic tokens.
-The composite consistency pass runs after the fast checks on a worker thread.
+The composite consistency pass runs after the fast checks on a worker thread; a newer
+version of the document, closing it, or shutdown cancels a pass that is still running.
 
   --stdio           accepted for editors that pass it (stdio is the only transport)
   --max-nodes N     search nodes per consistency decision (default 200000; 0: no limit)
