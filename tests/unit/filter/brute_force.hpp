@@ -8,6 +8,7 @@
 #include <functional>
 #include <vector>
 
+#include "maherp/runtime/sampler.hpp"
 #include "maherp/runtime/tables.hpp"
 
 namespace filter_test {
@@ -320,5 +321,25 @@ inline std::vector<std::pair<std::vector<int>, double>> bf_events(
   }
   return out;
 }
+
+// P(sample `now` lies in the hull of an instance of composite c) over the brute-force posterior
+// of every path (the sampler's instance search on each path's segments).
+inline double bf_in_instance(const tables& t, const brute_force_result& bf, int composite, std::int64_t now) {
+  double hit = 0, total = 0;
+  for (const auto& [segs, w] : bf.paths) {
+    sample_result r;
+    for (const auto& sg : segs) r.intervals.push_back({sg.label, 0, sg.stream, sg.start, sg.end, {}});
+    find_composite_instances(t, r, 20000);
+    total += w;
+    for (const auto& x : r.intervals)
+      if (x.level == 1 && t.labels[static_cast<std::size_t>(x.label)].composite == composite && x.start <= now &&
+          now < x.end) {
+        hit += w;
+        break;
+      }
+  }
+  return hit / total;
+}
+
 
 }  // namespace filter_test

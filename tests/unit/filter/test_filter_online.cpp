@@ -15,27 +15,6 @@ using namespace filter_test;
 
 namespace {
 
-// P(sample `now` lies in the hull of an instance of composite c) over the brute-force posterior
-// of every path (the instance search on each path's segments).
-double posterior_in_instance(const tables& t, const brute_force_result& bf, int composite,
-                             std::int64_t now) {
-  double hit = 0, total = 0;
-  for (const auto& [segs, w] : bf.paths) {
-    sample_result r;
-    for (const auto& sg : segs)
-      r.intervals.push_back({sg.label, 0, sg.stream, sg.start, sg.end, {}});
-    find_composite_instances(t, r, 20000);
-    total += w;
-    for (const auto& x : r.intervals)
-      if (x.level == 1 && t.labels[static_cast<std::size_t>(x.label)].composite == composite &&
-          x.start <= now && now < x.end) {
-        hit += w;
-        break;
-      }
-  }
-  return hit / total;
-}
-
 int max_duration(const tables& t) {
   int d = 1;
   for (const auto& l : t.labels)
@@ -79,7 +58,7 @@ TEST(FilterProjectedComposites, SingleSlotEqualsBruteForceOverTheCompletedTimeli
     if (variant == 1) o.mode = filter_mode::factorised;  // one stream: the same chain
     filter f(t, o);
     for (const auto& row : ev) f.step(row);
-    const double ref = posterior_in_instance(t, bf, 0, T - 1);
+    const double ref = bf_in_instance(t, bf, 0, T - 1);
     SCOPED_TRACE(variant);
     EXPECT_NEAR(f.composite_projected(1)[0], ref, 1e-9);
     EXPECT_GT(ref, 0.01);
@@ -107,7 +86,7 @@ TEST(FilterProjectedComposites, TwoStreamsExactModeWithACrossStreamRule) {
   filter f(t);
   ASSERT_EQ(f.mode(), filter_mode::exact);
   for (const auto& row : ev) f.step(row);
-  const double ref = posterior_in_instance(t, bf, 0, T - 1);
+  const double ref = bf_in_instance(t, bf, 0, T - 1);
   EXPECT_NEAR(f.composite_projected(1)[0], ref, 1e-9);
   EXPECT_GT(ref, 0.01);
 }

@@ -430,30 +430,6 @@ TEST(FilterComposites, SingleSlotBeliefMatchesPosteriorSampleFrequencies) {
   }
 }
 
-namespace {
-
-// P(sample T - 1 lies in the hull of an instance of composite c) over the brute-force posterior.
-double posterior_active(const tables& t, const brute_force_result& bf, int composite,
-                        std::int64_t now) {
-  double hit = 0, total = 0;
-  for (const auto& [segs, w] : bf.paths) {
-    sample_result r;
-    for (const auto& sg : segs)
-      r.intervals.push_back({sg.label, 0, sg.stream, sg.start, sg.end, {}});
-    find_composite_instances(t, r, 20000);
-    total += w;
-    for (const auto& x : r.intervals)
-      if (x.level == 1 && t.labels[static_cast<std::size_t>(x.label)].composite == composite &&
-          x.start <= now && now < x.end) {
-        hit += w;
-        break;
-      }
-  }
-  return hit / total;
-}
-
-}  // namespace
-
 TEST(FilterComposites, MultiSlotBeliefsByBackwardSamplingMatchThePosterior) {
   std::mt19937_64 rng(75);
   for (int variant = 0; variant < 2; ++variant) {
@@ -485,7 +461,7 @@ TEST(FilterComposites, MultiSlotBeliefsByBackwardSamplingMatchThePosterior) {
     for (const auto& row : ev) f.step(row);
     const double p = f.composite_active(1)[0];
     const double se = f.composite_active_error(1)[0];
-    const double ref = posterior_active(t, bf, 0, static_cast<std::int64_t>(ev.size()) - 1);
+    const double ref = bf_in_instance(t, bf, 0, static_cast<std::int64_t>(ev.size()) - 1);
     SCOPED_TRACE(variant);
     EXPECT_NEAR(p, ref, 4 * std::max(se, 1.0 / o.composite_samples));
     EXPECT_GT(ref, 0.0);  // the case is not trivial
