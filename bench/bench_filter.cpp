@@ -11,6 +11,7 @@
 #include "maherp/compiler/lower.hpp"
 #include "maherp/runtime/filter.hpp"
 #include "maherp/runtime/recognition_file.hpp"
+#include "bundled_task.hpp"
 
 namespace {
 
@@ -127,23 +128,10 @@ void bm_step_naive(benchmark::State& state) {
 }
 BENCHMARK(bm_step_naive)->Args({9, 300})->Args({50, 500})->Unit(benchmark::kMicrosecond);
 
-r::tables compile_task(const std::string& name) {
-  const std::string path = std::string(MAHERP_SOURCE_DIR) + "/tasks/" + name + ".task";
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  g::source_manager sources;
-  g::diagnostic_sink sink;
-  const auto& src = sources.add(path, ss.str());
-  auto fe = c::parse_and_check(src, sink, {});
-  if (!fe.checked || sink.has_errors()) return {};
-  auto t = c::lower(*fe.checked, {path, src.text()}, sink);
-  return t ? *t : r::tables{};
-}
 
 void bm_task(benchmark::State& state, const std::string& name, r::filter_mode mode) {
   static std::map<std::string, r::tables> cache;
-  if (!cache.count(name)) cache[name] = compile_task(name);
+  if (!cache.count(name)) cache[name] = maherp::bench::compile_bundled_task(name);
   const auto& t = cache[name];
   if (t.streams.empty()) {
     state.SkipWithError("task did not compile");
@@ -175,7 +163,7 @@ BENCHMARK_CAPTURE(bm_task, assembly_exact, "assembly", r::filter_mode::exact)
 
 // One `reaching` step followed by the reads `maherp filter` makes for its belief strips.
 void bm_reaching_step_beliefs(benchmark::State& state) {
-  static const r::tables t = compile_task("reaching");
+  static const r::tables t = maherp::bench::compile_bundled_task("reaching");
   if (t.streams.empty()) {
     state.SkipWithError("task did not compile");
     return;
@@ -196,7 +184,7 @@ BENCHMARK(bm_reaching_step_beliefs)->Unit(benchmark::kMicrosecond);
 // random scores): stepping, reading every sample's beliefs, the MAP segmentation with its
 // smoothed confidences and the prediction (no file reading or writing).
 void bm_reaching_recognition(benchmark::State& state) {
-  static const r::tables t = compile_task("reaching");
+  static const r::tables t = maherp::bench::compile_bundled_task("reaching");
   if (t.streams.empty()) {
     state.SkipWithError("task did not compile");
     return;

@@ -12,6 +12,7 @@
 #include "maherp/runtime/filter.hpp"
 #include "maherp/runtime/recognition_file.hpp"
 #include "maherp/runtime/sampler.hpp"
+#include "bundled_task.hpp"
 
 namespace {
 
@@ -31,19 +32,9 @@ struct recording {
 
 const recording& reaching() {
   static const recording rec = [] {
-    const std::string path = std::string(MAHERP_SOURCE_DIR) + "/tasks/reaching.task";
-    std::ifstream in(path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    g::source_manager sources;
-    g::diagnostic_sink sink;
-    const auto& src = sources.add(path, ss.str());
-    auto fe = c::parse_and_check(src, sink, {});
     recording out;
-    if (!fe.checked || sink.has_errors()) return out;
-    auto t = c::lower(*fe.checked, {path, src.text()}, sink);
-    if (!t) return out;
-    out.t = *t;
+    out.t = maherp::bench::compile_bundled_task("reaching");
+    if (out.t.streams.empty()) return out;
     r::sample_options o;
     o.seed = seed;
     o.duration = samples;
