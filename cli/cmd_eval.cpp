@@ -34,7 +34,7 @@ REPORT_DIR/report.md (the paper's tables, our value beside the paper's), REPORT_
   --table-reaches N   reaches of the end-to-end table (default 15)
   --noise P1,P2,...   noise levels of the end-to-end run (default 0,10,30)
   --loop-stride N     the majority-vote loop forecasts every N samples (default 1)
-  --dynamics M        the filter's dynamics evidence: transformer (default), ridge,
+  --dynamics M        the filter's dynamics evidence: ridge (default), transformer,
                       constant-velocity or none
   --dynamics-floor N  per sample, the dynamics evidence moves two labels' odds by at most N
                       nats (default 5)

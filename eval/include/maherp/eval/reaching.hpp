@@ -77,9 +77,12 @@ struct reaching_eval_options {
   std::uint64_t seed = 1;
   // The majority-vote loop forecasts and classifies every `loop_stride` samples after W.
   int loop_stride = 1;
-  // The forecaster whose one-step forecasts give the filter's dynamics evidence: "transformer"
-  // (forecaster-<set>), "ridge", "constant-velocity" or "none".
-  std::string dynamics = "transformer";
+  // The forecaster whose one-step forecasts give the filter's dynamics evidence: "ridge"
+  // (ridge-<set>), "transformer" (forecaster-<set>), "constant-velocity" or "none". Ridge by
+  // default: its forecasts of these reaches are the more accurate, and one sample of Transformer
+  // dynamics evidence (a 100-token pass per label, nine labels) costs about as much CPU as the
+  // 4 ms between two samples at 250 Hz (docs/evaluation.md).
+  std::string dynamics = "ridge";
   // Bounded influence of the dynamics evidence: per sample, a label scores at least the best
   // label's score minus this many nats (docs/evaluation.md).
   double dynamics_floor = 5.0;
