@@ -33,6 +33,8 @@ options:
   --epochs N             at most N epochs (default 20); --patience N: stop after N without
                          a better validation loss (default 3)
   --batch B  --lr X      batch size (default 64), Adam learning rate (default 0.001)
+  --loss-weighting K     forecaster: per-label (default: each label's residuals divided by
+                         its own scale of one-step differences) or global (docs/models.md)
   --d-model D --heads H --layers N --ffn F   Transformer size (default 32, 4, 2, 64)
   --baseline NAME        baseline: dct_ridge (default) or constant_velocity
   --basis K --ridge L    dct_ridge: DCT coefficients per channel (default 8), penalty (1e-6)
@@ -125,6 +127,11 @@ int main(int argc, char** argv) {
       else if (a == "--layers") integer(o.size.layers, 1, 16);
       else if (a == "--ffn") integer(o.size.ffn, 1, 8192);
       else if (a == "--baseline") o.baseline = std::string(v);
+      else if (a == "--loss-weighting") {
+        if (v != "per-label" && v != "global")
+          throw std::string("option --loss-weighting needs per-label or global, not '" + std::string(v) + "'");
+        o.per_label_loss = v == "per-label";
+      }
       else if (a == "--basis") integer(o.basis, 1, 4096);
       else if (a == "--ridge") number(o.ridge, 0, 1e9);
       else if (a == "--validation") number(o.validation, 0, 0.9);

@@ -156,13 +156,16 @@ Tensor encode(const params& p, const Tensor& feats, const Tensor& extra, bool ca
 }
 
 // Teacher-forced forecaster loss on sequences x [B, W+P, C]: predicted normalised one-step
-// differences at every token against the true ones.
-Tensor forecaster_loss(const params& p, const Tensor& x, const Tensor& labels) {
+// differences at every token against the true ones. With a per-label weighting [L, C] (undefined
+// for the global one), the residual of label l, channel j is multiplied by
+// delta_std_j / s_{l,j}, i.e. it is the residual of the raw difference divided by s_{l,j}.
+Tensor forecaster_loss(const params& p, const Tensor& x, const Tensor& labels, const Tensor& weight) {
   Tensor in = x.slice(1, 0, x.size(1) - 1);
   Tensor h = encode(p, features(p, in, true), p["label_embedding"].index_select(0, labels), true);
   Tensor y = h.matmul(p["output.weight"].t()) + p["output.bias"];
   Tensor target = (x.slice(1, 1) - in) / p.delta_std;
-  return torch::mse_loss(y, target);
+  if (!weight.defined()) return torch::mse_loss(y, target);
+  return ((y - target) * weight.index_select(0, labels).unsqueeze(1)).square().mean();
 }
 
 Tensor classifier_logits(const params& p, const Tensor& x) {
@@ -237,12 +240,32 @@ std::optional<std::string> fit(params& p, std::size_t batches_per_epoch, batch_l
 
 namespace detail {
 
+std::optional<std::vector<float>> loss_weights(const model_file& m) {
+  auto scale = runtime::metadata_number_list(m, "loss_delta_scale");
+  auto dsd = runtime::metadata_number_list(m, "normalisation_delta_std");
+  auto labels = runtime::metadata_string_list(m, "labels");
+  if (!scale || !dsd || !labels || dsd->empty() || scale->size() != labels->size() * dsd->size()) return std::nullopt;
+  std::vector<float> w(scale->size());
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const double s = (*scale)[i];
+    if (!(s > 0)) return std::nullopt;
+    w[i] = float((*dsd)[i % dsd->size()] / s);
+  }
+  return w;
+}
+
 std::optional<std::string> fit_forecaster(model_file& m, const sequence_set& train, const sequence_set& validation,
                                           const train_options& o, train_report& report, const progress_hooks& hooks,
                                           const volatile bool* interrupted) {
   set_threads(o.threads);
   torch::manual_seed(o.seed);
   params p = init_params(m);
+  Tensor weight;  // [L, C]: delta_std_j / s_{l,j}
+  if (runtime::metadata_string(m, "loss_weighting") == "per_label") {
+    auto w = loss_weights(m);
+    if (!w) return std::string("the per-label loss weighting has no valid loss_delta_scale");
+    weight = from_values(*w, {std::int64_t(w->size()) / p.channels, p.channels});
+  }
   const std::size_t row = std::size_t(train.length) * train.channels;
   const std::vector<std::int64_t> shape{train.length, train.channels};
   std::mt19937_64 rng(o.seed);
@@ -253,7 +276,7 @@ std::optional<std::string> fit_forecaster(model_file& m, const sequence_set& tra
     if (b == 0) std::shuffle(order.begin(), order.end(), rng);
     std::vector<std::size_t> idx(order.begin() + std::ptrdiff_t(b * o.batch),
                                  order.begin() + std::ptrdiff_t(std::min(train.count(), (b + 1) * std::size_t(o.batch))));
-    return forecaster_loss(p, gather(train.x, row, idx, shape), label_tensor(train.label, idx));
+    return forecaster_loss(p, gather(train.x, row, idx, shape), label_tensor(train.label, idx), weight);
   };
   auto val_loss = [&]() {
     double sum = 0;
@@ -261,7 +284,8 @@ std::optional<std::string> fit_forecaster(model_file& m, const sequence_set& tra
     for (std::size_t s = 0; s < validation.count(); s += std::size_t(o.batch)) {
       std::vector<std::size_t> idx;
       for (std::size_t i = s; i < std::min(validation.count(), s + std::size_t(o.batch)); ++i) idx.push_back(i);
-      sum += forecaster_loss(p, gather(validation.x, row, idx, shape), label_tensor(validation.label, idx)).item<double>() * double(idx.size());
+      sum += forecaster_loss(p, gather(validation.x, row, idx, shape), label_tensor(validation.label, idx), weight).item<double>() *
+             double(idx.size());
       n += idx.size();
     }
     return n ? sum / double(n) : 0.0;

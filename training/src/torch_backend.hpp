@@ -34,6 +34,11 @@ struct progress_hooks {
   std::function<void(const epoch_record&)> epoch;
 };
 
+// The per-(label, channel) factors the forecaster loss multiplies its normalised residuals by,
+// row-major [L, C]: delta_std_j / s_{l,j} from the metadata's loss_delta_scale; nullopt if that is
+// missing, of the wrong size or not positive.
+std::optional<std::vector<float>> loss_weights(const runtime::model_file& m);
+
 // Fills m's tensors (named and shaped by runtime::expected_tensors) by Adam on the training set
 // with early stopping on the validation set; returns nullopt or why it stopped without a model.
 std::optional<std::string> fit_forecaster(runtime::model_file& m, const sequence_set& train, const sequence_set& validation,

@@ -77,12 +77,19 @@ std::vector<split_label> split(const runtime::dataset& d, const std::vector<std:
 }
 
 // Per-channel mean and standard deviation of the angles and of their one-step differences,
-// over the training trajectories.
-void normalisation(const runtime::dataset& d, const std::vector<split_label>& s, model_file& m) {
-  const std::size_t T = d.samples, C = d.joints.size();
-  std::vector<double> sum(C), sq(C), dsq(C);
+// over the training trajectories. With the per-label loss weighting, also the scale s_{l,j} of
+// each label's one-step differences that the loss divides the residual by (docs/models.md):
+// s_{l,j} = min(delta_std_j, rms_{l,j}), the label's own RMS difference but never above the
+// global one, so that a joint that barely moves in one label counts as much as in the others
+// while a large motion keeps the weight it had.
+void normalisation(const runtime::dataset& d, const std::vector<split_label>& s, model_file& m, bool forecaster,
+                   bool per_label_loss) {
+  const std::size_t T = d.samples, C = d.joints.size(), L = s.size();
+  std::vector<double> sum(C), sq(C), dsq(C), label_dsq(L * C);
+  std::vector<double> label_dn(L, 0.0);
   double n = 0, dn = 0;
-  for (const auto& sl : s) {
+  for (std::size_t li = 0; li < L; ++li) {
+    const auto& sl = s[li];
     const auto* l = d.find(sl.name);
     for (auto k : sl.train)
       for (std::size_t t = 0; t < T; ++t)
@@ -93,10 +100,12 @@ void normalisation(const runtime::dataset& d, const std::vector<split_label>& s,
           if (t > 0) {
             const double dx = x - l->angle(k, t - 1, j, T);
             dsq[j] += dx * dx;
+            label_dsq[li * C + j] += dx * dx;
           }
         }
     n += double(sl.train.size() * T);
     dn += double(sl.train.size() * (T - 1));
+    label_dn[li] = double(sl.train.size() * (T - 1));
   }
   std::vector<double> mean(C), sd(C), dsd(C);
   for (std::size_t j = 0; j < C; ++j) {
@@ -107,6 +116,17 @@ void normalisation(const runtime::dataset& d, const std::vector<split_label>& s,
   m.metadata["normalisation_mean"] = runtime::json_number_list(mean);
   m.metadata["normalisation_std"] = runtime::json_number_list(sd);
   m.metadata["normalisation_delta_std"] = runtime::json_number_list(dsd);
+  if (!forecaster) return;
+  m.metadata["loss_weighting"] = per_label_loss ? "per_label" : "global";
+  if (per_label_loss) {
+    // Floored at 1e-3 delta_std_j: a joint that never moves in a label would otherwise get an
+    // unbounded weight (at most 1000 on the residual).
+    std::vector<double> scale(L * C);
+    for (std::size_t li = 0; li < L; ++li)
+      for (std::size_t j = 0; j < C; ++j)
+        scale[li * C + j] = std::clamp(std::sqrt(label_dsq[li * C + j] / label_dn[li]), 1e-3 * dsd[j], dsd[j]);
+    m.metadata["loss_delta_scale"] = runtime::json_number_list(scale);
+  }
 }
 
 // Windows of W + P samples every `stride` samples of the given trajectories.
@@ -328,7 +348,7 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
   auto s = split(*d.value, labels, o);
   for (const auto& sl : s)
     if (sl.train.empty()) return o.data.string() + ": label '" + sl.name + "' has no training trajectories";
-  normalisation(*d.value, s, m);
+  normalisation(*d.value, s, m, is_forecaster, o.per_label_loss);
 
   if (is_classifier) {
     std::vector<std::string> classes = o.classes.empty() ? labels : o.classes;

@@ -157,6 +157,93 @@ TEST_F(TinyTraining, OneThreadGivesTheSameBytesOnRerun) {
   EXPECT_NE(bytes(a.output), bytes(c.output));
 }
 
+// The per-label loss weighting records, per (label, channel), s = min(delta_std, rms) of the
+// training trajectories' one-step differences (floored at 1e-3 delta_std); recomputed here from
+// the data set with no validation part, so that every non-test trajectory is a training one.
+TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
+  auto o = tiny("forecaster", "weighted.safetensors");
+  o.validation = 0;
+  o.epochs = 1;
+  training::train_report r;
+  std::ostringstream sink;
+  ASSERT_FALSE(training::train(o, r, sink));
+  auto file = read_model_file(o.output);
+  ASSERT_TRUE(file) << file.error;
+  EXPECT_EQ(file.value->metadata.at("loss_weighting"), "per_label");
+  auto scale = metadata_number_list(*file.value, "loss_delta_scale");
+  auto global = metadata_number_list(*file.value, "normalisation_delta_std");
+  ASSERT_TRUE(scale && global);
+  ASSERT_EQ(scale->size(), 2u * 3u);
+  auto d = load_dataset(dir / "data", "D-0");
+  ASSERT_TRUE(d) << d.error;
+  const std::size_t T = d.value->samples;
+  std::vector<double> label_sq(6, 0.0), all_sq(3, 0.0);
+  std::vector<double> label_n(2, 0.0);
+  for (std::size_t li = 0; li < 2; ++li) {
+    const auto& l = d.value->labels[li];
+    for (std::size_t k = 0; k < l.count; ++k) {
+      if (l.test[k]) continue;
+      for (std::size_t t = 1; t < T; ++t) {
+        for (std::size_t j = 0; j < 3; ++j) {
+          const double dx = l.angle(k, t, j, T) - l.angle(k, t - 1, j, T);
+          label_sq[li * 3 + j] += dx * dx;
+          all_sq[j] += dx * dx;
+        }
+        label_n[li] += 1;
+      }
+    }
+  }
+  bool some_below_global = false;
+  for (std::size_t j = 0; j < 3; ++j) {
+    const double g = std::sqrt(all_sq[j] / (label_n[0] + label_n[1]));
+    EXPECT_NEAR((*global)[j], g, 1e-9 * g) << "channel " << j;
+    for (std::size_t li = 0; li < 2; ++li) {
+      const double own = std::sqrt(label_sq[li * 3 + j] / label_n[li]);
+      const double want = std::min(g, std::max(own, 1e-3 * g));
+      EXPECT_NEAR((*scale)[li * 3 + j], want, 1e-9 * want) << "label " << li << " channel " << j;
+      some_below_global |= want < 0.9 * g;
+    }
+  }
+  // The data has a joint that moves less in one label than overall: the weighting is not a no-op.
+  EXPECT_TRUE(some_below_global);
+
+  // --loss-weighting global records no scales and trains differently from the same seed.
+  auto og = o;
+  og.output = dir / "global.safetensors";
+  og.per_label_loss = false;
+  training::train_report rg;
+  ASSERT_FALSE(training::train(og, rg, sink));
+  auto fg = read_model_file(og.output);
+  ASSERT_TRUE(fg) << fg.error;
+  EXPECT_EQ(fg.value->metadata.at("loss_weighting"), "global");
+  EXPECT_EQ(fg.value->metadata.count("loss_delta_scale"), 0u);
+  EXPECT_NE(bytes(o.output), bytes(og.output));
+  // With one label, its own scale is the global one: both weightings train the same weights (up
+  // to the rounding of two ways of writing the same mean square).
+  auto one = o, one_global = og;
+  one.labels = one_global.labels = {"I_to_C"};
+  one.output = dir / "one.safetensors";
+  one_global.output = dir / "one-global.safetensors";
+  training::train_report r1, r1g;
+  ASSERT_FALSE(training::train(one, r1, sink));
+  ASSERT_FALSE(training::train(one_global, r1g, sink));
+  auto f1 = read_model_file(one.output), f1g = read_model_file(one_global.output);
+  ASSERT_TRUE(f1 && f1g);
+  ASSERT_EQ(f1.value->tensors.size(), f1g.value->tensors.size());
+  for (std::size_t i = 0; i < f1.value->tensors.size(); ++i) {
+    const auto &a = f1.value->tensors[i], &b = f1g.value->tensors[i];
+    ASSERT_EQ(a.name, b.name);
+    ASSERT_EQ(a.values.size(), b.values.size());
+    for (std::size_t k = 0; k < a.values.size(); ++k) ASSERT_NEAR(a.values[k], b.values[k], 1e-4) << a.name << " " << k;
+  }
+  // Classifiers are trained on cross-entropy: no loss weighting in their metadata.
+  auto oc = tiny("classifier", "weighting-classifier.safetensors");
+  oc.epochs = 1;
+  training::train_report rc;
+  ASSERT_FALSE(training::train(oc, rc, sink));
+  EXPECT_EQ(read_model_file(oc.output).value->metadata.count("loss_weighting"), 0u);
+}
+
 TEST_F(TinyTraining, ClassifierLowersTheLossAndWritesALoadableFile) {
   auto o = tiny("classifier", "c.safetensors");
   o.classes = {"reach_a", "reach_c"};
