@@ -33,8 +33,8 @@ options:
   --epochs N             at most N epochs (default 20); --patience N: stop after N without
                          a better validation loss (default 3)
   --batch B  --lr X      batch size (default 64), Adam learning rate (default 0.001)
-  --loss-weighting K     forecaster: per-label (default: each label's residuals divided by
-                         its own scale of one-step differences) or global (docs/models.md)
+  --loss-weighting K     forecaster: global (default) or per-label (each label's residuals
+                         divided by its own scale of one-step differences; docs/models.md)
   --d-model D --heads H --layers N --ffn F   Transformer size (default 32, 4, 2, 64)
   --baseline NAME        baseline: dct_ridge (default) or constant_velocity
   --basis K --ridge L    dct_ridge: DCT coefficients per channel (default 8), penalty (1e-6)

@@ -162,6 +162,7 @@ TEST_F(TinyTraining, OneThreadGivesTheSameBytesOnRerun) {
 // the data set with no validation part, so that every non-test trajectory is a training one.
 TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   auto o = tiny("forecaster", "weighted.safetensors");
+  o.per_label_loss = true;
   o.validation = 0;
   o.epochs = 1;
   training::train_report r;
@@ -207,10 +208,12 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   // The data has a joint that moves less in one label than overall: the weighting is not a no-op.
   EXPECT_TRUE(some_below_global);
 
-  // --loss-weighting global records no scales and trains differently from the same seed.
+  // --loss-weighting global (the default) records no scales and trains differently from the
+  // same seed.
   auto og = o;
   og.output = dir / "global.safetensors";
-  og.per_label_loss = false;
+  og.per_label_loss = training::train_options{}.per_label_loss;
+  ASSERT_FALSE(og.per_label_loss);
   training::train_report rg;
   ASSERT_FALSE(training::train(og, rg, sink));
   auto fg = read_model_file(og.output);

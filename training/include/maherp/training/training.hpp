@@ -38,7 +38,7 @@ struct train_options {
   double learning_rate = 1e-3;
   double validation = 0.1;             // fraction of the training trajectories held out
   int max_trajectories = 0;            // per label, 0 for all (tiny runs and tests)
-  bool per_label_loss = true;          // forecaster: residuals scaled per (label, channel)
+  bool per_label_loss = false;         // forecaster: residuals scaled per (label, channel)
   std::uint64_t seed = 1;
   int threads = 1;
   transformer_size size;
