@@ -281,14 +281,15 @@ struct transformer_stack {
   };
   // Up to this many new tokens run through small_linear and the fused attention; more through
   // Eigen's matrix products, which win once the operands are large enough to amortise packing.
-  static constexpr int small_tokens = 24;
+  static constexpr int small_tokens = 128;
   int d = 0, heads = 0, ffn = 0, tokens = 0, features = 0;
   const float *in_w = nullptr, *in_b = nullptr, *pos = nullptr, *fn_w = nullptr, *fn_b = nullptr;
   std::vector<float> in_t;
   std::vector<layer> layers;
   mat feat, h, a, qkv, attn, f, scores, out;
-  std::vector<mat> k_cache, v_cache;
+  std::vector<mat> kt_cache, v_cache;  // per layer: keys transposed (d x tokens), values
   std::vector<float> head_scores;  // fused attention: heads x tokens
+  std::vector<float> qs_dynamic;   // fused attention: one head's scaled query (other head sizes)
 
   void init(const model_file& m, const common_meta& c, int max_tokens) {
     d = c.d_model;
@@ -319,9 +320,10 @@ struct transformer_stack {
     qkv = mat::Zero(tokens, 3 * d);
     f = mat::Zero(tokens, ffn);
     scores = mat::Zero(tokens, tokens);
-    k_cache.assign(layers.size(), mat::Zero(tokens, d));
+    kt_cache.assign(layers.size(), mat::Zero(d, tokens));
     v_cache.assign(layers.size(), mat::Zero(tokens, d));
     head_scores.assign(std::size_t(heads) * tokens, 0.0f);
+    qs_dynamic.assign(std::size_t(d / heads), 0.0f);
   }
 
   // h rows [start, start+n) = feat rows W_in^T + b_in + position[start + i] (+ extra row).
@@ -338,16 +340,24 @@ struct transformer_stack {
   }
 
   // Attention of tokens [start, start+n) over the cached keys and values, head by head, without
-  // matrix products: per key one dot product of the head's hd columns, the softmax over a
-  // contiguous row of scores, then the output as the sum of p(u) v_u. HD is the head size when it
-  // is one of the common ones (fixed-size Eigen vectors: unrolled packets), else Eigen::Dynamic.
+  // matrix products, and over the visible keys only (causal: token i sees keys <= i, so the
+  // masked half of the score matrix is never computed). The keys are cached transposed (one row
+  // of tokens per channel), so that a query's scores are hd contiguous multiply-adds over the
+  // visible keys, s += (q_c / sqrt(hd)) K^T_c; then the softmax over that contiguous row, then
+  // the output as the sum of p(u) v_u. HD is the head size when it is one of the common ones
+  // (fixed-size Eigen vectors: unrolled packets), else Eigen::Dynamic.
   template <int HD>
   void fused_attention(std::size_t li, int start, int n, bool causal, float scale) {
     using vec = Eigen::Matrix<float, HD, 1>;
     using cvec_map = Eigen::Map<const vec, Eigen::Unaligned>;
     using vec_map = Eigen::Map<vec, Eigen::Unaligned>;
+    using arr_map = Eigen::Map<Eigen::ArrayXf>;
+    constexpr int B = 8;
+    using block = Eigen::Array<float, B, 1>;
+    using cblock_map = Eigen::Map<const block, Eigen::Unaligned>;
+    using block_map = Eigen::Map<block, Eigen::Unaligned>;
     const int hd = d / heads, seen = start + n;
-    const mat& K = k_cache[li];
+    const mat& Kt = kt_cache[li];
     const mat& V = v_cache[li];
     for (int i = 0; i < n; ++i) {
       const int row = start + i, visible = causal ? row + 1 : seen;
@@ -355,21 +365,35 @@ struct transformer_stack {
       float* o = attn.row(row).data();
       for (int hh = 0; hh < heads; ++hh) {
         const int c0 = hh * hd;
-        cvec_map qh(q + c0, hd);
         float* sc = head_scores.data() + std::size_t(hh) * tokens;
-        for (int u = 0; u < visible; ++u) sc[u] = qh.dot(cvec_map(K.row(u).data() + c0, hd)) * scale;
-        Eigen::Map<Eigen::ArrayXf> s(sc, visible);
+        const float* kt = Kt.row(c0).data();
+        std::array<float, HD == Eigen::Dynamic ? 1 : HD> qs_fixed{};
+        float* qs = HD == Eigen::Dynamic ? qs_dynamic.data() : qs_fixed.data();
+        for (int c = 0; c < hd; ++c) qs[c] = q[c0 + c] * scale;
+        // Eight keys at a time: the hd multiply-adds accumulate in registers.
+        int u = 0;
+        for (; u + B <= visible; u += B) {
+          block acc = qs[0] * cblock_map(kt + u);
+          for (int c = 1; c < (HD == Eigen::Dynamic ? hd : HD); ++c) acc += qs[c] * cblock_map(kt + std::size_t(c) * tokens + u);
+          block_map(sc + u) = acc;
+        }
+        for (; u < visible; ++u) {
+          float acc = 0;
+          for (int c = 0; c < hd; ++c) acc += qs[c] * kt[std::size_t(c) * tokens + u];
+          sc[u] = acc;
+        }
+        arr_map s(sc, visible);
         const float mx = s.maxCoeff();
         s = (s - mx).exp();
         s *= 1.0f / s.sum();
         vec_map acc(o + c0, hd);
         acc.setZero();
-        for (int u = 0; u < visible; ++u) acc += sc[u] * cvec_map(V.row(u).data() + c0, hd);
+        for (int v = 0; v < visible; ++v) acc += s[v] * cvec_map(V.row(v).data() + c0, hd);
       }
     }
   }
 
-  void attention_small(std::size_t li, int start, int n, bool causal, float scale) {
+  void fused_attention(std::size_t li, int start, int n, bool causal, float scale) {
     switch (d / heads) {
       case 4: fused_attention<4>(li, start, n, causal, scale); break;
       case 8: fused_attention<8>(li, start, n, causal, scale); break;
@@ -378,58 +402,64 @@ struct transformer_stack {
     }
   }
 
-  void run(int start, int n, bool causal) {
+  // Runs tokens [start, start+n) through the stack. Only the outputs of rows >= first_output are
+  // wanted (the forecaster needs the last history token's, the classifier every row's): in the
+  // last layer the other rows need only their keys and values (for the cache), so their
+  // attention, projections and FFN are skipped.
+  void run(int start, int n, bool causal, int first_output = 0) {
     const int hd = d / heads;
     const float scale = 1.0f / std::sqrt(float(hd));
     const int seen = start + n;
-    const bool small = n <= small_tokens;
     for (std::size_t li = 0; li < layers.size(); ++li) {
       const layer& L = layers[li];
       layer_norm(h, a, start, n, L.n1w, L.n1b);
       auto q = qkv.middleRows(start, n);
-      if (small) {
+      if (n <= small_tokens) {
         small_linear<0>(a.row(start).data(), d, n, d, L.qkv_t.data(), 3 * d, L.qkv_b, q.data(), 3 * d);
       } else {
         q.noalias() = a.middleRows(start, n) * cmap(L.qkv_w, 3 * d, d).transpose();
         q.rowwise() += crow(L.qkv_b, 3 * d);
       }
-      k_cache[li].middleRows(start, n) = q.middleCols(d, d);
+      kt_cache[li].middleCols(start, n) = q.middleCols(d, d).transpose();
       v_cache[li].middleRows(start, n) = q.middleCols(2 * d, d);
-      if (small) {
-        attention_small(li, start, n, causal, scale);
-      } else {
+      // Rows [r0, r0 + m) go on through this layer.
+      const int r0 = li + 1 == layers.size() ? std::clamp(first_output, start, seen - 1) : start, m = seen - r0;
+      const bool small = m <= small_tokens;
+      if (small || causal) {
+        fused_attention(li, r0, m, causal, scale);
+      } else {  // a long window without mask: the score matrix is dense, matrix products win
+        const mat& Kt = kt_cache[li];
         for (int hh = 0; hh < heads; ++hh) {
-          auto s = scores.topLeftCorner(n, seen);
-          s.noalias() = qkv.block(start, hh * hd, n, hd) * k_cache[li].block(0, hh * hd, seen, hd).transpose();
-          s *= scale;
-          for (int i = 0; i < n; ++i) {
-            const int visible = causal ? start + i + 1 : seen;
-            float mx = s.row(i).head(visible).maxCoeff();
-            s.row(i).head(visible) = (s.row(i).head(visible).array() - mx).exp().matrix();
-            s.row(i).head(visible) /= s.row(i).head(visible).sum();
-            if (visible < seen) s.row(i).tail(seen - visible).setZero();
+          auto sc = scores.topLeftCorner(m, seen);
+          sc.noalias() = qkv.block(r0, hh * hd, m, hd) * Kt.block(hh * hd, 0, hd, seen);
+          sc *= scale;
+          for (int i = 0; i < m; ++i) {
+            float mx = sc.row(i).maxCoeff();
+            sc.row(i) = (sc.row(i).array() - mx).exp().matrix();
+            sc.row(i) /= sc.row(i).sum();
           }
-          attn.block(start, hh * hd, n, hd).noalias() = s * v_cache[li].block(0, hh * hd, seen, hd);
+          attn.block(r0, hh * hd, m, hd).noalias() = sc * v_cache[li].block(0, hh * hd, seen, hd);
         }
       }
       if (small) {
-        small_linear<1>(attn.row(start).data(), d, n, d, L.out_t.data(), d, L.out_b, h.row(start).data(), d);
-        layer_norm(h, a, start, n, L.n2w, L.n2b);
-        small_linear<2>(a.row(start).data(), d, n, d, L.f1_t.data(), ffn, L.f1b, f.row(start).data(), ffn);
-        small_linear<1>(f.row(start).data(), ffn, n, ffn, L.f2_t.data(), d, L.f2b, h.row(start).data(), d);
+        small_linear<1>(attn.row(r0).data(), d, m, d, L.out_t.data(), d, L.out_b, h.row(r0).data(), d);
+        layer_norm(h, a, r0, m, L.n2w, L.n2b);
+        small_linear<2>(a.row(r0).data(), d, m, d, L.f1_t.data(), ffn, L.f1b, f.row(r0).data(), ffn);
+        small_linear<1>(f.row(r0).data(), ffn, m, ffn, L.f2_t.data(), d, L.f2b, h.row(r0).data(), d);
         continue;
       }
-      h.middleRows(start, n).noalias() += attn.middleRows(start, n) * cmap(L.out_w, d, d).transpose();
-      h.middleRows(start, n).rowwise() += crow(L.out_b, d);
-      layer_norm(h, a, start, n, L.n2w, L.n2b);
-      auto fr = f.middleRows(start, n);
-      fr.noalias() = a.middleRows(start, n) * cmap(L.f1w, ffn, d).transpose();
+      h.middleRows(r0, m).noalias() += attn.middleRows(r0, m) * cmap(L.out_w, d, d).transpose();
+      h.middleRows(r0, m).rowwise() += crow(L.out_b, d);
+      layer_norm(h, a, r0, m, L.n2w, L.n2b);
+      auto fr = f.middleRows(r0, m);
+      fr.noalias() = a.middleRows(r0, m) * cmap(L.f1w, ffn, d).transpose();
       fr.rowwise() += crow(L.f1b, ffn);
       fr = fr.cwiseMax(0.0f);
-      h.middleRows(start, n).noalias() += fr * cmap(L.f2w, d, ffn).transpose();
-      h.middleRows(start, n).rowwise() += crow(L.f2b, d);
+      h.middleRows(r0, m).noalias() += fr * cmap(L.f2w, d, ffn).transpose();
+      h.middleRows(r0, m).rowwise() += crow(L.f2b, d);
     }
-    layer_norm(h, out, start, n, fn_w, fn_b);
+    const int r0 = std::clamp(first_output, start, seen - 1);
+    layer_norm(h, out, r0, seen - r0, fn_w, fn_b);
   }
 };
 
@@ -475,7 +505,7 @@ class transformer_forecaster final : public forecaster {
       }
     const float* emb = label_emb_ + std::size_t(label) * stack_.d;
     stack_.embed(0, W, emb);
-    stack_.run(0, W, true);
+    stack_.run(0, W, true, W - 1);
     for (int j = 0; j < C; ++j) x_[j] = history[std::size_t(W - 1) * C + j];
     for (int step = 0; step < k; ++step) {
       const int t = W - 1 + step;  // the token whose output predicts sample t + 1
