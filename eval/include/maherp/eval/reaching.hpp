@@ -80,8 +80,8 @@ struct reaching_eval_options {
   // The forecaster whose one-step forecasts give the filter's dynamics evidence: "ridge"
   // (ridge-<set>), "transformer" (forecaster-<set>), "constant-velocity" or "none". Ridge by
   // default: its forecasts of these reaches are the more accurate, and one sample of Transformer
-  // dynamics evidence (a 100-token pass per label, nine labels) costs about as much CPU as the
-  // 4 ms between two samples at 250 Hz (docs/evaluation.md).
+  // dynamics evidence (a 100-token pass per label, nine labels) costs about half of the 4 ms
+  // between two samples at 250 Hz (docs/evaluation.md).
   std::string dynamics = "ridge";
   // Bounded influence of the dynamics evidence: per sample, a label scores at least the best
   // label's score minus this many nats (docs/evaluation.md).
