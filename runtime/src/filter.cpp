@@ -229,6 +229,8 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
     e.comp_projected[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), std::nan(""));
     e.comp_active[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), 0.0);
     e.comp_error[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), 0.0);
+    e.comp_projected_error.resize(t.levels.size());
+    e.comp_projected_error[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), 0.0);
   }
   e.comp_start.assign(t.composites.size(), -1);
   e.comp_exact.assign(t.composites.size(), 0);
@@ -247,6 +249,7 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
   filter_detail::setup_composite_monte_carlo(e);
   filter_detail::setup_composite_projection(e);
   filter_detail::setup_fixed_lag(e);
+  filter_detail::setup_fixed_lag_smoothing(e);
   e.ckpt_every = 0;
   e.ckpt.clear();
   if (o.smoothing_checkpoints && !e.product && S == 1 && o.history > 0) {
@@ -266,6 +269,8 @@ void reset_engine(engine& e) {
   e.step_log_normaliser = 0;
   e.recorded = 0;
   e.last_cut = 0;
+  e.fls_dirty = true;
+  std::fill(e.step_cut.begin(), e.step_cut.end(), 0);
   e.contradictions.clear();
   e.contradiction_log.clear();
 }
@@ -740,6 +745,12 @@ void note_product_contradiction(engine& e, std::int64_t t, std::span<const doubl
 void compute_marginals(engine& e);
 bool engine_step_inner(engine& e, std::span<const double> ll);
 
+// The forward of chain k restarted at this step (ignored: even the restart gave the evidence no
+// mass); the fixed-lag smoothing cuts its backward there.
+void mark_cut(engine& e, std::size_t k, bool ignored) {
+  if (e.fls_on) e.step_cut[k] = ignored ? 2 : 1;
+}
+
 bool engine_step(engine& e, std::span<const double> ll) {
   const double log_p_before = e.log_evidence - e.log_survival;
   const bool consistent = engine_step_inner(e, ll);
@@ -779,11 +790,13 @@ bool engine_step_inner(engine& e, std::span<const double> ll) {
       note_product_contradiction(e, t, ll);
       product_restart(e);
       lg = product_update(e, ll);
+      mark_cut(e, 0, false);
       if (lg == neg_inf) {
         // Even the restart gives the evidence no mass: keep the restarted prior, skip the sample.
         double ignored = 0;
         normalise(e.alpha, ignored);
         lg = 0;
+        mark_cut(e, 0, true);
       }
     }
     e.log_evidence += lg;
@@ -853,6 +866,7 @@ bool engine_step_inner(engine& e, std::span<const double> ll) {
         stream_restart(m, a);
         e.s_scale[s] = 1;
         double lg = stream_update(m, ll, a);
+        mark_cut(e, s, lg == neg_inf);
         if (lg == neg_inf) {
           double ignored = 0;
           normalise(a, ignored);
@@ -887,6 +901,7 @@ bool engine_step_inner(engine& e, std::span<const double> ll) {
         note_contradiction(e, t, static_cast<int>(s), false);
         stream_restart(m, a);
         lg = stream_update(m, ll, a);
+        mark_cut(e, s, lg == neg_inf);
         if (lg == neg_inf) {
           double ignored = 0;
           normalise(a, ignored);
@@ -898,6 +913,7 @@ bool engine_step_inner(engine& e, std::span<const double> ll) {
     }
   }
   filter_detail::advance_fixed_lag(e, t, ll, !consistent && t > 0);
+  filter_detail::record_fixed_lag_smoothing(e, t, ll);
   if (e.ckpt_every > 0 && t % e.ckpt_every == 0) {
     const std::size_t N = e.streams[0].states, k = static_cast<std::size_t>(t / e.ckpt_every);
     if ((k + 1) * N <= e.ckpt.size()) {
@@ -921,6 +937,7 @@ bool engine_step_inner(engine& e, std::span<const double> ll) {
   filter_detail::record_composite_history(e);
   e.beliefs_dirty = true;
   e.marg_dirty = true;
+  e.proj_dirty = true;
   return consistent;
 }
 
@@ -1136,11 +1153,23 @@ std::span<const double> filter::composite_active(int level) const {
 }
 std::span<const double> filter::composite_projected(int level) const {
   compute_beliefs(*engine_);
+  filter_detail::composite_projection_monte_carlo(*engine_);
   return engine_->comp_projected.at(static_cast<std::size_t>(level));
+}
+std::span<const double> filter::composite_projected_error(int level) const {
+  compute_beliefs(*engine_);
+  filter_detail::composite_projection_monte_carlo(*engine_);
+  return engine_->comp_projected_error.at(static_cast<std::size_t>(level));
 }
 std::span<const double> filter::composite_active_error(int level) const {
   compute_beliefs(*engine_);
   return engine_->comp_error.at(static_cast<std::size_t>(level));
+}
+std::span<const double> filter::fixed_lag_posterior(int stream) const {
+  filter_detail::fixed_lag_smoothing(*engine_);
+  const auto& v = engine_->fls_label;
+  if (!engine_->fls_ready || stream < 0 || static_cast<std::size_t>(stream) >= v.size()) return {};
+  return v[static_cast<std::size_t>(stream)];
 }
 std::int64_t filter::composite_start(int composite) const {
   compute_beliefs(*engine_);

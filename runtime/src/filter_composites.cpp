@@ -36,6 +36,12 @@ void setup_composite_monte_carlo(engine& e) {
   }
   e.mc_on = true;
   e.mc_window = window;
+  // Rolled forward far enough that every segment of an instance covering the current sample
+  // (hull at most window - 1 samples) has ended; segments still open after it start too late to
+  // be in one and are left out.
+  int longest = 1;
+  for (const auto& m : e.streams) longest = std::max(longest, m.max_duration);
+  e.mc_future = window - 1 + longest;
   e.mc_ring.resize(chains.size());
   e.mc_pred_row.resize(chains.size());
   e.mc_pred_col.resize(chains.size());
@@ -93,6 +99,80 @@ std::size_t draw(random_source& rng, const T* w, std::size_t n) {
   return last;
 }
 
+// One posterior sample of the states of chain k over samples first .. now into path: x_now from
+// the filtered belief, then x_u proportional to alpha_u(x) P(x -> x_{u+1}).
+void backward_sample(const engine& e, std::size_t k, std::int64_t first, std::int64_t now,
+                     random_source& rng, std::vector<std::uint32_t>& path, std::vector<double>& w) {
+  const std::size_t S = e.mc_ring[k].size() / static_cast<std::size_t>(e.mc_window);
+  const std::size_t span = static_cast<std::size_t>(now - first + 1);
+  path.assign(span, 0);
+  const float* a_now = e.mc_ring[k].data() + static_cast<std::size_t>(now % e.mc_window) * S;
+  path[span - 1] = static_cast<std::uint32_t>(draw(rng, a_now, S));
+  for (std::int64_t u = now - 1; u >= first; --u) {
+    const std::uint32_t y = path[static_cast<std::size_t>(u + 1 - first)];
+    const float* a = e.mc_ring[k].data() + static_cast<std::size_t>(u % e.mc_window) * S;
+    const auto b = e.mc_pred_row[k][y], end = e.mc_pred_row[k][y + 1];
+    w.assign(static_cast<std::size_t>(end - b), 0.0);
+    for (auto q = b; q < end; ++q) w[q - b] = a[e.mc_pred_col[k][q]] * e.mc_pred_prob[k][q];
+    const std::size_t pick = draw(rng, w.data(), w.size());
+    path[static_cast<std::size_t>(u - first)] =
+        pick < w.size() ? e.mc_pred_col[k][b + pick] : path[static_cast<std::size_t>(u + 1 - first)];
+  }
+}
+
+// Appends `steps` states drawn from the chain's continuation of path.back(); false at a dead end
+// (a state without successors).
+bool roll_forward(const product_chain& c, random_source& rng, std::int64_t steps,
+                  std::vector<std::uint32_t>& path) {
+  for (std::int64_t j = 0; j < steps; ++j) {
+    const std::uint32_t x = path.back();
+    const auto b = c.row[x], end = c.row[x + 1];
+    if (b == end) return false;
+    double u = rng.uniform();
+    auto pick = end - 1;
+    for (auto q = b; q < end; ++q) {
+      if (u < c.prob[q]) {
+        pick = q;
+        break;
+      }
+      u -= c.prob[q];
+    }
+    path.push_back(c.col[pick]);
+  }
+  return true;
+}
+
+// The level-0 segments of each stream of chain c along path (its first state at sample `first`;
+// the first segment started r - 1 samples before). A segment still open at the path's end ends
+// there, or with drop_open is left out.
+void append_segments(const product_chain& c, const std::vector<std::uint32_t>& path,
+                     std::int64_t first, bool drop_open, sample_result& r) {
+  const std::size_t span = path.size();
+  for (std::size_t s = 0; s < c.streams.size(); ++s) {
+    const stream_model& m = *c.streams[s];
+    std::int64_t start = -1;
+    int label = -1;
+    for (std::size_t u = 0; u <= span; ++u) {
+      int li = -1, run = 0;
+      if (u < span) {
+        const std::size_t j = c.local(path[u], s);
+        li = m.state_label[j];
+        run = m.state_run[j];
+      }
+      const std::int64_t time = first + static_cast<std::int64_t>(u);
+      const bool boundary = u == span || li < 0 || run == 1;
+      if (boundary && label >= 0) {
+        if (!(drop_open && u == span)) r.intervals.push_back({label, 0, m.stream, start, time, {}});
+        label = -1;
+      }
+      if (u < span && li >= 0 && (boundary || label < 0)) {
+        label = m.labels[static_cast<std::size_t>(li)];
+        start = time - run + 1;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void composite_monte_carlo(engine& e) {
@@ -111,48 +191,8 @@ void composite_monte_carlo(engine& e) {
   for (int n = 0; n < N; ++n) {
     sample_result r;
     for (std::size_t k = 0; k < chains.size(); ++k) {
-      const product_chain& c = *chains[k];
-      const std::size_t S = c.states;
-      const std::size_t span = static_cast<std::size_t>(now - first + 1);
-      path.assign(span, 0);
-      // x_now from the filtered belief, then x_u proportional to alpha_u(x) P(x -> x_{u+1}).
-      const float* a_now = e.mc_ring[k].data() + static_cast<std::size_t>(now % e.mc_window) * S;
-      path[span - 1] = static_cast<std::uint32_t>(draw(rng, a_now, S));
-      for (std::int64_t u = now - 1; u >= first; --u) {
-        const std::uint32_t y = path[static_cast<std::size_t>(u + 1 - first)];
-        const float* a = e.mc_ring[k].data() + static_cast<std::size_t>(u % e.mc_window) * S;
-        const auto b = e.mc_pred_row[k][y], end = e.mc_pred_row[k][y + 1];
-        w.assign(static_cast<std::size_t>(end - b), 0.0);
-        for (auto q = b; q < end; ++q) w[q - b] = a[e.mc_pred_col[k][q]] * e.mc_pred_prob[k][q];
-        const std::size_t pick = draw(rng, w.data(), w.size());
-        path[static_cast<std::size_t>(u - first)] =
-            pick < w.size() ? e.mc_pred_col[k][b + pick]
-                            : path[static_cast<std::size_t>(u + 1 - first)];
-      }
-      // Segments of each stream of this chain; the first starts r - 1 samples before `first`.
-      for (std::size_t s = 0; s < c.streams.size(); ++s) {
-        const stream_model& m = *c.streams[s];
-        std::int64_t start = -1;
-        int label = -1;
-        for (std::size_t u = 0; u <= span; ++u) {
-          int li = -1, run = 0;
-          if (u < span) {
-            const std::size_t j = c.local(path[u], s);
-            li = m.state_label[j];
-            run = m.state_run[j];
-          }
-          const std::int64_t time = first + static_cast<std::int64_t>(u);
-          const bool boundary = u == span || li < 0 || run == 1;
-          if (boundary && label >= 0) {
-            r.intervals.push_back({label, 0, m.stream, start, time, {}});
-            label = -1;
-          }
-          if (u < span && li >= 0 && (boundary || label < 0)) {
-            label = m.labels[static_cast<std::size_t>(li)];
-            start = time - run + 1;
-          }
-        }
-      }
+      backward_sample(e, k, first, now, rng, path, w);
+      append_segments(*chains[k], path, first, false, r);
     }
     find_composite_instances(t, r, sample_options{}.search_budget);
     std::vector<char> seen(t.composites.size(), 0);
@@ -190,6 +230,74 @@ void composite_monte_carlo(engine& e) {
       i = j;
     }
     e.comp_start[ci] = best;
+  }
+}
+
+// The projected belief of the composites without an exact form: N joint samples of the past
+// (backward sampling, as composite_monte_carlo) each continued by a rollout of the chain over the
+// next mc_future samples (a dead end rejects the whole sample and draws it again, so the samples
+// follow the model conditioned on surviving the rollout, as the exact projection's u does), the
+// instance search on past and future together; the frequency with which the current sample lies
+// in an instance's hull, with its standard error.
+void composite_projection_monte_carlo(engine& e) {
+  if (!e.proj_dirty) return;
+  e.proj_dirty = false;
+  if (!e.mc_on || e.seen == 0) return;  // NaN stays for the composites without an exact form
+  const tables& t = *e.t;
+  const auto chains = chains_of(e);
+  const std::int64_t now = e.seen - 1;
+  const std::int64_t first = std::max<std::int64_t>({0, now - e.mc_window + 1, e.last_cut});
+  const int N = e.o.composite_samples;
+  // Its own generator, so that the beliefs of composite_active do not depend on whether this
+  // ran.
+  std::uint64_t st = e.o.seed ^ static_cast<std::uint64_t>(now) ^ 0x70726f6a65637465ULL;
+  random_source rng(splitmix64(st));
+  std::vector<int> hits(t.composites.size(), 0);
+  std::vector<double> w;
+  std::vector<std::uint32_t> path;
+  int accepted = 0;
+  constexpr int max_redraws = 100;
+  for (int n = 0; n < N; ++n) {
+    sample_result r;
+    bool ok = false;
+    for (int attempt = 0; attempt < max_redraws && !ok; ++attempt) {
+      r.intervals.clear();
+      ok = true;
+      for (std::size_t k = 0; k < chains.size() && ok; ++k) {
+        backward_sample(e, k, first, now, rng, path, w);
+        ok = roll_forward(*chains[k], rng, e.mc_future, path);
+        if (ok) append_segments(*chains[k], path, first, true, r);
+      }
+    }
+    if (!ok) continue;
+    ++accepted;
+    find_composite_instances(t, r, sample_options{}.search_budget);
+    std::vector<char> seen(t.composites.size(), 0);
+    for (const auto& x : r.intervals) {
+      if (x.level == 0 || !(x.start <= now && now < x.end)) continue;
+      const int ci = t.labels[static_cast<std::size_t>(x.label)].composite;
+      if (ci < 0 || e.comp_exact[static_cast<std::size_t>(ci)] ||
+          seen[static_cast<std::size_t>(ci)])
+        continue;
+      seen[static_cast<std::size_t>(ci)] = 1;
+      ++hits[static_cast<std::size_t>(ci)];
+    }
+  }
+  for (std::size_t ci = 0; ci < t.composites.size(); ++ci) {
+    if (e.comp_exact[ci]) continue;
+    const auto& c = t.composites[ci];
+    const auto& lv = t.levels[static_cast<std::size_t>(c.level)];
+    const auto pos = static_cast<std::size_t>(
+        std::find(lv.labels.begin(), lv.labels.end(), c.label) - lv.labels.begin());
+    const auto h = static_cast<std::size_t>(c.level);
+    if (accepted == 0) {
+      e.comp_projected[h][pos] = std::nan("");
+      e.comp_projected_error[h][pos] = std::nan("");
+      continue;
+    }
+    const double p = static_cast<double>(hits[ci]) / accepted;
+    e.comp_projected[h][pos] = p;
+    e.comp_projected_error[h][pos] = std::sqrt(p * (1 - p) / accepted);
   }
 }
 
@@ -392,7 +500,9 @@ void composite_projection(engine& e) {
         std::find(lv.labels.begin(), lv.labels.end(), comp.label) - lv.labels.begin());
     double& out = e.comp_projected[static_cast<std::size_t>(comp.level)][pos];
     if (!e.comp_exact[ci]) {
+      // By Monte Carlo in composite_projection_monte_carlo (NaN where that is off).
       out = std::nan("");
+      e.comp_projected_error[static_cast<std::size_t>(comp.level)][pos] = std::nan("");
       continue;
     }
     double total = 0;

@@ -150,6 +150,10 @@ struct engine {
   };
   std::vector<std::vector<projection>> comp_projection;  // per composite
   std::vector<std::vector<double>> comp_projected;       // per level over its labels
+  // Standard error of comp_projected (0 where exact); the Monte Carlo projection of the other
+  // composites runs on first access after a step (proj_dirty).
+  std::vector<std::vector<double>> comp_projected_error;
+  bool proj_dirty = true;
 
   double log_evidence = 0;  // sum of log normalisers (joint with survival)
   double log_survival = 0;  // log Z_t
@@ -176,10 +180,22 @@ struct engine {
   bool fl_on = false;
   std::size_t fl_ring = 1;
   std::vector<fixed_lag_state> fl;
+  // Fixed-lag smoothing (lag > 0), P(x_{t-lag} | X_0:t): per chain (the product chain, or each
+  // stream's own) a ring of the last lag + 1 normalised filtered beliefs, the evidence rows
+  // applied and where the forward restarted, and a backward pass over them on first access.
+  bool fls_on = false, fls_dirty = true, fls_ready = false;
+  std::vector<std::vector<double>> fls_alpha;  // per chain: (lag + 1) x states
+  std::vector<double> fls_ev;                  // (lag + 1) x label_count
+  std::vector<std::vector<char>> fls_cut;      // per chain, per slot: 0, 1 restarted, 2 ignored
+  std::vector<char> step_cut;                  // per chain: what the last step did
+  std::vector<std::vector<double>> fls_beta, fls_nb, fls_post;  // per chain over states
+  std::vector<std::vector<double>> fls_lf;     // per stream over local states: evidence factor
+  std::vector<std::vector<double>> fls_label;  // per stream: labels + ended
 
   // Composite beliefs by forward filtering, backward sampling over the last `mc_window` samples.
   bool mc_on = false;
   std::int64_t mc_window = 0;
+  std::int64_t mc_future = 0;  // samples rolled forward for the projected beliefs
   std::int64_t last_cut = 0;  // the last contradiction: backward sampling stops there
   // Per chain: mc_window x states, slot t % window (single precision: sampling weights only).
   std::vector<std::vector<float>> mc_ring;
@@ -200,11 +216,19 @@ void setup_composite_monte_carlo(engine& e);
 void record_composite_history(engine& e);
 // Fills comp_active / comp_error / comp_start for the composites without an exact form.
 void composite_monte_carlo(engine& e);
+// The projected beliefs (and their standard errors) of the composites without an exact form:
+// backward-sampled past, forward rollouts of the chain, the instance search on both.
+void composite_projection_monte_carlo(engine& e);
 // Fixed-lag recognition: the buffers (constructor), one step of the on-line Viterbi, and the
 // label of stream s at sample target on the MAP path over the evidence up to t.
 void setup_fixed_lag(engine& e);
 void advance_fixed_lag(engine& e, std::int64_t t, std::span<const double> ll, bool restart);
 int fixed_lag_label(const engine& e, std::size_t s, std::int64_t t, std::int64_t target);
+// Fixed-lag smoothing: the rings (constructor), the current belief into them (after a step),
+// and P(label at t - lag | X_0:t) per stream into fls_label (on first access).
+void setup_fixed_lag_smoothing(engine& e);
+void record_fixed_lag_smoothing(engine& e, std::int64_t t, std::span<const double> ll);
+void fixed_lag_smoothing(engine& e);
 // The projected belief of single-slot composites: the functions v, u (once, after the chains
 // are built), and comp_projected from the current belief.
 void setup_composite_projection(engine& e);

@@ -1,6 +1,8 @@
 // On-line fixed-lag recognition: the Viterbi recursion over each stream's (label, run length)
 // chain advanced with every step, and a traceback of at most `lag` samples through a ring of the
-// last lag + 1 samples' back-pointers (docs/filter.md, "Recognition").
+// last lag + 1 samples' back-pointers, and the fixed-lag smoothing behind their confidences
+// (docs/filter.md, "Recognition").
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
 
@@ -173,6 +175,210 @@ int fixed_lag_label(const engine& e, std::size_t s, std::int64_t t, std::int64_t
     x = v.bp[(static_cast<std::size_t>(start) % R) * L + static_cast<std::size_t>(x.label)];
   }
   return -1;
+}
+
+}  // namespace maherp::runtime::filter_detail
+
+namespace maherp::runtime::filter_detail {
+
+// Fixed-lag smoothing (docs/filter.md, "Recognition"): P(x_{t-k} | X_0:t) = alpha_{t-k}(x)
+// beta_{t-k}(x) / sum, beta_t = 1 and beta_{v-1}(x) = sum_y P(x -> y) f_v(y) beta_v(y), on the
+// chain the forward ran on (the product chain in exact mode over several streams, else each
+// stream's own (label, run length) chain), cut where the forward restarted (beta_{v-1} = 1).
+
+namespace {
+// Floats of kept beliefs the smoothing may hold (256 MiB of doubles).
+constexpr double max_smoothing_entries = 32.0 * 1024 * 1024;
+
+std::size_t chain_count(const engine& e) { return e.product ? 1 : e.streams.size(); }
+std::size_t chain_states(const engine& e, std::size_t k) {
+  return e.product ? e.chain.states : e.streams[k].states;
+}
+
+// Evidence factor of stream m over its local states at a sample: exp(lambda(l) - shift) for
+// label states, exp(-shift) for `ended` (capped against overflow), shift the largest label score.
+void local_factors(const stream_model& m, const double* ll, double* f) {
+  double shift = neg_inf;
+  for (int l : m.labels) shift = std::max(shift, ll[static_cast<std::size_t>(l)]);
+  if (shift == neg_inf) shift = 0;
+  for (std::size_t i = 0; i < m.label_count(); ++i) {
+    const double v = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift);
+    std::fill(f + m.offset[i], f + m.offset[i] + static_cast<std::size_t>(m.max_run[i]), v);
+  }
+  f[m.ended()] = std::exp(std::min(-shift, 700.0));
+}
+
+void normalise_by_max(std::vector<double>& v) {
+  double mx = 0;
+  for (double x : v) mx = std::max(mx, x);
+  if (mx > 0) {
+    const double inv = 1 / mx;
+    for (double& x : v) x *= inv;
+  }
+}
+}  // namespace
+
+void setup_fixed_lag_smoothing(engine& e) {
+  e.fls_on = false;
+  e.fls_dirty = true;
+  e.fls_ready = false;
+  if (e.o.lag <= 0 || e.streams.empty()) return;
+  const std::size_t R = static_cast<std::size_t>(e.o.lag) + 1, K = chain_count(e);
+  double entries = 0;
+  for (std::size_t k = 0; k < K; ++k)
+    entries += static_cast<double>(R + 3) * static_cast<double>(chain_states(e, k));
+  if (entries > max_smoothing_entries) {
+    e.notes.push_back(fmt::format(
+        "fixed-lag confidences would keep {:.0f} MiB of filtered beliefs: not computed",
+        entries * 8 / 1048576));
+    return;
+  }
+  e.fls_on = true;
+  e.fls_alpha.assign(K, {});
+  e.fls_cut.assign(K, std::vector<char>(R, 0));
+  e.step_cut.assign(K, 0);
+  e.fls_beta.assign(K, {});
+  e.fls_nb.assign(K, {});
+  e.fls_post.assign(K, {});
+  for (std::size_t k = 0; k < K; ++k) {
+    const std::size_t N = chain_states(e, k);
+    e.fls_alpha[k].assign(R * N, 0.0);
+    e.fls_beta[k].assign(N, 1.0);
+    e.fls_nb[k].assign(N, 0.0);
+    e.fls_post[k].assign(N, 0.0);
+  }
+  e.fls_ev.assign(R * e.t->label_count(), 0.0);
+  e.fls_lf.assign(e.streams.size(), {});
+  e.fls_label.assign(e.streams.size(), {});
+  for (std::size_t s = 0; s < e.streams.size(); ++s) {
+    e.fls_lf[s].assign(e.streams[s].states, 0.0);
+    e.fls_label[s].assign(e.streams[s].label_count() + 1, 0.0);
+  }
+}
+
+void record_fixed_lag_smoothing(engine& e, std::int64_t t, std::span<const double> ll) {
+  if (!e.fls_on) return;
+  const std::size_t R = static_cast<std::size_t>(e.o.lag) + 1;
+  const std::size_t slot = static_cast<std::size_t>(t) % R;
+  std::copy(ll.begin(), ll.end(), e.fls_ev.begin() + static_cast<std::ptrdiff_t>(slot * ll.size()));
+  for (std::size_t k = 0; k < e.fls_alpha.size(); ++k) {
+    const std::size_t N = chain_states(e, k);
+    double* dst = e.fls_alpha[k].data() + slot * N;
+    if (e.product) {
+      std::copy(e.alpha.begin(), e.alpha.end(), dst);
+    } else {
+      const double sc = e.s_scale[k];
+      const double* a = e.s_alpha[k].data();
+      for (std::size_t j = 0; j < N; ++j) dst[j] = a[j] * sc;
+    }
+    e.fls_cut[k][slot] = e.step_cut[k];
+    e.step_cut[k] = 0;
+  }
+  e.fls_dirty = true;
+}
+
+void fixed_lag_smoothing(engine& e) {
+  if (!e.fls_dirty) return;
+  e.fls_dirty = false;
+  e.fls_ready = false;
+  if (!e.fls_on) return;
+  const std::int64_t t = e.seen - 1, target = t - e.o.lag;
+  if (target < 0) return;
+  const std::size_t R = static_cast<std::size_t>(e.o.lag) + 1, LC = e.t->label_count();
+  for (auto& v : e.fls_label) std::fill(v.begin(), v.end(), 0.0);
+  for (std::size_t k = 0; k < chain_count(e); ++k) {
+    const std::size_t N = chain_states(e, k);
+    auto& beta = e.fls_beta[k];
+    auto& nb = e.fls_nb[k];
+    std::fill(beta.begin(), beta.end(), 1.0);
+    for (std::int64_t v = t; v > target; --v) {
+      const std::size_t slot = static_cast<std::size_t>(v) % R;
+      if (e.fls_cut[k][slot] != 0) {
+        // The forward restarted at v: the evidence from v on says nothing about v - 1.
+        std::fill(beta.begin(), beta.end(), 1.0);
+        continue;
+      }
+      const double* ll = e.fls_ev.data() + slot * LC;
+      if (e.product) {
+        const product_chain& c = e.chain;
+        for (std::size_t s = 0; s < c.streams.size(); ++s)
+          local_factors(*c.streams[s], ll, e.fls_lf[s].data());
+        // fy(y) = f_v(y) beta_v(y), then beta_{v-1}(x) = sum_y P(x -> y) fy(y).
+        auto& fy = e.fls_post[k];
+        for (std::size_t y = 0; y < N; ++y) {
+          double f = beta[y];
+          std::size_t rest = y;
+          for (std::size_t s = 0; s < c.streams.size() && f != 0; ++s) {
+            const std::size_t n = c.streams[s]->states;
+            f *= e.fls_lf[s][rest % n];
+            rest /= n;
+          }
+          fy[y] = f;
+        }
+        for (std::size_t x = 0; x < N; ++x) {
+          double b = 0;
+          for (std::uint64_t q = c.row[x]; q < c.row[x + 1]; ++q) b += c.prob[q] * fy[c.col[q]];
+          nb[x] = b;
+        }
+      } else {
+        // The transpose of the stream's own step: continue with g, end with q into
+        // sum_n p(n | l) psi(l, n, meets) f_n beta(n, 1) + p(end | l) f_end beta(ended).
+        const stream_model& m = e.streams[k];
+        const std::size_t L = m.label_count();
+        double* f = e.fls_lf[k].data();
+        local_factors(m, ll, f);
+        const double* g = e.s_g[k].data();
+        const double* q = e.s_q[k].data();
+        const double* psi = e.s_psi_next[k].data();
+        const double be = f[m.ended()] * beta[m.ended()];
+        nb[m.ended()] = be;
+        for (std::size_t i = 0; i < L; ++i) {
+          double B = psi[i * (L + 1) + L] * be;
+          for (std::size_t n = 0; n < L; ++n)
+            B += psi[i * (L + 1) + n] * f[m.offset[n]] * beta[m.offset[n]];
+          const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
+          const double fi = f[off];
+          for (std::size_t r = 0; r + 1 < M; ++r)
+            nb[off + r] = g[off + r] * fi * beta[off + r + 1] + q[off + r] * B;
+          nb[off + M - 1] = q[off + M - 1] * B;
+        }
+      }
+      normalise_by_max(nb);
+      std::swap(beta, nb);
+    }
+    // The posterior at the target: alpha_target beta_target, normalised, summed per stream.
+    const double* a = e.fls_alpha[k].data() + (static_cast<std::size_t>(target) % R) * N;
+    auto& post = e.fls_post[k];
+    double z = 0;
+    for (std::size_t x = 0; x < N; ++x) z += (post[x] = a[x] * beta[x]);
+    if (!(z > 0)) {
+      // Every product underflowed: the filtered belief alone.
+      z = 0;
+      for (std::size_t x = 0; x < N; ++x) z += (post[x] = a[x]);
+    }
+    const double inv = z > 0 ? 1 / z : 0.0;
+    if (e.product) {
+      const product_chain& c = e.chain;
+      for (std::size_t x = 0; x < N; ++x) {
+        if (post[x] == 0) continue;
+        std::size_t rest = x;
+        for (std::size_t s = 0; s < c.streams.size(); ++s) {
+          const stream_model& m = *c.streams[s];
+          const std::size_t j = rest % m.states;
+          rest /= m.states;
+          const int i = m.state_label[j];
+          e.fls_label[s][i < 0 ? m.label_count() : static_cast<std::size_t>(i)] += post[x] * inv;
+        }
+      }
+    } else {
+      const stream_model& m = e.streams[k];
+      for (std::size_t j = 0; j < N; ++j) {
+        const int i = m.state_label[j];
+        e.fls_label[k][i < 0 ? m.label_count() : static_cast<std::size_t>(i)] += post[j] * inv;
+      }
+    }
+  }
+  e.fls_ready = true;
 }
 
 }  // namespace maherp::runtime::filter_detail

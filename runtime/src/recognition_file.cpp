@@ -98,12 +98,24 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
   }
   std::vector<std::vector<int>> lag_labels(lagged ? t.streams.size() : 0);
   for (auto& v : lag_labels) v.reserve(static_cast<std::size_t>(std::max<std::int64_t>(T - lag, 0)));
+  // Per sample: P(its fixed-lag label | X_0:u+lag) (fixed-lag smoothing; -1 where not computed).
+  std::vector<std::vector<double>> lag_confidence(lag_labels.size());
+  for (auto& v : lag_confidence)
+    v.reserve(static_cast<std::size_t>(std::max<std::int64_t>(T - lag, 0)));
 
   for (std::int64_t time = 0; time < T; ++time) {
     f.step(e.row(time));
     if (lagged && time >= lag) {
       const auto labels = fixed_lag_labels(f);
-      for (std::size_t s = 0; s < lag_labels.size(); ++s) lag_labels[s].push_back(labels[s]);
+      for (std::size_t s = 0; s < lag_labels.size(); ++s) {
+        lag_labels[s].push_back(labels[s]);
+        const auto post = f.fixed_lag_posterior(static_cast<int>(s));
+        const auto& sl = t.streams[s].labels;
+        const auto at = labels[s] < 0 ? sl.size()
+                                      : static_cast<std::size_t>(
+                                            std::find(sl.begin(), sl.end(), labels[s]) - sl.begin());
+        lag_confidence[s].push_back(at < post.size() ? post[at] : -1.0);
+      }
     }
     for (std::size_t s = 0; s < S; ++s) {
       auto& b = stream_blocks[s];
@@ -120,8 +132,12 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
       // The projected belief (instances in progress count) where it is computed, else the
       // belief in instances as they stand at t.
       const auto projected = f.composite_projected(*b.level);
-      const auto active = f.composite_active(*b.level);
       const std::size_t n = b.labels.size() - 1;
+      // composite_active (its own Monte Carlo) only where a projection is missing.
+      bool all_projected = projected.size() == n;
+      for (std::size_t j = 0; j < n && all_projected; ++j)
+        all_projected = std::isfinite(projected[j]);
+      const auto active = all_projected ? projected : f.composite_active(*b.level);
       double sum = 0;
       bool finite = active.size() == n && projected.size() == n;
       for (std::size_t j = 0; j < n && finite; ++j) {
@@ -174,21 +190,29 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
   file.tracks.push_back(std::move(predicted));
   if (lagged) {
     // Runs of equal labels as intervals; sample u's label is the MAP label at u given the
-    // evidence up to u + lag (the last lag samples have none yet).
+    // evidence up to u + lag (the last lag samples have none yet). Confidence: the mean over the
+    // run's samples of the fixed-lag posterior of its label (1 where that is not computed).
     track fixed{std::string(fixed_lag_track), {}};
     for (std::size_t s = 0; s < lag_labels.size(); ++s) {
       const auto& v = lag_labels[s];
+      const auto& cv = lag_confidence[s];
       std::size_t from = 0;
       for (std::size_t u = 1; u <= v.size(); ++u) {
         if (u < v.size() && v[u] == v[from]) continue;
         if (v[from] >= 0) {
+          double sum = 0;
+          bool known = true;
+          for (std::size_t k = from; k < u; ++k) {
+            known = known && cv[k] >= 0;
+            sum += cv[k];
+          }
           interval iv;
           iv.label = names[static_cast<std::size_t>(v[from])];
           iv.level = 0;
           iv.stream = t.streams[s].name;
           iv.start = static_cast<std::int64_t>(from);
           iv.end = static_cast<std::int64_t>(u);
-          iv.confidence = 1.0;
+          iv.confidence = known ? probability(sum / static_cast<double>(u - from)) : 1.0;
           fixed.intervals.push_back(std::move(iv));
         }
         from = u;

@@ -58,7 +58,7 @@ TEST(FilterAllocation, StepAllocatesNothingAfterConstruction) {
     filter_options o;
     o.mode = c.m;
     o.history = 100;
-    o.lag = 3;  // the on-line fixed-lag Viterbi advances with every step too
+    o.lag = 3;  // the on-line fixed-lag Viterbi and its smoothing advance with every step too
     filter f(*c.t, o);
     auto contradicting = (*c.ev)[10];
     for (auto& x : contradicting) x = -std::numeric_limits<double>::infinity();
@@ -69,6 +69,10 @@ TEST(FilterAllocation, StepAllocatesNothingAfterConstruction) {
                      : std::span<const double>((*c.ev)[k]));
       sink += f.label_posterior(0)[0] + f.log_evidence() + f.end_now_probability(0) +
               f.run_length_posterior(0)[0] + f.stream_ended_probability(0);
+      // The fixed-lag smoothing's backward pass runs in its accessor, allocation-free too.
+      const auto lagged = f.fixed_lag_posterior(0);
+      EXPECT_EQ(lagged.empty(), k < 3);
+      if (!lagged.empty()) sink += lagged[0];
     }
     const long after = allocations.load();
     EXPECT_EQ(after - before, 0) << filter_mode_name(c.m);

@@ -91,7 +91,7 @@ TEST(FilterProjectedComposites, TwoStreamsExactModeWithACrossStreamRule) {
   EXPECT_GT(ref, 0.01);
 }
 
-TEST(FilterProjectedComposites, MultiSlotCompositesAreNotProjected) {
+TEST(FilterProjectedComposites, MultiSlotCompositesWithoutMonteCarloSamplesAreNotProjected) {
   std::mt19937_64 rng(93);
   stream_spec sp;
   sp.labels = 2;

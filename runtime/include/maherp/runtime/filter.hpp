@@ -108,8 +108,17 @@ class filter {
   // P(sample t lies in the hull of an instance of each composite of the level in the completed
   // timeline | X_0:t): the instances in progress count, their open segments' futures drawn from
   // the chain's continuation of the filtered state (docs/filter.md, "Composite beliefs").
-  // Computed exactly for single-slot composites over level-0 labels; NaN for the others.
+  // Exact for single-slot composites over level-0 labels; the others by Monte Carlo (posterior
+  // samples of the past, rollouts of the chain's future; NaN where that is off).
   std::span<const double> composite_projected(int level) const;
+  // Standard error of composite_projected for each label of the level (0 where it is exact).
+  std::span<const double> composite_projected_error(int level) const;
+  // Fixed-lag smoothing, with filter_options::lag = k > 0: P(label of the stream at sample
+  // samples_seen() - 1 - k | X_0:t) over the stream's labels (table order of
+  // stream_table::labels) plus a last entry `ended`; exact in exact mode, under each stream's own
+  // chain for the last k samples in factorised mode (docs/filter.md). Empty before k + 1
+  // samples, with lag 0, or when it would keep too much (notes() says so). Allocation-free.
+  std::span<const double> fixed_lag_posterior(int stream) const;
   // Standard error of composite_active for each label of the level (0 where it is exact).
   std::span<const double> composite_active_error(int level) const;
   double log_evidence() const;                           // log p(X_1:t)
