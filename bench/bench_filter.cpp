@@ -1,5 +1,6 @@
 // One filter step: single stream against L and D (with a naive O(L^2 D) forward in the same run
-// for the ratio), and the bundled coffee and assembly tasks in exact and factorised mode.
+// for the ratio), with the fixed-lag recognition and its confidences, and the bundled coffee and
+// assembly tasks in exact and factorised mode.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -127,6 +128,29 @@ void bm_step_naive(benchmark::State& state) {
   }
 }
 BENCHMARK(bm_step_naive)->Args({9, 300})->Args({50, 500})->Unit(benchmark::kMicrosecond);
+
+// One step with filter_options::lag = k (L = 9, D = 300), the fixed-lag labels read after it;
+// with read = 1 also their posterior P(label at t - k | X_0:t) (the backward pass over the last
+// k samples).
+void bm_step_lag(benchmark::State& state) {
+  const int lag = static_cast<int>(state.range(0));
+  const bool read = state.range(1) != 0;
+  const auto t = random_stream(9, 300, 1);
+  const auto ev = random_evidence(t, 4096, 2);
+  r::filter_options o;
+  o.lag = lag;
+  r::filter f(t, o);
+  std::size_t k = 0;
+  for (; k < static_cast<std::size_t>(lag) + 1; ++k) f.step(ev[k]);
+  for (auto _ : state) {
+    f.step(ev[k++ & 4095]);
+    benchmark::DoNotOptimize(r::fixed_lag_labels(f).data());
+    if (read) benchmark::DoNotOptimize(f.fixed_lag_posterior(0).data());  // fixed-lag smoothing
+  }
+}
+BENCHMARK(bm_step_lag)
+    ->ArgsProduct({{10, 100}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 
 void bm_task(benchmark::State& state, const std::string& name, r::filter_mode mode) {

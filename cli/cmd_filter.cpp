@@ -34,8 +34,9 @@ mode ran (exact or factorised) and why.
   --lag N              fixed lag, in samples, of the on-line recognition (filter_options::lag,
                        default 0): with N > 0 a track `fixed-lag` holds every sample's label as
                        recognised N samples later (the MAP label at u given the evidence up to
-                       u + N; the last N samples have none); `inferred` stays the MAP over all
-                       samples
+                       u + N; the last N samples have none), each run's confidence the mean over
+                       its samples of P(its label at u | evidence up to u + N) (fixed-lag
+                       smoothing); `inferred` stays the MAP over all samples
   --smooth             beliefs of the streams smoothed over all samples (forward-backward)
                        instead of filtered
   --horizon T          how far `predicted` reaches, with a unit: 2s, 500ms, 100samples

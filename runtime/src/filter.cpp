@@ -250,6 +250,7 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
   filter_detail::setup_composite_projection(e);
   filter_detail::setup_fixed_lag(e);
   filter_detail::setup_fixed_lag_smoothing(e);
+  filter_detail::setup_product_viterbi(e);
   e.ckpt_every = 0;
   e.ckpt.clear();
   if (o.smoothing_checkpoints && !e.product && S == 1 && o.history > 0) {
@@ -913,6 +914,7 @@ bool engine_step_inner(engine& e, std::span<const double> ll) {
     }
   }
   filter_detail::advance_fixed_lag(e, t, ll, !consistent && t > 0);
+  filter_detail::advance_product_viterbi(e, t, ll);
   filter_detail::record_fixed_lag_smoothing(e, t, ll);
   if (e.ckpt_every > 0 && t % e.ckpt_every == 0) {
     const std::size_t N = e.streams[0].states, k = static_cast<std::size_t>(t / e.ckpt_every);
@@ -1164,6 +1166,9 @@ std::span<const double> filter::composite_projected_error(int level) const {
 std::span<const double> filter::composite_active_error(int level) const {
   compute_beliefs(*engine_);
   return engine_->comp_error.at(static_cast<std::size_t>(level));
+}
+bool filter::fixed_lag_online() const {
+  return (engine_->fl_on || engine_->flp_on) && engine_->recorded == engine_->seen;
 }
 std::span<const double> filter::fixed_lag_posterior(int stream) const {
   filter_detail::fixed_lag_smoothing(*engine_);

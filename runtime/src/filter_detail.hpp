@@ -180,6 +180,13 @@ struct engine {
   bool fl_on = false;
   std::size_t fl_ring = 1;
   std::vector<fixed_lag_state> fl;
+  // Exact mode (lag > 0): the product chain's Viterbi advanced with every step, unshifted (the
+  // same numbers as the off-line Viterbi over the record), the back-pointers of the last lag + 1
+  // samples in a ring, and where the path restarted the best state before the cut.
+  bool flp_on = false;
+  std::vector<double> flp_delta, flp_next, flp_ll, flp_logp, flp_restart;  // over states/entries
+  std::vector<std::uint32_t> flp_bp;        // (lag + 1) x states
+  std::vector<std::uint32_t> flp_cut_pred;  // per slot: argmax delta at the sample before a cut
   // Fixed-lag smoothing (lag > 0), P(x_{t-lag} | X_0:t): per chain (the product chain, or each
   // stream's own) a ring of the last lag + 1 normalised filtered beliefs, the evidence rows
   // applied and where the forward restarted, and a backward pass over them on first access.
@@ -224,6 +231,11 @@ void composite_projection_monte_carlo(engine& e);
 void setup_fixed_lag(engine& e);
 void advance_fixed_lag(engine& e, std::int64_t t, std::span<const double> ll, bool restart);
 int fixed_lag_label(const engine& e, std::size_t s, std::int64_t t, std::int64_t target);
+// The same on the product chain (exact mode): the state at target on the MAP path over the
+// evidence up to the last step.
+void setup_product_viterbi(engine& e);
+void advance_product_viterbi(engine& e, std::int64_t t, std::span<const double> ll);
+std::size_t product_viterbi_state(const engine& e, std::int64_t target);
 // Fixed-lag smoothing: the rings (constructor), the current belief into them (after a step),
 // and P(label at t - lag | X_0:t) per stream into fls_label (on first access).
 void setup_fixed_lag_smoothing(engine& e);

@@ -382,3 +382,131 @@ void fixed_lag_smoothing(engine& e) {
 }
 
 }  // namespace maherp::runtime::filter_detail
+
+namespace maherp::runtime::filter_detail {
+
+// The on-line Viterbi over the product chain (exact mode, lag > 0): the recursion of the
+// off-line Viterbi (filter_recognition.cpp), step for step in the same order and without
+// shifting, so that the back-pointers and the best state are the ones it would find; only the
+// last lag + 1 samples' back-pointers are kept.
+namespace {
+constexpr std::uint32_t no_pointer = std::numeric_limits<std::uint32_t>::max();
+// Back-pointers the on-line product Viterbi may keep (1 GiB of 32-bit entries).
+constexpr double max_product_pointers = 256.0 * 1024 * 1024;
+}  // namespace
+
+void setup_product_viterbi(engine& e) {
+  e.flp_on = false;
+  if (!e.product || e.o.lag <= 0 || e.streams.empty()) return;
+  const std::size_t R = static_cast<std::size_t>(e.o.lag) + 1, N = e.chain.states;
+  if (static_cast<double>(R) * static_cast<double>(N) > max_product_pointers) {
+    e.notes.push_back(
+        "the on-line fixed-lag Viterbi over the product chain would keep too many back-pointers: "
+        "each fixed-lag call reruns the Viterbi");
+    return;
+  }
+  e.flp_on = true;
+  e.flp_delta.assign(N, neg_inf);
+  e.flp_next.assign(N, neg_inf);
+  e.flp_ll.assign(N, 0.0);
+  e.flp_restart.assign(N, neg_inf);
+  e.flp_logp.resize(e.chain.prob.size());
+  for (std::size_t k = 0; k < e.chain.prob.size(); ++k) e.flp_logp[k] = std::log(e.chain.prob[k]);
+  e.flp_bp.assign(R * N, no_pointer);
+  e.flp_cut_pred.assign(R, 0);
+  // The restart after a contradiction: every active stream starts afresh from `initial`, ended
+  // streams stay ended (log weights; -inf where impossible).
+  const product_chain& c = e.chain;
+  for (std::size_t x = 0; x < N; ++x) {
+    double w = 0;
+    bool ok = true;
+    for (std::size_t s = 0; s < c.streams.size() && ok; ++s) {
+      const stream_model& m = *c.streams[s];
+      const std::size_t j = c.local(x, s);
+      if (j == m.ended()) continue;
+      if (m.state_run[j] != 1) {
+        ok = false;
+        continue;
+      }
+      const double p = m.initial[static_cast<std::size_t>(m.state_label[j])];
+      if (!(p > 0)) ok = false;
+      w += std::log(p);
+    }
+    if (ok) e.flp_restart[x] = w;
+  }
+}
+
+void advance_product_viterbi(engine& e, std::int64_t t, std::span<const double> ll) {
+  if (!e.flp_on) return;
+  const product_chain& c = e.chain;
+  const std::size_t N = c.states, R = static_cast<std::size_t>(e.o.lag) + 1;
+  const std::size_t slot = static_cast<std::size_t>(t) % R;
+  auto& delta = e.flp_delta;
+  auto& next = e.flp_next;
+  // Each state's log-likelihood: the sum over streams of the active label's score.
+  for (std::size_t x = 0; x < N; ++x) {
+    double v = 0;
+    for (std::size_t s = 0; s < c.streams.size(); ++s) {
+      const stream_model& m = *c.streams[s];
+      const int i = m.state_label[c.local(x, s)];
+      if (i >= 0) v += ll[static_cast<std::size_t>(m.labels[static_cast<std::size_t>(i)])];
+    }
+    e.flp_ll[x] = v;
+  }
+  std::uint32_t* b = e.flp_bp.data() + slot * N;
+  std::fill(b, b + N, no_pointer);
+  if (t == 0) {
+    for (std::size_t x = 0; x < N; ++x)
+      next[x] = c.initial[x] > 0 ? std::log(c.initial[x]) : neg_inf;
+  } else {
+    std::fill(next.begin(), next.end(), neg_inf);
+    for (std::size_t x = 0; x < N; ++x) {
+      const double d = delta[x];
+      if (d == neg_inf) continue;
+      for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k) {
+        const double v = d + e.flp_logp[k];
+        if (v > next[c.col[k]]) {
+          next[c.col[k]] = v;
+          b[c.col[k]] = static_cast<std::uint32_t>(x);
+        }
+      }
+    }
+  }
+  double best = neg_inf;
+  for (std::size_t x = 0; x < N; ++x) {
+    next[x] += e.flp_ll[x];
+    if (std::isnan(next[x])) next[x] = neg_inf;
+    best = std::max(best, next[x]);
+  }
+  if (best == neg_inf && t > 0) {
+    // A contradiction: the path restarts (as the filter does); before the cut it is the best
+    // path ending at t - 1.
+    e.flp_cut_pred[slot] = static_cast<std::uint32_t>(
+        std::max_element(delta.begin(), delta.end()) - delta.begin());
+    std::fill(b, b + N, no_pointer);
+    for (std::size_t x = 0; x < N; ++x) {
+      next[x] = e.flp_restart[x] + e.flp_ll[x];
+      if (std::isnan(next[x])) next[x] = neg_inf;
+      best = std::max(best, next[x]);
+    }
+    if (best == neg_inf) std::copy(e.flp_restart.begin(), e.flp_restart.end(), next.begin());
+  } else if (best == neg_inf) {
+    for (std::size_t x = 0; x < N; ++x)
+      next[x] = c.initial[x] > 0 ? std::log(c.initial[x]) : neg_inf;
+  }
+  std::swap(delta, next);
+}
+
+std::size_t product_viterbi_state(const engine& e, std::int64_t target) {
+  const std::size_t N = e.chain.states, R = static_cast<std::size_t>(e.o.lag) + 1;
+  std::size_t x = static_cast<std::size_t>(
+      std::max_element(e.flp_delta.begin(), e.flp_delta.end()) - e.flp_delta.begin());
+  for (std::int64_t v = e.seen - 1; v > target; --v) {
+    const std::size_t slot = static_cast<std::size_t>(v) % R;
+    const std::uint32_t p = e.flp_bp[slot * N + x];
+    x = p == no_pointer ? e.flp_cut_pred[slot] : p;
+  }
+  return x;
+}
+
+}  // namespace maherp::runtime::filter_detail

@@ -971,6 +971,18 @@ std::vector<int> fixed_lag_labels(const filter& f) {
       out[s] = filter_detail::fixed_lag_label(e, s, e.seen - 1, at);
     return out;
   }
+  if (e.flp_on && e.recorded == e.seen) {
+    // Exact mode: the product Viterbi advanced with every step, a traceback of `lag` samples.
+    const product_chain& c = e.chain;
+    const std::size_t x = filter_detail::product_viterbi_state(e, at);
+    for (std::size_t s = 0; s < c.streams.size(); ++s) {
+      const stream_model& m = *c.streams[s];
+      const int i = m.state_label[c.local(x, s)];
+      out[static_cast<std::size_t>(m.stream)] =
+          i < 0 ? -1 : m.labels[static_cast<std::size_t>(i)];
+    }
+    return out;
+  }
   const auto chains = chains_of(e);
   for (std::size_t k = 0; k < chains.size(); ++k) {
     const product_chain& c = *chains[k];

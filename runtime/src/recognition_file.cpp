@@ -82,13 +82,14 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
     level_ok.push_back(true);
   }
 
-  // Fixed-lag labels: after sample `time`, the MAP label of every stream at time - lag. In
-  // per-stream mode a traceback of at most lag samples; exact mode over several streams reruns
-  // its Viterbi, so it is done only where that stays small.
+  // Fixed-lag labels: after sample `time`, the MAP label of every stream at time - lag: a
+  // traceback of at most lag samples where the Viterbi advances with every step; where it does
+  // not (exact mode whose back-pointers would not fit) each call reruns it, so it is done only
+  // where that stays small.
   const std::int64_t lag = fo.lag;
   const std::size_t product_states = f.product_state_count();
   bool lagged = lag > 0;
-  if (lagged && f.mode() == filter_mode::exact && t.streams.size() > 1 &&
+  if (lagged && !f.fixed_lag_online() &&
       static_cast<double>(T) * static_cast<double>(T) * static_cast<double>(product_states) >
           1e10) {
     lagged = false;

@@ -1,6 +1,7 @@
-// Fixed-lag smoothing against brute force: after each sample t, P(label at t - k | X_0:t) from
-// the filter equals the posterior of every segmentation of samples 0 .. t (one stream; two
-// streams in exact mode with hard and soft cross-stream rules; factorised where it is exact).
+// Fixed-lag recognition against independent references: after each sample t the filter's
+// P(label at t - k | X_0:t) equals the posterior of every segmentation of samples 0 .. t (one
+// stream; two streams in exact mode with hard and soft cross-stream rules; factorised where it
+// is exact), and the exact product Viterbi advanced with every step equals its rerun.
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -171,5 +172,55 @@ TEST(FilterFixedLagSmoothing, TheBackwardIsCutWhereTheForwardRestarted) {
     }
     EXPECT_EQ(f.contradictions().size(), 1u);
     EXPECT_EQ(checked, 2);  // targets 2 and 3, seen from samples 4 and 5
+  }
+}
+
+TEST(FilterFixedLag, ExactProductViterbiAdvancedWithEveryStepEqualsTheRerunOfEachPrefix) {
+  // Two streams in exact mode with hard and soft cross-stream rules and a contradiction at
+  // sample 9 on stream 1: after every sample the on-line labels equal the product Viterbi rerun
+  // over the prefix (map_segmentation of a filter that saw the same samples).
+  std::mt19937_64 rng(405);
+  stream_spec sp;
+  sp.labels = 2;
+  sp.min_hi = 2;
+  sp.extra = 2;
+  auto t = random_tables(rng, {sp, sp});
+  const int a0 = t.streams[0].labels[0], a1 = t.streams[0].labels[1];
+  const int b0 = t.streams[1].labels[0], b1 = t.streams[1].labels[1];
+  add_hard(t, a0, b0,
+           static_cast<relation_mask>(all_relations & ~(bit(2) | bit(9) | bit(3) | bit(10))));
+  add_soft(t, a1, b1, bit(11), 0.9);
+  auto ev = random_evidence(rng, t, 24, 2.0);
+  for (int l : t.streams[1].labels)
+    ev[9][static_cast<std::size_t>(l)] = -std::numeric_limits<double>::infinity();
+  for (int lag : {1, 4}) {
+    filter_options o;
+    o.mode = filter_mode::exact;
+    o.lag = lag;
+    filter f(t, o);
+    ASSERT_EQ(f.mode(), filter_mode::exact);
+    EXPECT_TRUE(f.fixed_lag_online());
+    filter_options off = o;
+    off.lag = 0;
+    int checked = 0;
+    for (std::size_t k = 0; k < ev.size(); ++k) {
+      f.step(ev[k]);
+      const auto got = fixed_lag_labels(f);
+      const std::int64_t at = static_cast<std::int64_t>(k) - lag;
+      if (at < 0) continue;
+      filter g(t, off);
+      for (std::size_t u = 0; u <= k; ++u) g.step(ev[u]);
+      EXPECT_FALSE(g.fixed_lag_online());
+      for (int s = 0; s < 2; ++s) {
+        int want = -1;
+        for (const auto& r : map_segmentation(g, false))
+          if (r.level == 0 && r.stream == s && r.start <= at && at < r.end) want = r.label;
+        SCOPED_TRACE(testing::Message() << "lag " << lag << " t " << k << " stream " << s);
+        EXPECT_EQ(got[static_cast<std::size_t>(s)], want);
+        ++checked;
+      }
+    }
+    EXPECT_EQ(f.contradictions().size(), 1u);
+    EXPECT_EQ(checked, 2 * (24 - lag));
   }
 }

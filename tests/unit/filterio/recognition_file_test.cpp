@@ -153,4 +153,26 @@ TEST(recognition_file, fixed_lag_track_holds_the_map_label_lag_samples_later) {
   }
   // Nothing for the last lag samples.
   for (const auto& iv : it->intervals) EXPECT_LE(iv.end, 10 - lag);
+  // Confidence: the mean over the run of P(its label at u | X_0:u+lag), here against the
+  // off-line smoothing of each prefix (no cross-stream rules: the factorised streams are exact).
+  int runs = 0;
+  for (const auto& iv : it->intervals) {
+    const std::size_t s = iv.stream == t.streams[0].name ? 0 : 1;
+    const auto& labels = t.streams[s].labels;
+    std::size_t pos = 0;
+    while (t.labels[static_cast<std::size_t>(labels[pos])].name != iv.label) ++pos;
+    double sum = 0;
+    for (std::int64_t u = iv.start; u < iv.end; ++u) {
+      rt::filter_options fo;
+      fo.mode = rt::filter_mode::factorised;
+      rt::filter g(t, fo);
+      for (std::int64_t k = 0; k <= u + lag; ++k) g.step(e.row(k));
+      const auto sm = rt::smooth(g);
+      sum += sm.streams[s][static_cast<std::size_t>(u) * (labels.size() + 1) + pos];
+    }
+    EXPECT_NEAR(iv.confidence, sum / static_cast<double>(iv.end - iv.start), 1e-9)
+        << iv.label << " [" << iv.start << ", " << iv.end << ")";
+    ++runs;
+  }
+  EXPECT_GT(runs, 2);
 }

@@ -119,6 +119,10 @@ class filter {
   // chain for the last k samples in factorised mode (docs/filter.md). Empty before k + 1
   // samples, with lag 0, or when it would keep too much (notes() says so). Allocation-free.
   std::span<const double> fixed_lag_posterior(int stream) const;
+  // Whether fixed_lag_labels is advanced with every step (then a call traces back at most `lag`
+  // samples); false with lag 0, past the recorded history, or where the exact product Viterbi's
+  // back-pointers would not fit (then each call reruns the Viterbi over the record).
+  bool fixed_lag_online() const;
   // Standard error of composite_active for each label of the level (0 where it is exact).
   std::span<const double> composite_active_error(int level) const;
   double log_evidence() const;                           // log p(X_1:t)
