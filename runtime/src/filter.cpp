@@ -939,7 +939,6 @@ bool engine_step_inner(engine& e, std::span<const double> ll) {
   filter_detail::record_composite_history(e);
   e.beliefs_dirty = true;
   e.marg_dirty = true;
-  e.proj_dirty = true;
   return consistent;
 }
 
@@ -1077,8 +1076,9 @@ void compute_beliefs(engine& e) {
     }
     e.comp_active[static_cast<std::size_t>(c.level)][pos] = active;
   }
-  filter_detail::composite_monte_carlo(e);
+  // The exact projections first (NaN for the others), then the Monte Carlo fills the others.
   filter_detail::composite_projection(e);
+  filter_detail::composite_monte_carlo(e);
 }
 
 }  // namespace
@@ -1155,12 +1155,10 @@ std::span<const double> filter::composite_active(int level) const {
 }
 std::span<const double> filter::composite_projected(int level) const {
   compute_beliefs(*engine_);
-  filter_detail::composite_projection_monte_carlo(*engine_);
   return engine_->comp_projected.at(static_cast<std::size_t>(level));
 }
 std::span<const double> filter::composite_projected_error(int level) const {
   compute_beliefs(*engine_);
-  filter_detail::composite_projection_monte_carlo(*engine_);
   return engine_->comp_projected_error.at(static_cast<std::size_t>(level));
 }
 std::span<const double> filter::composite_active_error(int level) const {

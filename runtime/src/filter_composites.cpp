@@ -184,17 +184,20 @@ void composite_monte_carlo(engine& e) {
   const int N = e.o.composite_samples;
   std::uint64_t st = e.o.seed ^ static_cast<std::uint64_t>(now);
   random_source rng(splitmix64(st));
-  std::vector<int> hits(t.composites.size(), 0);
+  std::vector<int> hits(t.composites.size(), 0), projected_hits(t.composites.size(), 0);
   std::vector<std::vector<std::int64_t>> starts(t.composites.size());
   std::vector<double> w;
   std::vector<std::uint32_t> path;
-  for (int n = 0; n < N; ++n) {
-    sample_result r;
-    for (std::size_t k = 0; k < chains.size(); ++k) {
-      backward_sample(e, k, first, now, rng, path, w);
-      append_segments(*chains[k], path, first, false, r);
-    }
-    find_composite_instances(t, r, sample_options{}.search_budget);
+  std::vector<std::vector<std::uint32_t>> paths(chains.size());
+  // The projection's rollouts (and its redraws after a dead end) use a generator of their own,
+  // so that composite_active draws exactly what it drew without them.
+  std::uint64_t st2 = e.o.seed ^ static_cast<std::uint64_t>(now) ^ 0x70726f6a65637465ULL;
+  random_source rng2(splitmix64(st2));
+  int accepted = 0;
+  constexpr int max_redraws = 100;
+  // The composites without an exact form whose instance holds `now` in r: counted once each.
+  const auto count = [&](const sample_result& r, std::vector<int>& into,
+                         std::vector<std::vector<std::int64_t>>* at) {
     std::vector<char> seen(t.composites.size(), 0);
     for (const auto& x : r.intervals) {
       if (x.level == 0 || !(x.start <= now && now < x.end)) continue;
@@ -203,9 +206,37 @@ void composite_monte_carlo(engine& e) {
           seen[static_cast<std::size_t>(ci)])
         continue;
       seen[static_cast<std::size_t>(ci)] = 1;
-      ++hits[static_cast<std::size_t>(ci)];
-      starts[static_cast<std::size_t>(ci)].push_back(x.start);
+      ++into[static_cast<std::size_t>(ci)];
+      if (at) (*at)[static_cast<std::size_t>(ci)].push_back(x.start);
     }
+  };
+  for (int n = 0; n < N; ++n) {
+    sample_result r;
+    for (std::size_t k = 0; k < chains.size(); ++k) {
+      backward_sample(e, k, first, now, rng, paths[k], w);
+      append_segments(*chains[k], paths[k], first, false, r);
+    }
+    find_composite_instances(t, r, sample_options{}.search_budget);
+    count(r, hits, &starts);
+    // The projection: the same past continued by a rollout; where that reaches a dead end the
+    // whole sample (past and future) is drawn again.
+    bool ok = false;
+    for (int attempt = 0; attempt < max_redraws && !ok; ++attempt) {
+      r.intervals.clear();
+      ok = true;
+      for (std::size_t k = 0; k < chains.size() && ok; ++k) {
+        if (attempt == 0)
+          path = paths[k];
+        else
+          backward_sample(e, k, first, now, rng2, path, w);
+        ok = roll_forward(*chains[k], rng2, e.mc_future, path);
+        if (ok) append_segments(*chains[k], path, first, true, r);
+      }
+    }
+    if (!ok) continue;
+    ++accepted;
+    find_composite_instances(t, r, sample_options{}.search_budget);
+    count(r, projected_hits, nullptr);
   }
   for (std::size_t ci = 0; ci < t.composites.size(); ++ci) {
     if (e.comp_exact[ci]) continue;
@@ -230,74 +261,11 @@ void composite_monte_carlo(engine& e) {
       i = j;
     }
     e.comp_start[ci] = best;
-  }
-}
-
-// The projected belief of the composites without an exact form: N joint samples of the past
-// (backward sampling, as composite_monte_carlo) each continued by a rollout of the chain over the
-// next mc_future samples (a dead end rejects the whole sample and draws it again, so the samples
-// follow the model conditioned on surviving the rollout, as the exact projection's u does), the
-// instance search on past and future together; the frequency with which the current sample lies
-// in an instance's hull, with its standard error.
-void composite_projection_monte_carlo(engine& e) {
-  if (!e.proj_dirty) return;
-  e.proj_dirty = false;
-  if (!e.mc_on || e.seen == 0) return;  // NaN stays for the composites without an exact form
-  const tables& t = *e.t;
-  const auto chains = chains_of(e);
-  const std::int64_t now = e.seen - 1;
-  const std::int64_t first = std::max<std::int64_t>({0, now - e.mc_window + 1, e.last_cut});
-  const int N = e.o.composite_samples;
-  // Its own generator, so that the beliefs of composite_active do not depend on whether this
-  // ran.
-  std::uint64_t st = e.o.seed ^ static_cast<std::uint64_t>(now) ^ 0x70726f6a65637465ULL;
-  random_source rng(splitmix64(st));
-  std::vector<int> hits(t.composites.size(), 0);
-  std::vector<double> w;
-  std::vector<std::uint32_t> path;
-  int accepted = 0;
-  constexpr int max_redraws = 100;
-  for (int n = 0; n < N; ++n) {
-    sample_result r;
-    bool ok = false;
-    for (int attempt = 0; attempt < max_redraws && !ok; ++attempt) {
-      r.intervals.clear();
-      ok = true;
-      for (std::size_t k = 0; k < chains.size() && ok; ++k) {
-        backward_sample(e, k, first, now, rng, path, w);
-        ok = roll_forward(*chains[k], rng, e.mc_future, path);
-        if (ok) append_segments(*chains[k], path, first, true, r);
-      }
-    }
-    if (!ok) continue;
-    ++accepted;
-    find_composite_instances(t, r, sample_options{}.search_budget);
-    std::vector<char> seen(t.composites.size(), 0);
-    for (const auto& x : r.intervals) {
-      if (x.level == 0 || !(x.start <= now && now < x.end)) continue;
-      const int ci = t.labels[static_cast<std::size_t>(x.label)].composite;
-      if (ci < 0 || e.comp_exact[static_cast<std::size_t>(ci)] ||
-          seen[static_cast<std::size_t>(ci)])
-        continue;
-      seen[static_cast<std::size_t>(ci)] = 1;
-      ++hits[static_cast<std::size_t>(ci)];
-    }
-  }
-  for (std::size_t ci = 0; ci < t.composites.size(); ++ci) {
-    if (e.comp_exact[ci]) continue;
-    const auto& c = t.composites[ci];
-    const auto& lv = t.levels[static_cast<std::size_t>(c.level)];
-    const auto pos = static_cast<std::size_t>(
-        std::find(lv.labels.begin(), lv.labels.end(), c.label) - lv.labels.begin());
     const auto h = static_cast<std::size_t>(c.level);
-    if (accepted == 0) {
-      e.comp_projected[h][pos] = std::nan("");
-      e.comp_projected_error[h][pos] = std::nan("");
-      continue;
-    }
-    const double p = static_cast<double>(hits[ci]) / accepted;
-    e.comp_projected[h][pos] = p;
-    e.comp_projected_error[h][pos] = std::sqrt(p * (1 - p) / accepted);
+    const double q = accepted > 0 ? static_cast<double>(projected_hits[ci]) / accepted : std::nan("");
+    e.comp_projected[h][pos] = q;
+    e.comp_projected_error[h][pos] =
+        accepted > 0 ? std::sqrt(q * (1 - q) / accepted) : std::nan("");
   }
 }
 

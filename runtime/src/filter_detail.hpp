@@ -150,10 +150,8 @@ struct engine {
   };
   std::vector<std::vector<projection>> comp_projection;  // per composite
   std::vector<std::vector<double>> comp_projected;       // per level over its labels
-  // Standard error of comp_projected (0 where exact); the Monte Carlo projection of the other
-  // composites runs on first access after a step (proj_dirty).
+  // Standard error of comp_projected (0 where exact).
   std::vector<std::vector<double>> comp_projected_error;
-  bool proj_dirty = true;
 
   double log_evidence = 0;  // sum of log normalisers (joint with survival)
   double log_survival = 0;  // log Z_t
@@ -221,11 +219,10 @@ std::vector<const product_chain*> chains_of(const engine& e);
 void setup_composite_monte_carlo(engine& e);
 // After a step: stores the current beliefs in the ring.
 void record_composite_history(engine& e);
-// Fills comp_active / comp_error / comp_start for the composites without an exact form.
+// Fills comp_active / comp_error / comp_start and comp_projected / comp_projected_error for the
+// composites without an exact form: backward-sampled past, and for the projection forward
+// rollouts of the chain, the instance search on each.
 void composite_monte_carlo(engine& e);
-// The projected beliefs (and their standard errors) of the composites without an exact form:
-// backward-sampled past, forward rollouts of the chain, the instance search on both.
-void composite_projection_monte_carlo(engine& e);
 // Fixed-lag recognition: the buffers (constructor), one step of the on-line Viterbi, and the
 // label of stream s at sample target on the MAP path over the evidence up to t.
 void setup_fixed_lag(engine& e);

@@ -131,14 +131,10 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
       if (!level_ok[k]) continue;
       auto& b = level_blocks[k];
       // The projected belief (instances in progress count) where it is computed, else the
-      // belief in instances as they stand at t.
+      // belief in instances as they stand at t (the Monte Carlo off: NaN).
       const auto projected = f.composite_projected(*b.level);
+      const auto active = f.composite_active(*b.level);
       const std::size_t n = b.labels.size() - 1;
-      // composite_active (its own Monte Carlo) only where a projection is missing.
-      bool all_projected = projected.size() == n;
-      for (std::size_t j = 0; j < n && all_projected; ++j)
-        all_projected = std::isfinite(projected[j]);
-      const auto active = all_projected ? projected : f.composite_active(*b.level);
       double sum = 0;
       bool finite = active.size() == n && projected.size() == n;
       for (std::size_t j = 0; j < n && finite; ++j) {
