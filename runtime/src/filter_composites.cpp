@@ -148,6 +148,7 @@ bool roll_forward(const product_chain& c, random_source& rng, std::int64_t steps
 void append_segments(const product_chain& c, const std::vector<std::uint32_t>& path,
                      std::int64_t first, bool drop_open, sample_result& r) {
   const std::size_t span = path.size();
+  const bool one = c.streams.size() == 1;  // local state = chain state (no divisions)
   for (std::size_t s = 0; s < c.streams.size(); ++s) {
     const stream_model& m = *c.streams[s];
     std::int64_t start = -1;
@@ -155,7 +156,7 @@ void append_segments(const product_chain& c, const std::vector<std::uint32_t>& p
     for (std::size_t u = 0; u <= span; ++u) {
       int li = -1, run = 0;
       if (u < span) {
-        const std::size_t j = c.local(path[u], s);
+        const std::size_t j = one ? path[u] : c.local(path[u], s);
         li = m.state_label[j];
         run = m.state_run[j];
       }
