@@ -42,6 +42,29 @@ void setup_composite_monte_carlo(engine& e) {
   int longest = 1;
   for (const auto& m : e.streams) longest = std::max(longest, m.max_duration);
   e.mc_future = window - 1 + longest;
+  if (!e.product) {
+    e.mc_survival.assign(e.streams.size(), {});
+    e.mc_cumulative_end.assign(e.streams.size(), {});
+    for (std::size_t s = 0; s < e.streams.size(); ++s) {
+      const stream_model& m = e.streams[s];
+      const std::size_t L = m.label_count();
+      for (std::size_t i = 0; i < L; ++i) {
+        double c = 0;
+        for (std::size_t n = 0; n <= L; ++n) c += e.s_psi_next[s][i * (L + 1) + n];
+        const std::size_t M = static_cast<std::size_t>(m.max_run[i]);
+        std::vector<double> S(M + 1, 0.0), C(M + 1, 0.0);
+        double surv = 1;
+        for (std::size_t d = 1; d <= M; ++d) {
+          const std::size_t j = m.offset[i] + d - 1;
+          S[d] = surv;
+          C[d] = C[d - 1] + surv * e.s_q[s][j] * c;
+          surv *= e.s_g[s][j];
+        }
+        e.mc_survival[s].push_back(std::move(S));
+        e.mc_cumulative_end[s].push_back(std::move(C));
+      }
+    }
+  }
   e.mc_ring.resize(chains.size());
   e.mc_pred_row.resize(chains.size());
   e.mc_pred_col.resize(chains.size());
@@ -142,6 +165,53 @@ bool roll_forward(const product_chain& c, random_source& rng, std::int64_t steps
   return true;
 }
 
+// Per-stream mode: the future of stream s from its state `x` (local) at `now`, segment by
+// segment under the stream's own chain: the open segment's final duration d >= r with
+// P(d) = S(d) q(d) c_l / S(r) (one binary search in C), then the next label from
+// p(n | l) psi(l, n, meets) / c_l (or `end`), and so on. Appends the segments whose (exclusive)
+// end is at most `until`, as the rollout over samples up to `until` closes them; false at a dead
+// end (the draw falls in the missing ending mass, 1 - (C(max) - C(r - 1)) / S(r)).
+bool roll_segments(const engine& e, std::size_t s, random_source& rng, std::size_t x,
+                   std::int64_t now, std::int64_t until, sample_result& r) {
+  const stream_model& m = e.streams[s];
+  const std::size_t L = m.label_count();
+  int i = m.state_label[x];
+  if (i < 0) return true;  // ended: no future
+  int run = m.state_run[x];
+  std::int64_t start = now - run + 1;
+  while (true) {
+    const auto& S = e.mc_survival[s][static_cast<std::size_t>(i)];
+    const auto& C = e.mc_cumulative_end[s][static_cast<std::size_t>(i)];
+    const std::size_t rr = static_cast<std::size_t>(run);
+    if (!(S[rr] > 0)) return false;
+    const double target = C[rr - 1] + rng.uniform() * S[rr];
+    // Beyond the ending mass: a dead end, unless what is missing is only rounding.
+    if (target > C.back() && C.back() - C[rr - 1] < S[rr] * (1 - 1e-12)) return false;
+    auto it = std::lower_bound(C.begin() + static_cast<std::ptrdiff_t>(rr), C.end(), target);
+    if (it == C.end()) --it;
+    const auto d = static_cast<std::int64_t>(it - C.begin());
+    const std::int64_t end = start + d;
+    if (end > until) return true;  // still open after `until`: left out, and all after it
+    r.intervals.push_back({m.labels[static_cast<std::size_t>(i)], 0, m.stream, start, end, {}});
+    // What follows: a label n or `end`, by p(n | l) psi(l, n, meets).
+    const double* row = e.s_psi_next[s].data() + static_cast<std::size_t>(i) * (L + 1);
+    double total = 0;
+    for (std::size_t n = 0; n <= L; ++n) total += row[n];
+    double u = rng.uniform() * total;
+    std::size_t next = L;
+    for (std::size_t n = 0; n <= L; ++n) {
+      if (!(row[n] > 0)) continue;
+      next = n;
+      if (u < row[n]) break;
+      u -= row[n];
+    }
+    if (next == L) return true;  // the stream ends
+    i = static_cast<int>(next);
+    run = 1;
+    start = end;
+  }
+}
+
 // The level-0 segments of each stream of chain c along path (its first state at sample `first`;
 // the first segment started r - 1 samples before). A segment still open at the path's end ends
 // there, or with drop_open is left out.
@@ -230,6 +300,13 @@ void composite_monte_carlo(engine& e) {
           path = paths[k];
         else
           backward_sample(e, k, first, now, rng2, path, w);
+        if (!e.product) {
+          // One stream's chain: its past without the open segment, then the future segment by
+          // segment (the open one first).
+          append_segments(*chains[k], path, first, true, r);
+          ok = roll_segments(e, k, rng2, path.back(), now, now + e.mc_future, r);
+          continue;
+        }
         ok = roll_forward(*chains[k], rng2, e.mc_future, path);
         if (ok) append_segments(*chains[k], path, first, true, r);
       }

@@ -207,6 +207,10 @@ struct engine {
   std::vector<std::vector<std::uint64_t>> mc_pred_row;  // per chain: predecessors (transpose)
   std::vector<std::vector<std::uint32_t>> mc_pred_col;
   std::vector<std::vector<double>> mc_pred_prob;
+  // Per-stream mode, per stream and label: S(d) = prod_{r<d} g(r) and the cumulative ending
+  // mass C(d) = sum_{j<=d} S(j) q(j) c_l (index d = 0 .. max, C(0) = 0), so that the projection
+  // draws a segment's final duration by one binary search instead of one draw per sample.
+  std::vector<std::vector<std::vector<double>>> mc_survival, mc_cumulative_end;
 };
 
 const engine& engine_of(const filter& f);
