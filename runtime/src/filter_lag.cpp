@@ -291,11 +291,13 @@ void fixed_lag_smoothing(engine& e) {
     auto& beta = e.fls_beta[k];
     auto& nb = e.fls_nb[k];
     std::fill(beta.begin(), beta.end(), 1.0);
+    double inv = 1;  // per-stream chain: 1 / max of the last beta, folded into the next factors
     for (std::int64_t v = t; v > target; --v) {
       const std::size_t slot = static_cast<std::size_t>(v) % R;
       if (e.fls_cut[k][slot] != 0) {
         // The forward restarted at v: the evidence from v on says nothing about v - 1.
         std::fill(beta.begin(), beta.end(), 1.0);
+        inv = 1;
         continue;
       }
       const double* ll = e.fls_ev.data() + slot * LC;
@@ -320,30 +322,52 @@ void fixed_lag_smoothing(engine& e) {
           for (std::uint64_t q = c.row[x]; q < c.row[x + 1]; ++q) b += c.prob[q] * fy[c.col[q]];
           nb[x] = b;
         }
+        normalise_by_max(nb);
       } else {
         // The transpose of the stream's own step: continue with g, end with q into
-        // sum_n p(n | l) psi(l, n, meets) f_n beta(n, 1) + p(end | l) f_end beta(ended).
+        // sum_n p(n | l) psi(l, n, meets) f_n beta(n, 1) + p(end | l) f_end beta(ended); the
+        // label's evidence factors (times the last scale) in the first L + 1 entries of fls_lf.
         const stream_model& m = e.streams[k];
         const std::size_t L = m.label_count();
         double* f = e.fls_lf[k].data();
-        local_factors(m, ll, f);
+        double shift = neg_inf;
+        for (int l : m.labels) shift = std::max(shift, ll[static_cast<std::size_t>(l)]);
+        if (shift == neg_inf) shift = 0;
+        for (std::size_t i = 0; i < L; ++i)
+          f[i] = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift) * inv;
+        f[L] = std::exp(std::min(-shift, 700.0)) * inv;
         const double* g = e.s_g[k].data();
         const double* q = e.s_q[k].data();
         const double* psi = e.s_psi_next[k].data();
-        const double be = f[m.ended()] * beta[m.ended()];
+        const double be = f[L] * beta[m.ended()];
         nb[m.ended()] = be;
+        double mx = be;
         for (std::size_t i = 0; i < L; ++i) {
           double B = psi[i * (L + 1) + L] * be;
-          for (std::size_t n = 0; n < L; ++n)
-            B += psi[i * (L + 1) + n] * f[m.offset[n]] * beta[m.offset[n]];
+          for (std::size_t n = 0; n < L; ++n) B += psi[i * (L + 1) + n] * f[n] * beta[m.offset[n]];
           const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
-          const double fi = f[off];
-          for (std::size_t r = 0; r + 1 < M; ++r)
-            nb[off + r] = g[off + r] * fi * beta[off + r + 1] + q[off + r] * B;
-          nb[off + M - 1] = q[off + M - 1] * B;
+          const double fi = f[i];
+          const double* __restrict gi = g + off;
+          const double* __restrict qi = q + off;
+          const double* __restrict bi = beta.data() + off + 1;
+          double* __restrict o = nb.data() + off;
+          double m0 = 0, m1 = 0;
+          std::size_t r = 0;
+          for (; r + 2 < M; r += 2) {
+            o[r] = gi[r] * fi * bi[r] + qi[r] * B;
+            o[r + 1] = gi[r + 1] * fi * bi[r + 1] + qi[r + 1] * B;
+            m0 = std::max(m0, o[r]);
+            m1 = std::max(m1, o[r + 1]);
+          }
+          for (; r + 1 < M; ++r) {
+            o[r] = gi[r] * fi * bi[r] + qi[r] * B;
+            m0 = std::max(m0, o[r]);
+          }
+          o[M - 1] = qi[M - 1] * B;
+          mx = std::max({mx, m0, m1, o[M - 1]});
         }
+        inv = mx > 0 ? 1 / mx : 1.0;
       }
-      normalise_by_max(nb);
       std::swap(beta, nb);
     }
     // The posterior at the target: alpha_target beta_target, normalised, summed per stream.
@@ -356,7 +380,7 @@ void fixed_lag_smoothing(engine& e) {
       z = 0;
       for (std::size_t x = 0; x < N; ++x) z += (post[x] = a[x]);
     }
-    const double inv = z > 0 ? 1 / z : 0.0;
+    const double zinv = z > 0 ? 1 / z : 0.0;
     if (e.product) {
       const product_chain& c = e.chain;
       for (std::size_t x = 0; x < N; ++x) {
@@ -367,14 +391,14 @@ void fixed_lag_smoothing(engine& e) {
           const std::size_t j = rest % m.states;
           rest /= m.states;
           const int i = m.state_label[j];
-          e.fls_label[s][i < 0 ? m.label_count() : static_cast<std::size_t>(i)] += post[x] * inv;
+          e.fls_label[s][i < 0 ? m.label_count() : static_cast<std::size_t>(i)] += post[x] * zinv;
         }
       }
     } else {
       const stream_model& m = e.streams[k];
       for (std::size_t j = 0; j < N; ++j) {
         const int i = m.state_label[j];
-        e.fls_label[k][i < 0 ? m.label_count() : static_cast<std::size_t>(i)] += post[j] * inv;
+        e.fls_label[k][i < 0 ? m.label_count() : static_cast<std::size_t>(i)] += post[j] * zinv;
       }
     }
   }
