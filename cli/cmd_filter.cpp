@@ -36,7 +36,8 @@ mode ran (exact or factorised) and why.
                        recognised N samples later (the MAP label at u given the evidence up to
                        u + N; the last N samples have none), each run's confidence the mean over
                        its samples of P(its label at u | evidence up to u + N) (fixed-lag
-                       smoothing); `inferred` stays the MAP over all samples
+                       smoothing, a backward pass of N samples after each sample);
+                       `inferred` stays the MAP over all samples
   --smooth             beliefs of the streams smoothed over all samples (forward-backward)
                        instead of filtered
   --horizon T          how far `predicted` reaches, with a unit: 2s, 500ms, 100samples
