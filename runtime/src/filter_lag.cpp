@@ -190,7 +190,9 @@ namespace {
 // Floats of kept beliefs the smoothing may hold (256 MiB of doubles).
 constexpr double max_smoothing_entries = 32.0 * 1024 * 1024;
 
-std::size_t chain_count(const engine& e) { return e.product ? 1 : e.streams.size(); }
+std::size_t chain_count(const engine& e) {
+  return e.product ? 1 : e.streams.size();
+}
 std::size_t chain_states(const engine& e, std::size_t k) {
   return e.product ? e.chain.states : e.streams[k].states;
 }
@@ -228,9 +230,9 @@ void setup_fixed_lag_smoothing(engine& e) {
   for (std::size_t k = 0; k < K; ++k)
     entries += static_cast<double>(R + 3) * static_cast<double>(chain_states(e, k));
   if (entries > max_smoothing_entries) {
-    e.notes.push_back(fmt::format(
-        "fixed-lag confidences would keep {:.0f} MiB of filtered beliefs: not computed",
-        entries * 8 / 1048576));
+    e.notes.push_back(
+        fmt::format("fixed-lag confidences would keep {:.0f} MiB of filtered beliefs: not computed",
+                    entries * 8 / 1048576));
     return;
   }
   e.fls_on = true;
@@ -505,8 +507,8 @@ void advance_product_viterbi(engine& e, std::int64_t t, std::span<const double> 
   if (best == neg_inf && t > 0) {
     // A contradiction: the path restarts (as the filter does); before the cut it is the best
     // path ending at t - 1.
-    e.flp_cut_pred[slot] = static_cast<std::uint32_t>(
-        std::max_element(delta.begin(), delta.end()) - delta.begin());
+    e.flp_cut_pred[slot] =
+        static_cast<std::uint32_t>(std::max_element(delta.begin(), delta.end()) - delta.begin());
     std::fill(b, b + N, no_pointer);
     for (std::size_t x = 0; x < N; ++x) {
       next[x] = e.flp_restart[x] + e.flp_ll[x];

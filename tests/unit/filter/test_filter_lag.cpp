@@ -92,9 +92,8 @@ TEST(FilterFixedLagSmoothing, OneStreamWithSameStreamRulesEqualsTheBruteForcePos
       EXPECT_EQ(expect_lag_posteriors(t, ev, lag, filter_mode::automatic, filter_mode::exact),
                 9 - lag);
       // Forced factorised on one stream runs the same chain: exact too.
-      EXPECT_EQ(
-          expect_lag_posteriors(t, ev, lag, filter_mode::factorised, filter_mode::factorised),
-          9 - lag);
+      EXPECT_EQ(expect_lag_posteriors(t, ev, lag, filter_mode::factorised, filter_mode::factorised),
+                9 - lag);
     }
   }
 }

@@ -51,8 +51,7 @@ TEST(FilterProjectedComposites, MultiSlotByMonteCarloMatchTheBruteForceOverTheCo
       // Across streams: stream 1's first label during (or equal to / starting / finishing)
       // stream 0's first.
       hull_max = 2;
-      const relation_mask inside =
-          static_cast<relation_mask>(bit(11) | bit(6) | bit(10) | bit(12));
+      const relation_mask inside = static_cast<relation_mask>(bit(11) | bit(6) | bit(10) | bit(12));
       add_composite(t, "cover", {{t.streams[0].labels[0]}, {t.streams[1].labels[0]}},
                     {eq, inside, converse_mask(inside), eq}, 1, hull_max);
     }
