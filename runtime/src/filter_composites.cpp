@@ -36,6 +36,35 @@ void setup_composite_monte_carlo(engine& e) {
   }
   e.mc_on = true;
   e.mc_window = window;
+  // Rolled forward far enough that every segment of an instance covering the current sample
+  // (hull at most window - 1 samples) has ended; segments still open after it start too late to
+  // be in one and are left out.
+  int longest = 1;
+  for (const auto& m : e.streams) longest = std::max(longest, m.max_duration);
+  e.mc_future = window - 1 + longest;
+  if (!e.product) {
+    e.mc_survival.assign(e.streams.size(), {});
+    e.mc_cumulative_end.assign(e.streams.size(), {});
+    for (std::size_t s = 0; s < e.streams.size(); ++s) {
+      const stream_model& m = e.streams[s];
+      const std::size_t L = m.label_count();
+      for (std::size_t i = 0; i < L; ++i) {
+        double c = 0;
+        for (std::size_t n = 0; n <= L; ++n) c += e.s_psi_next[s][i * (L + 1) + n];
+        const std::size_t M = static_cast<std::size_t>(m.max_run[i]);
+        std::vector<double> S(M + 1, 0.0), C(M + 1, 0.0);
+        double surv = 1;
+        for (std::size_t d = 1; d <= M; ++d) {
+          const std::size_t j = m.offset[i] + d - 1;
+          S[d] = surv;
+          C[d] = C[d - 1] + surv * e.s_q[s][j] * c;
+          surv *= e.s_g[s][j];
+        }
+        e.mc_survival[s].push_back(std::move(S));
+        e.mc_cumulative_end[s].push_back(std::move(C));
+      }
+    }
+  }
   e.mc_ring.resize(chains.size());
   e.mc_pred_row.resize(chains.size());
   e.mc_pred_col.resize(chains.size());
@@ -93,6 +122,128 @@ std::size_t draw(random_source& rng, const T* w, std::size_t n) {
   return last;
 }
 
+// One posterior sample of the states of chain k over samples first .. now into path: x_now from
+// the filtered belief, then x_u proportional to alpha_u(x) P(x -> x_{u+1}).
+void backward_sample(const engine& e, std::size_t k, std::int64_t first, std::int64_t now,
+                     random_source& rng, std::vector<std::uint32_t>& path, std::vector<double>& w) {
+  const std::size_t S = e.mc_ring[k].size() / static_cast<std::size_t>(e.mc_window);
+  const std::size_t span = static_cast<std::size_t>(now - first + 1);
+  path.assign(span, 0);
+  const float* a_now = e.mc_ring[k].data() + static_cast<std::size_t>(now % e.mc_window) * S;
+  path[span - 1] = static_cast<std::uint32_t>(draw(rng, a_now, S));
+  for (std::int64_t u = now - 1; u >= first; --u) {
+    const std::uint32_t y = path[static_cast<std::size_t>(u + 1 - first)];
+    const float* a = e.mc_ring[k].data() + static_cast<std::size_t>(u % e.mc_window) * S;
+    const auto b = e.mc_pred_row[k][y], end = e.mc_pred_row[k][y + 1];
+    w.assign(static_cast<std::size_t>(end - b), 0.0);
+    for (auto q = b; q < end; ++q) w[q - b] = a[e.mc_pred_col[k][q]] * e.mc_pred_prob[k][q];
+    const std::size_t pick = draw(rng, w.data(), w.size());
+    path[static_cast<std::size_t>(u - first)] =
+        pick < w.size() ? e.mc_pred_col[k][b + pick] : path[static_cast<std::size_t>(u + 1 - first)];
+  }
+}
+
+// Appends `steps` states drawn from the chain's continuation of path.back(); false at a dead end
+// (a state without successors).
+bool roll_forward(const product_chain& c, random_source& rng, std::int64_t steps,
+                  std::vector<std::uint32_t>& path) {
+  for (std::int64_t j = 0; j < steps; ++j) {
+    const std::uint32_t x = path.back();
+    const auto b = c.row[x], end = c.row[x + 1];
+    if (b == end) return false;
+    double u = rng.uniform();
+    auto pick = end - 1;
+    for (auto q = b; q < end; ++q) {
+      if (u < c.prob[q]) {
+        pick = q;
+        break;
+      }
+      u -= c.prob[q];
+    }
+    path.push_back(c.col[pick]);
+  }
+  return true;
+}
+
+// Per-stream mode: the future of stream s from its state `x` (local) at `now`, segment by
+// segment under the stream's own chain: the open segment's final duration d >= r with
+// P(d) = S(d) q(d) c_l / S(r) (one binary search in C), then the next label from
+// p(n | l) psi(l, n, meets) / c_l (or `end`), and so on. Appends the segments whose (exclusive)
+// end is at most `until`, as the rollout over samples up to `until` closes them; false at a dead
+// end (the draw falls in the missing ending mass, 1 - (C(max) - C(r - 1)) / S(r)).
+bool roll_segments(const engine& e, std::size_t s, random_source& rng, std::size_t x,
+                   std::int64_t now, std::int64_t until, sample_result& r) {
+  const stream_model& m = e.streams[s];
+  const std::size_t L = m.label_count();
+  int i = m.state_label[x];
+  if (i < 0) return true;  // ended: no future
+  int run = m.state_run[x];
+  std::int64_t start = now - run + 1;
+  while (true) {
+    const auto& S = e.mc_survival[s][static_cast<std::size_t>(i)];
+    const auto& C = e.mc_cumulative_end[s][static_cast<std::size_t>(i)];
+    const std::size_t rr = static_cast<std::size_t>(run);
+    if (!(S[rr] > 0)) return false;
+    const double target = C[rr - 1] + rng.uniform() * S[rr];
+    // Beyond the ending mass: a dead end, unless what is missing is only rounding.
+    if (target > C.back() && C.back() - C[rr - 1] < S[rr] * (1 - 1e-12)) return false;
+    auto it = std::lower_bound(C.begin() + static_cast<std::ptrdiff_t>(rr), C.end(), target);
+    if (it == C.end()) --it;
+    const auto d = static_cast<std::int64_t>(it - C.begin());
+    const std::int64_t end = start + d;
+    if (end > until) return true;  // still open after `until`: left out, and all after it
+    r.intervals.push_back({m.labels[static_cast<std::size_t>(i)], 0, m.stream, start, end, {}});
+    // What follows: a label n or `end`, by p(n | l) psi(l, n, meets).
+    const double* row = e.s_psi_next[s].data() + static_cast<std::size_t>(i) * (L + 1);
+    double total = 0;
+    for (std::size_t n = 0; n <= L; ++n) total += row[n];
+    double u = rng.uniform() * total;
+    std::size_t next = L;
+    for (std::size_t n = 0; n <= L; ++n) {
+      if (!(row[n] > 0)) continue;
+      next = n;
+      if (u < row[n]) break;
+      u -= row[n];
+    }
+    if (next == L) return true;  // the stream ends
+    i = static_cast<int>(next);
+    run = 1;
+    start = end;
+  }
+}
+
+// The level-0 segments of each stream of chain c along path (its first state at sample `first`;
+// the first segment started r - 1 samples before). A segment still open at the path's end ends
+// there, or with drop_open is left out.
+void append_segments(const product_chain& c, const std::vector<std::uint32_t>& path,
+                     std::int64_t first, bool drop_open, sample_result& r) {
+  const std::size_t span = path.size();
+  const bool one = c.streams.size() == 1;  // local state = chain state (no divisions)
+  for (std::size_t s = 0; s < c.streams.size(); ++s) {
+    const stream_model& m = *c.streams[s];
+    std::int64_t start = -1;
+    int label = -1;
+    for (std::size_t u = 0; u <= span; ++u) {
+      int li = -1, run = 0;
+      if (u < span) {
+        const std::size_t j = one ? path[u] : c.local(path[u], s);
+        li = m.state_label[j];
+        run = m.state_run[j];
+      }
+      const std::int64_t time = first + static_cast<std::int64_t>(u);
+      const bool boundary = u == span || li < 0 || run == 1;
+      if (boundary && label >= 0) {
+        if (!(drop_open && u == span)) r.intervals.push_back({label, 0, m.stream, start, time, {}});
+        label = -1;
+      }
+      if (u < span && li >= 0 && (boundary || label < 0)) {
+        label = m.labels[static_cast<std::size_t>(li)];
+        start = time - run + 1;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void composite_monte_carlo(engine& e) {
@@ -104,57 +255,20 @@ void composite_monte_carlo(engine& e) {
   const int N = e.o.composite_samples;
   std::uint64_t st = e.o.seed ^ static_cast<std::uint64_t>(now);
   random_source rng(splitmix64(st));
-  std::vector<int> hits(t.composites.size(), 0);
+  std::vector<int> hits(t.composites.size(), 0), projected_hits(t.composites.size(), 0);
   std::vector<std::vector<std::int64_t>> starts(t.composites.size());
   std::vector<double> w;
   std::vector<std::uint32_t> path;
-  for (int n = 0; n < N; ++n) {
-    sample_result r;
-    for (std::size_t k = 0; k < chains.size(); ++k) {
-      const product_chain& c = *chains[k];
-      const std::size_t S = c.states;
-      const std::size_t span = static_cast<std::size_t>(now - first + 1);
-      path.assign(span, 0);
-      // x_now from the filtered belief, then x_u proportional to alpha_u(x) P(x -> x_{u+1}).
-      const float* a_now = e.mc_ring[k].data() + static_cast<std::size_t>(now % e.mc_window) * S;
-      path[span - 1] = static_cast<std::uint32_t>(draw(rng, a_now, S));
-      for (std::int64_t u = now - 1; u >= first; --u) {
-        const std::uint32_t y = path[static_cast<std::size_t>(u + 1 - first)];
-        const float* a = e.mc_ring[k].data() + static_cast<std::size_t>(u % e.mc_window) * S;
-        const auto b = e.mc_pred_row[k][y], end = e.mc_pred_row[k][y + 1];
-        w.assign(static_cast<std::size_t>(end - b), 0.0);
-        for (auto q = b; q < end; ++q) w[q - b] = a[e.mc_pred_col[k][q]] * e.mc_pred_prob[k][q];
-        const std::size_t pick = draw(rng, w.data(), w.size());
-        path[static_cast<std::size_t>(u - first)] =
-            pick < w.size() ? e.mc_pred_col[k][b + pick]
-                            : path[static_cast<std::size_t>(u + 1 - first)];
-      }
-      // Segments of each stream of this chain; the first starts r - 1 samples before `first`.
-      for (std::size_t s = 0; s < c.streams.size(); ++s) {
-        const stream_model& m = *c.streams[s];
-        std::int64_t start = -1;
-        int label = -1;
-        for (std::size_t u = 0; u <= span; ++u) {
-          int li = -1, run = 0;
-          if (u < span) {
-            const std::size_t j = c.local(path[u], s);
-            li = m.state_label[j];
-            run = m.state_run[j];
-          }
-          const std::int64_t time = first + static_cast<std::int64_t>(u);
-          const bool boundary = u == span || li < 0 || run == 1;
-          if (boundary && label >= 0) {
-            r.intervals.push_back({label, 0, m.stream, start, time, {}});
-            label = -1;
-          }
-          if (u < span && li >= 0 && (boundary || label < 0)) {
-            label = m.labels[static_cast<std::size_t>(li)];
-            start = time - run + 1;
-          }
-        }
-      }
-    }
-    find_composite_instances(t, r, sample_options{}.search_budget);
+  std::vector<std::vector<std::uint32_t>> paths(chains.size());
+  // The projection's rollouts (and its redraws after a dead end) use a generator of their own,
+  // so that composite_active draws exactly what it drew without them.
+  std::uint64_t st2 = e.o.seed ^ static_cast<std::uint64_t>(now) ^ 0x70726f6a65637465ULL;
+  random_source rng2(splitmix64(st2));
+  int accepted = 0;
+  constexpr int max_redraws = 100;
+  // The composites without an exact form whose instance holds `now` in r: counted once each.
+  const auto count = [&](const sample_result& r, std::vector<int>& into,
+                         std::vector<std::vector<std::int64_t>>* at) {
     std::vector<char> seen(t.composites.size(), 0);
     for (const auto& x : r.intervals) {
       if (x.level == 0 || !(x.start <= now && now < x.end)) continue;
@@ -163,9 +277,44 @@ void composite_monte_carlo(engine& e) {
           seen[static_cast<std::size_t>(ci)])
         continue;
       seen[static_cast<std::size_t>(ci)] = 1;
-      ++hits[static_cast<std::size_t>(ci)];
-      starts[static_cast<std::size_t>(ci)].push_back(x.start);
+      ++into[static_cast<std::size_t>(ci)];
+      if (at) (*at)[static_cast<std::size_t>(ci)].push_back(x.start);
     }
+  };
+  for (int n = 0; n < N; ++n) {
+    sample_result r;
+    for (std::size_t k = 0; k < chains.size(); ++k) {
+      backward_sample(e, k, first, now, rng, paths[k], w);
+      append_segments(*chains[k], paths[k], first, false, r);
+    }
+    find_composite_instances(t, r, sample_options{}.search_budget);
+    count(r, hits, &starts);
+    // The projection: the same past continued by a rollout; where that reaches a dead end the
+    // whole sample (past and future) is drawn again.
+    bool ok = false;
+    for (int attempt = 0; attempt < max_redraws && !ok; ++attempt) {
+      r.intervals.clear();
+      ok = true;
+      for (std::size_t k = 0; k < chains.size() && ok; ++k) {
+        if (attempt == 0)
+          path = paths[k];
+        else
+          backward_sample(e, k, first, now, rng2, path, w);
+        if (!e.product) {
+          // One stream's chain: its past without the open segment, then the future segment by
+          // segment (the open one first).
+          append_segments(*chains[k], path, first, true, r);
+          ok = roll_segments(e, k, rng2, path.back(), now, now + e.mc_future, r);
+          continue;
+        }
+        ok = roll_forward(*chains[k], rng2, e.mc_future, path);
+        if (ok) append_segments(*chains[k], path, first, true, r);
+      }
+    }
+    if (!ok) continue;
+    ++accepted;
+    find_composite_instances(t, r, sample_options{}.search_budget);
+    count(r, projected_hits, nullptr);
   }
   for (std::size_t ci = 0; ci < t.composites.size(); ++ci) {
     if (e.comp_exact[ci]) continue;
@@ -190,6 +339,11 @@ void composite_monte_carlo(engine& e) {
       i = j;
     }
     e.comp_start[ci] = best;
+    const auto h = static_cast<std::size_t>(c.level);
+    const double q = accepted > 0 ? static_cast<double>(projected_hits[ci]) / accepted : std::nan("");
+    e.comp_projected[h][pos] = q;
+    e.comp_projected_error[h][pos] =
+        accepted > 0 ? std::sqrt(q * (1 - q) / accepted) : std::nan("");
   }
 }
 
@@ -392,7 +546,9 @@ void composite_projection(engine& e) {
         std::find(lv.labels.begin(), lv.labels.end(), comp.label) - lv.labels.begin());
     double& out = e.comp_projected[static_cast<std::size_t>(comp.level)][pos];
     if (!e.comp_exact[ci]) {
+      // By Monte Carlo in composite_projection_monte_carlo (NaN where that is off).
       out = std::nan("");
+      e.comp_projected_error[static_cast<std::size_t>(comp.level)][pos] = std::nan("");
       continue;
     }
     double total = 0;

@@ -150,6 +150,8 @@ struct engine {
   };
   std::vector<std::vector<projection>> comp_projection;  // per composite
   std::vector<std::vector<double>> comp_projected;       // per level over its labels
+  // Standard error of comp_projected (0 where exact).
+  std::vector<std::vector<double>> comp_projected_error;
 
   double log_evidence = 0;  // sum of log normalisers (joint with survival)
   double log_survival = 0;  // log Z_t
@@ -176,16 +178,39 @@ struct engine {
   bool fl_on = false;
   std::size_t fl_ring = 1;
   std::vector<fixed_lag_state> fl;
+  // Exact mode (lag > 0): the product chain's Viterbi advanced with every step, unshifted (the
+  // same numbers as the off-line Viterbi over the record), the back-pointers of the last lag + 1
+  // samples in a ring, and where the path restarted the best state before the cut.
+  bool flp_on = false;
+  std::vector<double> flp_delta, flp_next, flp_ll, flp_logp, flp_restart;  // over states/entries
+  std::vector<std::uint32_t> flp_bp;        // (lag + 1) x states
+  std::vector<std::uint32_t> flp_cut_pred;  // per slot: argmax delta at the sample before a cut
+  // Fixed-lag smoothing (lag > 0), P(x_{t-lag} | X_0:t): per chain (the product chain, or each
+  // stream's own) a ring of the last lag + 1 normalised filtered beliefs, the evidence rows
+  // applied and where the forward restarted, and a backward pass over them on first access.
+  bool fls_on = false, fls_dirty = true, fls_ready = false;
+  std::vector<std::vector<double>> fls_alpha;  // per chain: (lag + 1) x states
+  std::vector<double> fls_ev;                  // (lag + 1) x label_count
+  std::vector<std::vector<char>> fls_cut;      // per chain, per slot: 0, 1 restarted, 2 ignored
+  std::vector<char> step_cut;                  // per chain: what the last step did
+  std::vector<std::vector<double>> fls_beta, fls_nb, fls_post;  // per chain over states
+  std::vector<std::vector<double>> fls_lf;     // per stream over local states: evidence factor
+  std::vector<std::vector<double>> fls_label;  // per stream: labels + ended
 
   // Composite beliefs by forward filtering, backward sampling over the last `mc_window` samples.
   bool mc_on = false;
   std::int64_t mc_window = 0;
+  std::int64_t mc_future = 0;  // samples rolled forward for the projected beliefs
   std::int64_t last_cut = 0;  // the last contradiction: backward sampling stops there
   // Per chain: mc_window x states, slot t % window (single precision: sampling weights only).
   std::vector<std::vector<float>> mc_ring;
   std::vector<std::vector<std::uint64_t>> mc_pred_row;  // per chain: predecessors (transpose)
   std::vector<std::vector<std::uint32_t>> mc_pred_col;
   std::vector<std::vector<double>> mc_pred_prob;
+  // Per-stream mode, per stream and label: S(d) = prod_{r<d} g(r) and the cumulative ending
+  // mass C(d) = sum_{j<=d} S(j) q(j) c_l (index d = 0 .. max, C(0) = 0), so that the projection
+  // draws a segment's final duration by one binary search instead of one draw per sample.
+  std::vector<std::vector<std::vector<double>>> mc_survival, mc_cumulative_end;
 };
 
 const engine& engine_of(const filter& f);
@@ -198,13 +223,25 @@ std::vector<const product_chain*> chains_of(const engine& e);
 void setup_composite_monte_carlo(engine& e);
 // After a step: stores the current beliefs in the ring.
 void record_composite_history(engine& e);
-// Fills comp_active / comp_error / comp_start for the composites without an exact form.
+// Fills comp_active / comp_error / comp_start and comp_projected / comp_projected_error for the
+// composites without an exact form: backward-sampled past, and for the projection forward
+// rollouts of the chain, the instance search on each.
 void composite_monte_carlo(engine& e);
 // Fixed-lag recognition: the buffers (constructor), one step of the on-line Viterbi, and the
 // label of stream s at sample target on the MAP path over the evidence up to t.
 void setup_fixed_lag(engine& e);
 void advance_fixed_lag(engine& e, std::int64_t t, std::span<const double> ll, bool restart);
 int fixed_lag_label(const engine& e, std::size_t s, std::int64_t t, std::int64_t target);
+// The same on the product chain (exact mode): the state at target on the MAP path over the
+// evidence up to the last step.
+void setup_product_viterbi(engine& e);
+void advance_product_viterbi(engine& e, std::int64_t t, std::span<const double> ll);
+std::size_t product_viterbi_state(const engine& e, std::int64_t target);
+// Fixed-lag smoothing: the rings (constructor), the current belief into them (after a step),
+// and P(label at t - lag | X_0:t) per stream into fls_label (on first access).
+void setup_fixed_lag_smoothing(engine& e);
+void record_fixed_lag_smoothing(engine& e, std::int64_t t, std::span<const double> ll);
+void fixed_lag_smoothing(engine& e);
 // The projected belief of single-slot composites: the functions v, u (once, after the chains
 // are built), and comp_projected from the current belief.
 void setup_composite_projection(engine& e);
