@@ -4,7 +4,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
+#include <cstdint>
+#include <cstring>
+#include <iterator>
 #include <tuple>
+#include <type_traits>
 
 namespace maherp::grammar {
 
@@ -61,20 +66,50 @@ const char* severity_name(severity s) {
   return "error";
 }
 
+// Word-at-a-time tests on 8 bytes (exact as yes/no answers; which byte is not said): a run of
+// plain bytes is then checked with one test per 8 bytes instead of a few comparisons per byte.
+constexpr std::uint64_t ones = 0x0101010101010101ull, highs = 0x8080808080808080ull;
+// Some byte is below n (n <= 128).
+constexpr bool has_below(std::uint64_t w, std::uint64_t n) { return ((w - ones * n) & ~w & highs) != 0; }
+// Some byte is 0x7f or above: the low 7 bits plus one reach 0x80, or the high bit is set.
+constexpr bool has_7f_or_above(std::uint64_t w) { return ((((w & ~highs) + ones) | w) & highs) != 0; }
+// Some byte equals c.
+constexpr bool has_byte(std::uint64_t w, unsigned char c) { return has_below(w ^ (ones * c), 1); }
+
+// The length of the run of bytes at the start of s that satisfy byte_ok; word_ok(w) is true only
+// when all 8 bytes of w do.
+template <typename Word_ok, typename Byte_ok>
+std::size_t run_length(std::string_view s, Word_ok word_ok, Byte_ok byte_ok) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    if (i + 8 <= s.size()) {
+      std::uint64_t w;
+      std::memcpy(&w, s.data() + i, 8);
+      if (word_ok(w)) {
+        i += 8;
+        continue;
+      }
+    }
+    for (const std::size_t stop = std::min(s.size(), i + 8); i < stop; ++i)
+      if (!byte_ok(static_cast<unsigned char>(s[i]))) return i;
+  }
+  return i;
+}
+
+// Tab and printable ASCII: what printable() copies as it is.
+std::size_t plain_run(std::string_view s) {
+  return run_length(
+      s, [](std::uint64_t w) { return !has_below(w, 0x20) && !has_7f_or_above(w); },
+      [](unsigned char c) { return c == '\t' || (c >= 0x20 && c < 0x7f); });
+}
+
 // Makes one source line safe to print: control characters and bytes that are not valid UTF-8
 // become '?', so that a binary file cannot send escape sequences to the terminal.
-std::string printable(std::string_view line) {
-  std::string out;
-  out.reserve(line.size());
+void append_printable(std::string& out, std::string_view line) {
   std::size_t i = 0;
-  auto plain = [&](std::size_t k) {
-    auto c = static_cast<unsigned char>(line[k]);
-    return c == '\t' || (c >= 0x20 && c < 0x7f);
-  };
   while (i < line.size()) {
     // A run of printable ASCII is copied whole: messages and source lines are mostly that.
-    std::size_t run = i;
-    while (run < line.size() && plain(run)) ++run;
+    std::size_t run = i + plain_run(line.substr(i));
     if (run > i) {
       out.append(line.substr(i, run - i));
       i = run;
@@ -93,6 +128,12 @@ std::string printable(std::string_view line) {
       ++i;
     }
   }
+}
+
+std::string printable(std::string_view line) {
+  std::string out;
+  out.reserve(line.size());
+  append_printable(out, line);
   return out;
 }
 
@@ -115,16 +156,23 @@ std::string printable_range(std::string_view line, std::size_t b, std::size_t e)
   return out.substr(b - s, e - b);
 }
 
-// Padding under `line` up to byte column `col` (1-based): tabs are kept, a multi-byte character
-// takes one cell.
-std::string caret_padding(std::string_view line, std::uint32_t col) {
-  std::string pad;
-  for (std::uint32_t i = 0; i + 1 < col && i < line.size(); ++i) {
-    auto c = static_cast<unsigned char>(line[i]);
-    if (c == '\t') pad += '\t';
-    else if ((c & 0xc0) != 0x80) pad += ' ';
+// Padding under `line` (made printable) up to byte column `col` (1-based): tabs are kept, a
+// multi-byte character takes one cell.
+void append_caret_padding(std::string& out, std::string_view line, std::uint32_t col) {
+  std::string_view head = line.substr(0, std::min<std::size_t>(col > 0 ? col - 1 : 0, line.size()));
+  std::size_t i = 0;
+  while (i < head.size()) {
+    // ASCII other than tab: one space each.
+    std::size_t run = i + run_length(
+                              head.substr(i), [](std::uint64_t w) { return (w & highs) == 0 && !has_byte(w, '\t'); },
+                              [](unsigned char c) { return c < 0x80 && c != '\t'; });
+    out.append(run - i, ' ');
+    i = run;
+    if (i == head.size()) break;
+    auto c = static_cast<unsigned char>(head[i++]);
+    if (c == '\t') out += '\t';
+    else if ((c & 0xc0) != 0x80) out += ' ';
   }
-  return pad;
 }
 
 std::size_t display_width(std::string_view s) {
@@ -135,11 +183,32 @@ std::size_t display_width(std::string_view s) {
 
 constexpr std::size_t max_shown_line = 200;
 
-void render_one(std::ostream& os, const source_manager& sources, const diagnostic& d) {
+template <typename... Args>
+void append(std::string& out, fmt::format_string<Args...> format, Args&&... args) {
+  fmt::format_to(std::back_inserter(out), format, std::forward<Args>(args)...);
+}
+
+// Pieces appended one after another: a number in decimal, anything else as text. Cheaper than a
+// format string, which is parsed again at every call.
+void append_number(std::string& out, std::uint64_t v) {
+  char digits[20];
+  out.append(digits, std::to_chars(digits, digits + sizeof digits, v).ptr);
+}
+template <typename... Pieces>
+void append_all(std::string& out, const Pieces&... pieces) {
+  auto one = [&](const auto& piece) {
+    if constexpr (std::is_integral_v<std::decay_t<decltype(piece)>>) append_number(out, piece);
+    else out += piece;
+  };
+  (one(pieces), ...);
+}
+
+void render_one(std::string& out, const source_manager& sources, const diagnostic& d) {
   const source_file& f = sources.get(d.where.file);
   position p = f.position_of(d.where.begin);
-  os << fmt::format("{}:{}:{}: {}[{}]: {}\n", f.name(), p.line, p.column, severity_name(d.level), d.code,
-                    printable(d.message));
+  append_all(out, f.name(), ":", p.line, ":", p.column, ": ", severity_name(d.level), "[", d.code, "]: ");
+  append_printable(out, d.message);
+  out += '\n';
   std::string_view raw = f.line_text(p.line);
   std::string line;
   std::uint32_t col = p.column;
@@ -173,38 +242,41 @@ void render_one(std::ostream& os, const source_manager& sources, const diagnosti
     width = display_width(std::string_view(line).substr(col - 1));
   }
   width = std::max<std::size_t>(width, 1);
-  os << fmt::format("{:>5} | {}\n", p.line, line);
-  os << "      | " << caret_padding(line, col) << std::string(width, '^') << "\n";
+  // The line number right-aligned in 5 columns.
+  const std::size_t number_at = out.size();
+  append_number(out, p.line);
+  if (const std::size_t digits = out.size() - number_at; digits < 5) out.insert(number_at, 5 - digits, ' ');
+  out += " | ";
+  out += line;
+  out += "\n      | ";
+  append_caret_padding(out, line, col);
+  out.append(width, '^');
+  out += '\n';
   for (const auto& n : d.notes) {
     if (n.has_location) {
       const source_file& nf = sources.get(n.where.file);
       position np = nf.position_of(n.where.begin);
-      os << fmt::format("{}:{}:{}: note: {}\n", nf.name(), np.line, np.column, n.message);
+      append_all(out, nf.name(), ":", np.line, ":", np.column, ": note: ", n.message, "\n");
     } else {
-      os << fmt::format("{}: note: {}\n", f.name(), n.message);
+      append_all(out, f.name(), ": note: ", n.message, "\n");
     }
   }
 }
 
-}  // namespace
-
-void render_text(std::ostream& os, const source_manager& sources, const std::vector<diagnostic>& ds,
-                 const render_options& opts) {
-  for (const auto& d : ds) {
-    if (opts.errors_only && d.level != severity::error) continue;
-    render_one(os, sources, d);
-  }
+// What json_escape() copies as it is: no control character, quote, backslash or DEL.
+std::size_t json_plain_run(std::string_view s) {
+  return run_length(
+      s,
+      [](std::uint64_t w) {
+        return !has_below(w, 0x20) && !has_byte(w, '"') && !has_byte(w, '\\') && !has_byte(w, 0x7f);
+      },
+      [](unsigned char c) { return c >= 0x20 && c != '"' && c != '\\' && c != 0x7f; });
 }
 
-std::string json_escape(std::string_view s) {
-  std::string out;
-  out.reserve(s.size() + 2);
+void append_json_escaped(std::string& out, std::string_view s) {
   for (std::size_t i = 0; i < s.size(); ++i) {
     // A run of characters that need no escape is copied whole.
-    std::size_t run = i;
-    while (run < s.size() && static_cast<unsigned char>(s[run]) >= 0x20 && s[run] != '"' && s[run] != '\\' &&
-           s[run] != 0x7f)
-      ++run;
+    std::size_t run = i + json_plain_run(s.substr(i));
     if (run > i) {
       out.append(s.substr(i, run - i));
       i = run - 1;
@@ -218,21 +290,52 @@ std::string json_escape(std::string_view s) {
       case '\t': out += "\\t"; break;
       case '\r': out += "\\r"; break;
       default:
-        if (c < 0x20 || c == 0x7f) out += fmt::format("\\u{:04x}", c);
+        if (c < 0x20 || c == 0x7f) append(out, "\\u{:04x}", c);
         else out += static_cast<char>(c);
     }
   }
+}
+
+// json_escape(printable(s)) without the intermediate string when s is plain printable ASCII
+// without quotes or backslashes, as messages mostly are.
+void append_json_printable(std::string& out, std::string_view s) {
+  if (plain_run(s) == s.size() && json_plain_run(s) == s.size()) {
+    out.append(s);
+    return;
+  }
+  append_json_escaped(out, printable(s));
+}
+
+}  // namespace
+
+void render_text(std::ostream& os, const source_manager& sources, const std::vector<diagnostic>& ds,
+                 const render_options& opts) {
+  // Built in one buffer and written once: a stream insertion per piece cost more than the text.
+  std::string out;
+  for (const auto& d : ds) {
+    if (opts.errors_only && d.level != severity::error) continue;
+    render_one(out, sources, d);
+  }
+  os.write(out.data(), static_cast<std::streamsize>(out.size()));
+}
+
+std::string json_escape(std::string_view s) {
+  std::string out;
+  out.reserve(s.size() + 2);
+  append_json_escaped(out, s);
   return out;
 }
 
 namespace {
 
-void json_location(std::ostream& os, const source_manager& sources, span where) {
+void json_location(std::string& out, const source_manager& sources, span where) {
   const source_file& f = sources.get(where.file);
   position b = f.position_of(where.begin);
   position e = f.position_of(std::max(where.end, where.begin));
-  os << fmt::format(R"("file": "{}", "line": {}, "column": {}, "end_line": {}, "end_column": {})",
-                    json_escape(printable(f.name())), b.line, b.column, e.line, e.column);
+  out += R"("file": ")";
+  append_json_printable(out, f.name());
+  append_all(out, R"(", "line": )", b.line, R"(, "column": )", b.column, R"(, "end_line": )", e.line,
+             R"(, "end_column": )", e.column);
 }
 
 }  // namespace
@@ -240,28 +343,32 @@ void json_location(std::ostream& os, const source_manager& sources, span where) 
 void render_json(std::ostream& os, const source_manager& sources, const std::vector<diagnostic>& ds,
                  const render_options& opts) {
   std::size_t errors = 0, warnings = 0;
-  os << "{\"diagnostics\": [";
+  std::string out = "{\"diagnostics\": [";
   bool first = true;
   for (const auto& d : ds) {
     if (d.level == severity::error) ++errors;
     if (d.level == severity::warning) ++warnings;
     if (opts.errors_only && d.level != severity::error) continue;
-    os << (first ? "\n  " : ",\n  ");
+    out += first ? "\n  " : ",\n  ";
     first = false;
-    os << fmt::format(R"({{"severity": "{}", "code": "{}", "message": "{}", )", severity_name(d.level), d.code,
-                      json_escape(printable(d.message)));
-    json_location(os, sources, d.where);
-    os << ", \"notes\": [";
+    append_all(out, R"({"severity": ")", severity_name(d.level), R"(", "code": ")", d.code, R"(", "message": ")");
+    append_json_printable(out, d.message);
+    out += "\", ";
+    json_location(out, sources, d.where);
+    out += ", \"notes\": [";
     for (std::size_t i = 0; i < d.notes.size(); ++i) {
       const auto& n = d.notes[i];
-      os << (i ? ", " : "") << fmt::format(R"({{"severity": "note", "message": "{}", )",
-                                           json_escape(printable(n.message)));
-      json_location(os, sources, n.has_location ? n.where : d.where);
-      os << "}";
+      out += i ? ", " : "";
+      out += R"({"severity": "note", "message": ")";
+      append_json_printable(out, n.message);
+      out += "\", ";
+      json_location(out, sources, n.has_location ? n.where : d.where);
+      out += "}";
     }
-    os << "]}";
+    out += "]}";
   }
-  os << fmt::format("{}], \"errors\": {}, \"warnings\": {}}}\n", first ? "" : "\n", errors, warnings);
+  append_all(out, first ? "" : "\n", R"(], "errors": )", errors, R"(, "warnings": )", warnings, "}\n");
+  os.write(out.data(), static_cast<std::streamsize>(out.size()));
 }
 
 }  // namespace maherp::grammar

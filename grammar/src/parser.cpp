@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cctype>
+#include <cstring>
 #include <map>
 #include <type_traits>
 
@@ -229,6 +230,11 @@ void check_utf8(const source_file& src, diagnostic_sink& sink) {
   const std::string& t = src.text();
   std::size_t i = 0;
   while (i < t.size()) {
+    // Eight ASCII bytes at a time: most files are all ASCII.
+    if (std::uint64_t w; i + 8 <= t.size() && (std::memcpy(&w, t.data() + i, 8), (w & 0x8080808080808080ull) == 0)) {
+      i += 8;
+      continue;
+    }
     auto c = static_cast<unsigned char>(t[i]);
     if (c < 0x80) {
       ++i;

@@ -13,9 +13,9 @@ span cover(span a, span b) {
 source_file::source_file(std::uint32_t id, std::string name, std::string text)
     : id_(id), name_(std::move(name)), text_(std::move(text)) {
   line_starts_.push_back(0);
-  for (std::uint32_t i = 0; i < text_.size(); ++i) {
-    if (text_[i] == '\n') line_starts_.push_back(i + 1);
-  }
+  // One search per line rather than a test per byte.
+  for (std::size_t i = text_.find('\n'); i != std::string::npos; i = text_.find('\n', i + 1))
+    line_starts_.push_back(static_cast<std::uint32_t>(i + 1));
 }
 
 position source_file::position_of(std::uint32_t offset) const {

@@ -120,7 +120,7 @@ decision decide(const built& b, const composite_problem& limits, composite_stati
   if (trivial) {
     out.scenario = qualitative.scenario;
     ++stats.stp_solves;
-    out.times = solve_metric(out.scenario, b.metric).times;
+    out.times = solve_metric(out.scenario, b.metric, false).times;
     out.result = verdict::consistent;
     return out;
   }
@@ -134,7 +134,7 @@ decision decide(const built& b, const composite_problem& limits, composite_stati
   m.cancel = limits.cancel;
   m.node_check = [&](const network& current, bool leaf) {
     ++stats.stp_solves;
-    auto r = solve_metric(current, b.metric);
+    auto r = solve_metric(current, b.metric, false);
     if (!r.consistent) return false;
     if (leaf) out.times = std::move(r.times);
     return true;
@@ -324,7 +324,7 @@ hull_bounds hull_duration_bounds(const composite_problem& problem, std::uint64_t
   m.cancel = problem.cancel;
   m.node_check = [&](const network& current, bool leaf) {
     if (gave_up) return false;
-    const auto r = solve_metric(current, b.metric);
+    const auto r = solve_metric(current, b.metric, false);
     if (!r.consistent) return false;
     if (!leaf)
       return !(r.min_hull >= best_min && r.max_hull <= best_max);  // cannot widen the range
@@ -338,7 +338,7 @@ hull_bounds hull_duration_bounds(const composite_problem& problem, std::uint64_t
   };
   const auto result = solve(closed, m);
   if (gave_up || result.result == verdict::unknown) {
-    const auto relaxed = solve_metric(closed, b.metric);
+    const auto relaxed = solve_metric(closed, b.metric, false);
     out.consistent = relaxed.consistent;
     out.min = relaxed.min_hull;
     out.max = relaxed.max_hull;

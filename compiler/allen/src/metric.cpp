@@ -84,6 +84,9 @@ std::vector<difference_constraint> endpoint_constraints(const network& net,
   const int n = net.size();
   const int hs = 2 * n, he = 2 * n + 1;
   std::vector<difference_constraint> out;
+  // At most 8 per pair (two per endpoint pair when they are equal), 5 per interval and the hull's:
+  // one allocation per call.
+  out.reserve(static_cast<std::size_t>(4 * n * (n - 1) + 5 * n + 1));
   const auto& codes = point_codes();
   for (int i = 0; i < n; ++i) {
     if (net.at(i, i).is_empty()) out.push_back({2 * i, 2 * i, -1, {origin_kind::relation, i, i}});
@@ -158,7 +161,7 @@ std::vector<difference_constraint> find_negative_cycle(
 
 }  // namespace
 
-metric_result solve_metric(const network& net, const metric_constraints& metric) {
+metric_result solve_metric(const network& net, const metric_constraints& metric, bool want_cycle) {
   const int n = net.size();
   const int v = 2 * n + 2;
   const int hs = 2 * n, he = 2 * n + 1;
@@ -190,7 +193,7 @@ metric_result solve_metric(const network& net, const metric_constraints& metric)
       if (d[a * V + a] < 0) negative = true;
   }
   if (negative) {
-    out.negative_cycle = find_negative_cycle(v, cs);
+    if (want_cycle) out.negative_cycle = find_negative_cycle(v, cs);
     return out;
   }
 

@@ -114,3 +114,47 @@ TEST(render, json_escapes_quotes_backslashes_and_control_characters) {
   g::render_json(os, sources, sink.sorted());
   EXPECT_NE(os.str().find(R"("message": "say \"a\\b\"\tthen? end )" "\xc3\xa9" R"(")"), std::string::npos) << os.str();
 }
+
+// The word-at-a-time scans must agree with the byte-by-byte rule on every byte value and at every
+// alignment: messages of random bytes, also around the 8-byte words' edges, rendered as JSON and
+// as text, against the documented rules applied byte by byte.
+TEST(render, messages_of_any_bytes_are_escaped_as_the_byte_rules_say) {
+  auto reference_json = [](const std::string& s) {
+    std::string out;
+    for (unsigned char c : s) {
+      if (c == '"') out += "\\\"";
+      else if (c == '\\') out += "\\\\";
+      else if (c == '\n') out += "\\n";
+      else if (c == '\t') out += "\\t";
+      else if (c == '\r') out += "\\r";
+      else if (c < 0x20 || c == 0x7f) {
+        const char* hex = "0123456789abcdef";
+        out += "\\u00";
+        out += hex[c >> 4];
+        out += hex[c & 15];
+      } else out += static_cast<char>(c);
+    }
+    return out;
+  };
+  std::mt19937 rng(11);
+  for (int round = 0; round < 2000; ++round) {
+    std::string message;
+    const std::size_t length = rng() % 40;
+    for (std::size_t k = 0; k < length; ++k) {
+      // Mostly plain letters, so that whole plain words occur, with any byte now and then.
+      message += rng() % 4 ? static_cast<char>('a' + rng() % 26) : static_cast<char>(rng() % 256);
+    }
+    g::source_manager sources;
+    const auto& f = sources.add("t.task", "x\n");
+    g::diagnostic_sink sink;
+    sink.error("E0001", {f.id(), 0, 1}, message);
+    std::ostringstream json, text;
+    g::render_json(json, sources, sink.sorted());
+    g::render_text(text, sources, sink.sorted());
+    const std::string shown = reference_printable(message);
+    const std::string want_json = R"("message": ")" + reference_json(shown) + R"(", "file": "t.task", )";
+    ASSERT_NE(json.str().find(want_json), std::string::npos) << "round " << round << ": " << json.str();
+    ASSERT_EQ(text.str().substr(0, text.str().find('\n')), "t.task:1:1: error[E0001]: " + shown) << "round " << round;
+    ASSERT_EQ(g::json_escape(message), reference_json(message)) << "round " << round;
+  }
+}

@@ -103,8 +103,10 @@ std::vector<difference_constraint> endpoint_constraints(const network& net,
                                                         const metric_constraints& metric);
 
 // Decides the STP of `net` (exact when every relation is convex, e.g. an atomic scenario; a sound
-// relaxation otherwise) with the metric bounds.
-metric_result solve_metric(const network& net, const metric_constraints& metric);
+// relaxation otherwise) with the metric bounds. With `want_cycle` false an inconsistent STP leaves
+// `negative_cycle` empty: a search that only prunes on the verdict skips the Bellman-Ford pass that
+// extracts the cycle.
+metric_result solve_metric(const network& net, const metric_constraints& metric, bool want_cycle = true);
 
 // True when the bounds are those every network satisfies anyway (all durations [1, unbounded], no
 // hull bound): then every qualitatively consistent scenario has integer times.
