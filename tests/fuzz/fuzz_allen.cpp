@@ -2,6 +2,7 @@
 // every vector closure kernel and the portable one must agree revision for revision, the search's
 // witness must be an atomic refinement of the input that closure leaves unchanged, and writing the
 // network and reading it back must give the same network.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -12,11 +13,27 @@
 
 namespace allen = maherp::compiler::allen;
 
+// What one input may cost, so that the rate is steady and long runs are possible: work is counted
+// in closure passes of n^3 over an n-node network. The three kernel runs cost 3; a search node
+// up to 1 + 2 * lookahead (its own closure and both branches of each look-ahead candidate).
+// Networks of more than max_nodes are skipped; a network is checked only when its kernel runs and
+// one search node fit in what is left, and its search gets the nodes that still fit (at most 200).
+// Deep searches on large networks are left to the unit tests and bench_allen.
+constexpr int max_nodes = 40;
+constexpr std::uint64_t input_budget = std::uint64_t{1} << 23;  // 131 passes over 40 nodes
+constexpr std::uint64_t max_search_nodes = 200;
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto file = allen::parse_csp(std::string_view(reinterpret_cast<const char*>(data), size));
+  std::uint64_t left = input_budget;
   for (const auto& c : file.networks) {
     const allen::network& input = c.net;
-    if (input.size() > 80) continue;  // keep each input fast
+    if (input.size() > max_nodes) continue;
+    const std::uint64_t unit = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(input.size()) * input.size() * input.size());
+    allen::search_options o;
+    const std::uint64_t per_node = unit * (1 + 2 * static_cast<std::uint64_t>(o.lookahead));
+    if (left < 3 * unit + per_node) continue;
+    left -= 3 * unit;
 
     allen::network port = input;
     allen::path_consistency pp;
@@ -35,9 +52,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const auto& rv = rp;
 
-    allen::search_options o;
-    o.node_limit = 200;
+    o.node_limit = std::min(max_search_nodes, left / per_node);
     const auto r = allen::solve(input, o);
+    left -= std::min(left, r.stats.nodes * per_node);
     if (r.result == allen::verdict::consistent) {
       if (!rv.consistent) __builtin_trap();
       const allen::network& s = r.scenario;
