@@ -57,6 +57,10 @@ std::size_t product_size(const std::vector<const stream_model*>& streams);
 bool build_product_chain(const tables& t, const std::vector<const stream_model*>& streams,
                          std::size_t max_entries, product_chain& chain);
 
+// The restart after a contradiction over a chain's states, as log weights: every active stream
+// starts afresh from `initial`, ended streams stay ended (-inf where impossible).
+void restart_log(const product_chain& c, std::vector<double>& out);
+
 // The pairs psi decides between stream s's segment a (run r) and stream u's segment l' (run r'):
 // the relations of each ending/continuing combination, per label pair (factorised mode).
 struct cross_pair {

@@ -440,26 +440,8 @@ void setup_product_viterbi(engine& e) {
   for (std::size_t k = 0; k < e.chain.prob.size(); ++k) e.flp_logp[k] = std::log(e.chain.prob[k]);
   e.flp_bp.assign(R * N, no_pointer);
   e.flp_cut_pred.assign(R, 0);
-  // The restart after a contradiction: every active stream starts afresh from `initial`, ended
-  // streams stay ended (log weights; -inf where impossible).
-  const product_chain& c = e.chain;
-  for (std::size_t x = 0; x < N; ++x) {
-    double w = 0;
-    bool ok = true;
-    for (std::size_t s = 0; s < c.streams.size() && ok; ++s) {
-      const stream_model& m = *c.streams[s];
-      const std::size_t j = c.local(x, s);
-      if (j == m.ended()) continue;
-      if (m.state_run[j] != 1) {
-        ok = false;
-        continue;
-      }
-      const double p = m.initial[static_cast<std::size_t>(m.state_label[j])];
-      if (!(p > 0)) ok = false;
-      w += std::log(p);
-    }
-    if (ok) e.flp_restart[x] = w;
-  }
+  // The restart after a contradiction (every active stream afresh from `initial`).
+  filter_detail::restart_log(e.chain, e.flp_restart);
 }
 
 void advance_product_viterbi(engine& e, std::int64_t t, std::span<const double> ll) {

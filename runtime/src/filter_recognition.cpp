@@ -35,8 +35,32 @@ std::vector<const product_chain*> filter_detail::chains_of(const engine& e) {
   return out;
 }
 
+// Restart distribution after a contradiction: every stream starts afresh from `initial`, ended
+// streams stay ended (log weights; -inf where impossible).
+void filter_detail::restart_log(const product_chain& c, std::vector<double>& out) {
+  out.assign(c.states, neg_inf);
+  for (std::size_t x = 0; x < c.states; ++x) {
+    double w = 0;
+    bool ok = true;
+    for (std::size_t s = 0; s < c.streams.size() && ok; ++s) {
+      const stream_model& m = *c.streams[s];
+      const std::size_t j = c.local(x, s);
+      if (j == m.ended()) continue;
+      if (m.state_run[j] != 1) {
+        ok = false;
+        continue;
+      }
+      const double p = m.initial[static_cast<std::size_t>(m.state_label[j])];
+      if (!(p > 0)) ok = false;
+      w += std::log(p);
+    }
+    if (ok) out[x] = w;
+  }
+}
+
 namespace {
 using filter_detail::chains_of;
+using filter_detail::restart_log;
 
 // The current filtered belief over a chain's states.
 // (The caller has made the marginals current, e.g. through run_length_posterior.)
@@ -60,29 +84,6 @@ void state_loglik(const engine& e, const product_chain& c, std::int64_t t,
   }
 }
 
-// Restart distribution after a contradiction: every stream starts afresh (ended streams stay).
-void restart_log(const product_chain& c, const std::vector<double>& prev_log,
-                 std::vector<double>& out) {
-  out.assign(c.states, neg_inf);
-  for (std::size_t x = 0; x < c.states; ++x) {
-    double w = 0;
-    bool ok = true;
-    for (std::size_t s = 0; s < c.streams.size() && ok; ++s) {
-      const stream_model& m = *c.streams[s];
-      const std::size_t j = c.local(x, s);
-      if (j == m.ended()) continue;
-      if (m.state_run[j] != 1) {
-        ok = false;
-        continue;
-      }
-      const double p = m.initial[static_cast<std::size_t>(m.state_label[j])];
-      if (!(p > 0)) ok = false;
-      w += std::log(p);
-    }
-    if (ok) out[x] = w;
-  }
-  (void)prev_log;
-}
 
 // MAP state path over samples 0 .. T-1 (log space); restart_mark where a contradiction broke it.
 std::vector<std::uint32_t> viterbi(const engine& e, const product_chain& c, std::int64_t T,
@@ -122,7 +123,7 @@ std::vector<std::uint32_t> viterbi(const engine& e, const product_chain& c, std:
     if (best == neg_inf && t > 0) {
       // Contradiction: restart from the initial distribution (the filter's recovery).
       restarted[static_cast<std::size_t>(t)] = true;
-      restart_log(c, delta, rs);
+      restart_log(c, rs);
       std::uint32_t* b = bp.data() + static_cast<std::size_t>(t) * N;
       for (std::size_t x = 0; x < N; ++x) {
         b[x] = restart_mark;
@@ -217,7 +218,7 @@ void forward_at(const engine& e, const product_chain& c, std::int64_t t, const d
   if (!(total > 0)) {
     cut = 1;
     std::vector<double> rs;
-    restart_log(c, {}, rs);
+    restart_log(c, rs);
     total = 0;
     for (std::size_t x = 0; x < N; ++x) total += (out[x] = std::exp(rs[x]) * f[x]);
     if (!(total > 0)) {
