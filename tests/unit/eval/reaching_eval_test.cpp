@@ -40,6 +40,15 @@ TEST(reaching_metrics, pearson_if_defined) {
   EXPECT_FALSE(ev::pearson_if_defined(std::vector<double>{1}, std::vector<double>{2}, 0));
 }
 
+// The end-to-end filter's documented defaults: the paper's loop at every sample, ridge dynamics
+// evidence (docs/evaluation.md).
+TEST(reaching_options, end_to_end_defaults_are_the_documented_ones) {
+  const ev::reaching_eval_options o;
+  EXPECT_EQ(o.dynamics, "ridge");
+  EXPECT_EQ(o.loop_stride, 1);
+  EXPECT_EQ(o.reaches, 1000);
+}
+
 TEST(reaching_metrics, wilson_interval) {
   // 8 of 10, z = 1.96: (0.8 + 0.19208 ± 1.96 sqrt(0.016 + 0.009604)) / 1.38416
   const double half = 1.96 * std::sqrt(0.016 + 0.009604);
