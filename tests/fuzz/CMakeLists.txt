@@ -17,7 +17,13 @@ if(MAHERP_BUILD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "the fuzz targets need clang (use the 'fuzz' preset)")
   endif()
-  set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+  # The same sanitizers as the `fuzz` preset gives the libraries: ASan and UBSan, every UBSan
+  # report fatal (a finding, not a line in the log), without the alignment and pointer-overflow
+  # checks, which OSS-Fuzz leaves out too. Under clang 14 the coverage instrumentation traces the
+  # comparisons of those two checks, one or two at every array access, which cost the
+  # parse-and-check target a third of its time; the asan preset's tests (GCC) keep them.
+  set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize=alignment,pointer-overflow
+                 -fno-sanitize-recover=undefined)
   foreach(src ${fuzz_sources})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})

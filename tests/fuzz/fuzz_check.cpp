@@ -15,9 +15,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto& src = sources.add("fuzz.task", std::string(reinterpret_cast<const char*>(data), size));
   // A small consistency budget: the search's own correctness is fuzzed by fuzz_allen, and here
   // every input would otherwise pay for a full search; an exhausted budget is W0314, not a hang.
+  // 16 nodes still reach the search's branching, pruning and give-up paths.
   maherp::compiler::check_options opts;
-  opts.budget.search_nodes = 64;
-  opts.budget.hull_leaves = 16;
+  opts.budget.search_nodes = 16;
+  opts.budget.hull_leaves = 4;
   auto r = maherp::compiler::parse_and_check(src, sink, opts);
   // Rendering must cope with every span the stages produce.
   {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <array>
 
+#include "no_coverage.hpp"
+
 namespace maherp::compiler::allen {
 namespace {
 
@@ -159,6 +161,29 @@ std::vector<difference_constraint> find_negative_cycle(
   return cycle;
 }
 
+// Floyd-Warshall on the V x V bound matrix d, in place; false when a negative cycle appears (the
+// matrix is then partly updated). Fuzzing builds leave this loop out of the coverage
+// instrumentation: its branches are the same at every call, and under libFuzzer every comparison
+// in it was a hook call, a fifth of the parse-and-check target's time.
+MAHERP_NO_COVERAGE bool shortest_paths(std::int64_t* d, std::size_t V) {
+  for (std::size_t k = 0; k < V; ++k) {
+    const std::int64_t* row_k = d + k * V;
+    for (std::size_t a = 0; a < V; ++a) {
+      const std::int64_t dak = d[a * V + k];
+      if (dak >= unbounded) continue;
+      std::int64_t* row_a = d + a * V;
+      for (std::size_t b = 0; b < V; ++b) {
+        if (row_k[b] >= unbounded) continue;
+        const std::int64_t via = dak + row_k[b];
+        if (via < row_a[b]) row_a[b] = via;
+      }
+    }
+    for (std::size_t a = 0; a < V; ++a)
+      if (d[a * V + a] < 0) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 metric_result solve_metric(const network& net, const metric_constraints& metric, bool want_cycle) {
@@ -176,23 +201,7 @@ metric_result solve_metric(const network& net, const metric_constraints& metric,
     auto& cell = d[static_cast<std::size_t>(c.from) * V + static_cast<std::size_t>(c.to)];
     cell = std::min(cell, c.bound);
   }
-  bool negative = false;
-  for (std::size_t k = 0; k < V && !negative; ++k) {
-    for (std::size_t a = 0; a < V; ++a) {
-      const std::int64_t dak = d[a * V + k];
-      if (dak >= unbounded) continue;
-      std::int64_t* row_a = &d[a * V];
-      const std::int64_t* row_k = &d[k * V];
-      for (std::size_t b = 0; b < V; ++b) {
-        if (row_k[b] >= unbounded) continue;
-        const std::int64_t via = dak + row_k[b];
-        if (via < row_a[b]) row_a[b] = via;
-      }
-    }
-    for (std::size_t a = 0; a < V; ++a)
-      if (d[a * V + a] < 0) negative = true;
-  }
-  if (negative) {
+  if (!shortest_paths(d.data(), V)) {
     if (want_cycle) out.negative_cycle = find_negative_cycle(v, cs);
     return out;
   }
