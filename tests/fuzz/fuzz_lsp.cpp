@@ -17,8 +17,9 @@ maherp::lsp::server_options fuzz_options() {
   maherp::lsp::server_options o;
   // Inline and small: the search itself is fuzzed by fuzz_allen; here every input would pay for it.
   o.async_consistency = false;
-  o.budget.search_nodes = 64;
-  o.budget.hull_leaves = 16;
+  // The same budget as fuzz_check's.
+  o.budget.search_nodes = 16;
+  o.budget.hull_leaves = 4;
   return o;
 }
 
