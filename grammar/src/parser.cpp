@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <type_traits>
 
 #include "builders.hpp"
@@ -63,6 +64,15 @@ struct parse_state {
 
   const void* last_rule = nullptr;
   std::size_t last_offset = static_cast<std::size_t>(-1);
+
+  // A syntax error that rules::unknown<E> recorded for the enclosing rules::guarded<>.
+  std::optional<rules::syntax_failure> pending;
+  template <typename E, typename Input>
+  void fail_with(const Input& in) {
+    constexpr const errors::entry& e = errors::error_for<E>;
+    static_assert(e.message != nullptr, "every unknown<> point of the grammar needs an entry in errors.hpp");
+    pending = rules::syntax_failure{&e, e.code, e.message, offset(in.current())};
+  }
 
   void report(const rules::syntax_failure& f) {
     // Several open blocks at the end of the file fail at the same place for the same reason.

@@ -33,6 +33,8 @@ struct syntax_failure {
 
 // Resynchronises after a syntax error inside R: the state reports it and skips to the next ';'
 // (consumed) or to the '}' that closes the enclosing block (not consumed); then the rule succeeds.
+// R fails without an exception only through its last alternative, unknown<E>, which leaves the
+// failure in the state (st.pending).
 template <typename R>
 struct guarded {
   using rule_t = guarded;
@@ -43,15 +45,39 @@ struct guarded {
   static bool match(Input& in, State& st) {
     auto saved = in.iterator();
     auto checkpoint = st.checkpoint();
-    try {
-      return Control<R>::template match<A, p::rewind_mode::required, Action, Control>(in, st);
-    } catch (const syntax_failure& f) {
+    auto recover = [&](const syntax_failure& f) {
       in.iterator() = saved;
       st.restore(checkpoint);
       st.report(f);
       st.resynchronise(in);
       return true;
+    };
+    try {
+      if (Control<R>::template match<A, p::rewind_mode::required, Action, Control>(in, st)) return true;
+    } catch (const syntax_failure& f) {
+      return recover(f);
     }
+    if (!st.pending) return false;
+    const syntax_failure f = *st.pending;
+    st.pending.reset();
+    return recover(f);
+  }
+};
+
+// The last alternative of an item rule, where no declaration of the block matched: records E's
+// syntax error in the state for the enclosing guarded<> and fails. The same error as p::raise<E>
+// without throwing it: every line of a broken file that starts no declaration ends here, and an
+// exception unwinds the whole rule stack.
+template <typename E>
+struct unknown {
+  using rule_t = unknown;
+  using subs_t = p::empty_list;
+
+  template <p::apply_mode A, p::rewind_mode M, template <typename...> class Action,
+            template <typename...> class Control, typename Input, typename State>
+  static bool match(Input& in, State& st) {
+    st.template fail_with<E>(in);
+    return false;
   }
 };
 
@@ -219,7 +245,7 @@ struct slot : seq<name_t, colon, must<slot_label>, star<bar, must<slot_label>>, 
 struct composite_duration : seq<kw_duration, must<dur>, must<semi>> {};
 struct constraint : seq<name_t, must<relations>, must<constraint_right>, must<semi>> {};
 struct unknown_composite_item : p::failure {};
-struct composite_item : sor<slot, composite_duration, constraint, p::raise<unknown_composite_item>> {};
+struct composite_item : sor<slot, composite_duration, constraint, unknown<unknown_composite_item>> {};
 struct composite_body : star<not_at<one<'}'>>, not_at<eof>, guarded<composite_item>> {};
 struct composite : seq<kw_composite, must<composite_name>, must<lbrace>, composite_body, must<rbrace>> {};
 
@@ -230,12 +256,12 @@ struct pair : sor<same_pair, other_pair, label_pair> {};
 struct confidence : seq<kw_confidence, must<confidence_value>> {};
 struct rule : seq<pair, must<colon>, must<relations>, opt<confidence>, must<semi>> {};
 struct unknown_rule : p::failure {};
-struct rule_item : sor<rule, p::raise<unknown_rule>> {};
+struct rule_item : sor<rule, unknown<unknown_rule>> {};
 struct rule_body : star<not_at<one<'}'>>, not_at<eof>, guarded<rule_item>> {};
 struct composition : seq<kw_composition, must<lbrace>, rule_body, must<rbrace>> {};
 
 struct unknown_level_item : p::failure {};
-struct level_item : sor<label_decl, composite, composition, p::raise<unknown_level_item>> {};
+struct level_item : sor<label_decl, composite, composition, unknown<unknown_level_item>> {};
 struct level_body : star<not_at<one<'}'>>, not_at<eof>, guarded<level_item>> {};
 struct level : seq<kw_level, must<level_number>, must<level_name>, must<lbrace>, level_body, must<rbrace>> {};
 
@@ -248,7 +274,7 @@ struct targets : seq<target, star<bar, must<target>>> {};
 struct initial_row : seq<kw_initial, must<colon>, must<targets>, must<semi>> {};
 struct from_row : seq<name_t, must<arrow>, must<targets>, must<semi>> {};
 struct unknown_row : p::failure {};
-struct row_item : sor<initial_row, from_row, p::raise<unknown_row>> {};
+struct row_item : sor<initial_row, from_row, unknown<unknown_row>> {};
 struct row_body : star<not_at<one<'}'>>, not_at<eof>, guarded<row_item>> {};
 struct transitions : seq<kw_transitions, opt<on_clause>, must<lbrace>, row_body, must<rbrace>> {};
 
@@ -259,14 +285,14 @@ struct horizon_clause : seq<kw_horizon, must<horizon_value>> {};
 struct predictor : seq<predictor_kind, must<predictor_path>, must<kw_for>, must<predictor_labels>, opt<window_clause>,
                        opt<horizon_clause>, must<semi>> {};
 struct unknown_predictor : p::failure {};
-struct predictor_item : sor<predictor, p::raise<unknown_predictor>> {};
+struct predictor_item : sor<predictor, unknown<unknown_predictor>> {};
 struct predictor_body : star<not_at<one<'}'>>, not_at<eof>, guarded<predictor_item>> {};
 struct predictors : seq<kw_predictors, must<lbrace>, predictor_body, must<rbrace>> {};
 
 // ---- the task ------------------------------------------------------------------------------
 struct unknown_item : p::failure {};
 struct item : sor<sampling, streams, observation, relation_set, level, admissible, transitions, predictors,
-                  p::raise<unknown_item>> {};
+                  unknown<unknown_item>> {};
 struct task_body : star<not_at<one<'}'>>, not_at<eof>, guarded<item>> {};
 struct task : seq<kw_task, must<task_name>, must<lbrace>, task_body, must<rbrace>> {};
 struct file : seq<opt<bom>, ws, must<task>> {};

@@ -11,6 +11,9 @@ struct analyze_traits<Name, maherp::grammar::rules::guarded<R>> : analyze_traits
 // The rest of a comment may be empty and always succeeds, as `star<any>`.
 template <typename Name, bool Block>
 struct analyze_traits<Name, maherp::grammar::rules::comment_rest<Block>> : analyze_traits<Name, typename star<any>::rule_t> {};
+// The last alternative of an item never matches and consumes nothing, as `raise` (which it replaces).
+template <typename Name, typename E>
+struct analyze_traits<Name, maherp::grammar::rules::unknown<E>> : analyze_traits<Name, typename raise<E>::rule_t> {};
 }  // namespace tao::pegtl
 
 TEST(grammar_analysis, finds_no_problems) {
