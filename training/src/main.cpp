@@ -30,11 +30,16 @@ options:
   --window W --horizon P forecasters: history and forecast lengths (default 100, 50)
   --classifier-window N  classifier: the sliding window (default 10)
   --stride S             samples between training windows (default 10)
-  --epochs N             at most N epochs (default 20); --patience N: stop after N without
-                         a better validation loss (default 3)
-  --batch B  --lr X      batch size (default 64), Adam learning rate (default 0.001)
-  --loss-weighting K     forecaster: global (default) or per-label (each label's residuals
-                         divided by its own scale of one-step differences; docs/models.md)
+  --epochs N             at most N epochs (default 20; 0 with --init: no training step);
+                         --patience N: stop after N without a better validation loss (default 3)
+  --batch B              batch size (default 64)
+  --lr X                 Adam learning rate (default 0.001; --learning-rate X is the same)
+  --loss-weighting K     forecaster: global (default), per-label (each label's residuals
+                         divided by its own scale of one-step differences) or sqrt (by the
+                         square root of that factor); docs/models.md
+  --init MODEL           forecaster: start from MODEL's weights and keep its normalisation
+                         (same architecture, sizes, W, P, channels and labels); early stopping
+                         keeps MODEL's weights when no epoch lowers its validation loss
   --d-model D --heads H --layers N --ffn F   Transformer size (default 32, 4, 2, 64)
   --baseline NAME        baseline: dct_ridge (default) or constant_velocity
   --basis K --ridge L    dct_ridge: DCT coefficients per channel (default 8), penalty (1e-6)
@@ -118,19 +123,20 @@ int main(int argc, char** argv) {
       else if (a == "--horizon") integer(o.horizon, 1, 4096);
       else if (a == "--classifier-window") integer(o.classifier_window, 1, 4096);
       else if (a == "--stride") integer(o.stride, 1, 4096);
-      else if (a == "--epochs") integer(o.epochs, 1, 100000);
+      else if (a == "--epochs") integer(o.epochs, 0, 100000);
       else if (a == "--patience") integer(o.patience, 1, 100000);
       else if (a == "--batch") integer(o.batch, 1, 65536);
-      else if (a == "--lr") number(o.learning_rate, 1e-9, 10);
+      else if (a == "--lr" || a == "--learning-rate") number(o.learning_rate, 1e-12, 10);
+      else if (a == "--init") o.init = std::string(v);
       else if (a == "--d-model") integer(o.size.d_model, 1, 1024);
       else if (a == "--heads") integer(o.size.heads, 1, 64);
       else if (a == "--layers") integer(o.size.layers, 1, 16);
       else if (a == "--ffn") integer(o.size.ffn, 1, 8192);
       else if (a == "--baseline") o.baseline = std::string(v);
       else if (a == "--loss-weighting") {
-        if (v != "per-label" && v != "global")
-          throw std::string("option --loss-weighting needs per-label or global, not '" + std::string(v) + "'");
-        o.per_label_loss = v == "per-label";
+        if (v != "per-label" && v != "global" && v != "sqrt")
+          throw std::string("option --loss-weighting needs global, per-label or sqrt, not '" + std::string(v) + "'");
+        o.loss_weighting = v == "per-label" ? "per_label" : v == "sqrt" ? "sqrt_per_label" : "global";
       }
       else if (a == "--basis") integer(o.basis, 1, 4096);
       else if (a == "--ridge") number(o.ridge, 0, 1e9);
@@ -157,24 +163,30 @@ int main(int argc, char** argv) {
   }
   std::cerr << "maherp train: wrote " << o.output.string() << " (" << report.train_windows << " training and "
             << report.validation_windows << " validation " << (o.kind == "classifier" ? "trajectories" : "windows");
+  if (!o.init.empty()) std::cerr << "; from " << o.init.string() << ", validation loss " << report.initial_validation_loss;
   if (!report.epochs.empty())
     std::cerr << "; best epoch " << report.best_epoch << " of " << report.epochs.size() << ", validation loss "
-              << report.epochs[std::size_t(report.best_epoch - 1)].validation_loss << ", "
-              << report.epochs.back().seconds << " s per epoch";
+              << (report.best_epoch > 0 ? report.epochs[std::size_t(report.best_epoch - 1)].validation_loss
+                                        : report.initial_validation_loss)
+              << ", " << report.epochs.back().seconds << " s per epoch";
   std::cerr << ")\n";
-  // The test split's figures (docs/models.md says how they are computed).
-  for (const auto& t : report.test) {
-    std::cerr << "  test " << t.label << " (" << t.trajectories << " trajectories):";
-    if (o.kind == "classifier") {
-      std::cerr << " accuracy " << t.vote_accuracy << " (majority of " << o.classifier_window << "-sample windows), "
-                << t.prefix_accuracy << " (whole trajectory)";
-    } else {
-      std::cerr << " RMSE";
-      for (double v : t.rmse) std::cerr << " " << v;
-      std::cerr << " rad, PCC";
-      for (double v : t.pcc) std::cerr << " " << v;
+  // The figures of the validation part (which may select a variant) and of the test split (which
+  // only reports); docs/models.md says how they are computed.
+  for (const auto* figures : {&report.validation, &report.test}) {
+    for (const auto& t : *figures) {
+      std::cerr << "  " << (figures == &report.test ? "test" : "validation") << " " << t.label << " (" << t.trajectories
+                << " trajectories):";
+      if (o.kind == "classifier") {
+        std::cerr << " accuracy " << t.vote_accuracy << " (majority of " << o.classifier_window << "-sample windows), "
+                  << t.prefix_accuracy << " (whole trajectory)";
+      } else {
+        std::cerr << " RMSE";
+        for (double v : t.rmse) std::cerr << " " << v;
+        std::cerr << " rad, PCC";
+        for (double v : t.pcc) std::cerr << " " << v;
+      }
+      std::cerr << "\n";
     }
-    std::cerr << "\n";
   }
   return 0;
 }

@@ -191,14 +191,22 @@ Tensor label_tensor(const std::vector<int>& labels, const std::vector<std::size_
 
 // The loop both kinds share: epochs of shuffled batches, Adam, gradient clipping, validation
 // after each epoch, early stopping with the best weights kept.
+// With `warm` (training from an --init model), the starting weights are the epoch-0 candidate:
+// they are kept when no epoch lowers their validation loss.
 template <class batch_loss, class validation_loss>
 std::optional<std::string> fit(params& p, std::size_t batches_per_epoch, batch_loss&& loss_of_batch,
                                validation_loss&& val_loss, const train_options& o, train_report& report,
-                               const detail::progress_hooks& hooks, const volatile bool* interrupted) {
+                               const detail::progress_hooks& hooks, const volatile bool* interrupted, bool warm = false) {
   torch::optim::Adam adam(p.list(), torch::optim::AdamOptions(o.learning_rate));
   std::map<std::string, Tensor> best;
   double best_loss = std::numeric_limits<double>::infinity();
   int since_best = 0;
+  if (warm) {
+    torch::NoGradGuard ng;
+    best_loss = report.initial_validation_loss = val_loss();
+    report.best_epoch = 0;
+    for (const auto& n : p.order) best[n] = p[n].detach().clone();
+  }
   for (int epoch = 1; epoch <= o.epochs; ++epoch) {
     auto start = std::chrono::steady_clock::now();
     double sum = 0;
@@ -245,23 +253,29 @@ std::optional<std::vector<float>> loss_weights(const model_file& m) {
   auto dsd = runtime::metadata_number_list(m, "normalisation_delta_std");
   auto labels = runtime::metadata_string_list(m, "labels");
   if (!scale || !dsd || !labels || dsd->empty() || scale->size() != labels->size() * dsd->size()) return std::nullopt;
+  const bool root = runtime::metadata_string(m, "loss_weighting") == "sqrt_per_label";
   std::vector<float> w(scale->size());
   for (std::size_t i = 0; i < w.size(); ++i) {
     const double s = (*scale)[i];
     if (!(s > 0)) return std::nullopt;
-    w[i] = float((*dsd)[i % dsd->size()] / s);
+    const double factor = (*dsd)[i % dsd->size()] / s;
+    w[i] = float(root ? std::sqrt(factor) : factor);
   }
   return w;
 }
 
 std::optional<std::string> fit_forecaster(model_file& m, const sequence_set& train, const sequence_set& validation,
                                           const train_options& o, train_report& report, const progress_hooks& hooks,
-                                          const volatile bool* interrupted) {
+                                          const volatile bool* interrupted, const model_file* init) {
   set_threads(o.threads);
   torch::manual_seed(o.seed);
   params p = init_params(m);
-  Tensor weight;  // [L, C]: delta_std_j / s_{l,j}
-  if (runtime::metadata_string(m, "loss_weighting") == "per_label") {
+  if (init)
+    for (const auto& t : init->tensors)
+      if (p.t.count(t.name) && t.name != "residual_covariance") p.t[t.name] = from_values(t.values, t.shape).set_requires_grad(true);
+  Tensor weight;  // [L, C]: delta_std_j / s_{l,j} (or its square root)
+  const auto weighting = runtime::metadata_string(m, "loss_weighting");
+  if (weighting == "per_label" || weighting == "sqrt_per_label") {
     auto w = loss_weights(m);
     if (!w) return std::string("the per-label loss weighting has no valid loss_delta_scale");
     weight = from_values(*w, {std::int64_t(w->size()) / p.channels, p.channels});
@@ -290,7 +304,7 @@ std::optional<std::string> fit_forecaster(model_file& m, const sequence_set& tra
     }
     return n ? sum / double(n) : 0.0;
   };
-  if (auto e = fit(p, batches, batch_loss, val_loss, o, report, hooks, interrupted)) return e;
+  if (auto e = fit(p, batches, batch_loss, val_loss, o, report, hooks, interrupted, init != nullptr)) return e;
   store_params(p, m);
   return std::nullopt;
 }

@@ -35,15 +35,18 @@ struct progress_hooks {
 };
 
 // The per-(label, channel) factors the forecaster loss multiplies its normalised residuals by,
-// row-major [L, C]: delta_std_j / s_{l,j} from the metadata's loss_delta_scale; nullopt if that is
-// missing, of the wrong size or not positive.
+// row-major [L, C]: delta_std_j / s_{l,j} from the metadata's loss_delta_scale (its square root
+// when loss_weighting is sqrt_per_label); nullopt if that is missing, of the wrong size or not
+// positive.
 std::optional<std::vector<float>> loss_weights(const runtime::model_file& m);
 
 // Fills m's tensors (named and shaped by runtime::expected_tensors) by Adam on the training set
 // with early stopping on the validation set; returns nullopt or why it stopped without a model.
+// With `init` (checked by the caller to have m's architecture), training starts from its weights,
+// which are the epoch-0 candidate of the early stopping.
 std::optional<std::string> fit_forecaster(runtime::model_file& m, const sequence_set& train, const sequence_set& validation,
                                           const train_options& o, train_report& report, const progress_hooks& hooks,
-                                          const volatile bool* interrupted);
+                                          const volatile bool* interrupted, const runtime::model_file* init = nullptr);
 std::optional<std::string> fit_classifier(runtime::model_file& m, const trajectory_set& train,
                                           const trajectory_set& validation, const train_options& o,
                                           train_report& report, const progress_hooks& hooks,

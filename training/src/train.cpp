@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -82,8 +83,10 @@ std::vector<split_label> split(const runtime::dataset& d, const std::vector<std:
 // s_{l,j} = min(delta_std_j, rms_{l,j}), the label's own RMS difference but never above the
 // global one, so that a joint that barely moves in one label counts as much as in the others
 // while a large motion keeps the weight it had.
+// With an --init model, its statistics are kept instead (so that the inputs mean what they meant
+// to it) and the per-label scales are clamped against its delta_std.
 void normalisation(const runtime::dataset& d, const std::vector<split_label>& s, model_file& m, bool forecaster,
-                   bool per_label_loss) {
+                   const std::string& loss_weighting, const model_file* init) {
   const std::size_t T = d.samples, C = d.joints.size(), L = s.size();
   std::vector<double> sum(C), sq(C), dsq(C), label_dsq(L * C);
   std::vector<double> label_dn(L, 0.0);
@@ -113,12 +116,17 @@ void normalisation(const runtime::dataset& d, const std::vector<split_label>& s,
     sd[j] = std::max(std::sqrt(std::max(sq[j] / n - mean[j] * mean[j], 0.0)), 1e-6);
     dsd[j] = std::max(std::sqrt(dsq[j] / dn), 1e-9);
   }
+  if (init) {
+    mean = *runtime::metadata_number_list(*init, "normalisation_mean");
+    sd = *runtime::metadata_number_list(*init, "normalisation_std");
+    dsd = *runtime::metadata_number_list(*init, "normalisation_delta_std");
+  }
   m.metadata["normalisation_mean"] = runtime::json_number_list(mean);
   m.metadata["normalisation_std"] = runtime::json_number_list(sd);
   m.metadata["normalisation_delta_std"] = runtime::json_number_list(dsd);
   if (!forecaster) return;
-  m.metadata["loss_weighting"] = per_label_loss ? "per_label" : "global";
-  if (per_label_loss) {
+  m.metadata["loss_weighting"] = loss_weighting;
+  if (loss_weighting != "global") {
     // Floored at 1e-3 delta_std_j: a joint that never moves in a label would otherwise get an
     // unbounded weight (at most 1000 on the residual).
     std::vector<double> scale(L * C);
@@ -127,6 +135,19 @@ void normalisation(const runtime::dataset& d, const std::vector<split_label>& s,
         scale[li * C + j] = std::clamp(std::sqrt(label_dsq[li * C + j] / label_dn[li]), 1e-3 * dsd[j], dsd[j]);
     m.metadata["loss_delta_scale"] = runtime::json_number_list(scale);
   }
+}
+
+// The --init model: a valid transformer_forecaster file with the architecture, sizes, W, P,
+// channels and labels of this training run; nullopt or a sentence naming the file and what differs.
+std::optional<std::string> check_init(const model_file& init, const model_file& m, const std::string& path) {
+  for (const char* key : {"architecture", "d_model", "heads", "layers", "ffn", "window", "horizon", "channels", "labels"}) {
+    const auto have = runtime::metadata_string(init, key), want = runtime::metadata_string(m, key);
+    if (have != want)
+      return path + ": the --init model has " + key + " " + (have ? *have : std::string("(none)")) + " where this training has " +
+             (want ? *want : std::string("(none)")) + " (it needs the same architecture, sizes, W, P, channels and labels)";
+  }
+  if (auto f = runtime::make_forecaster(init, path); !f) return f.error;  // every tensor's shape and value
+  return std::nullopt;
 }
 
 // Windows of W + P samples every `stride` samples of the given trajectories.
@@ -218,8 +239,12 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 // The test split, read only now that the model is fixed, through the deployed Eigen predictor.
-void evaluate_forecaster(const runtime::dataset& d, const std::vector<std::string>& labels, const model_file& m,
-                         const train_options& o, train_report& report) {
+// `trajectories(li)` gives the trajectories of label li that are scored (the test split, or the
+// validation part of the training split).
+template <class which>
+std::vector<test_figures> evaluate_forecaster(const runtime::dataset& d, const std::vector<std::string>& labels,
+                                              const model_file& m, const train_options& o, which&& trajectories) {
+  std::vector<test_figures> figures;
   auto f = runtime::make_forecaster(m, "model");
   const std::size_t T = d.samples, C = d.joints.size(), W = std::size_t(o.window), P = std::size_t(o.horizon);
   std::vector<float> h(W * C), out(P * C);
@@ -229,8 +254,7 @@ void evaluate_forecaster(const runtime::dataset& d, const std::vector<std::strin
     tf.label = labels[li];
     std::vector<double> se(C, 0.0), pcc_sum(C, 0.0);
     std::vector<std::size_t> n_se(C, 0), n_pcc(C, 0);
-    for (std::size_t k = 0; k < l->count; ++k) {
-      if (!l->test[k]) continue;
+    for (std::size_t k : trajectories(li)) {
       ++tf.trajectories;
       for (std::size_t s = 0; s + W + P <= T; s += std::size_t(o.stride)) {
         for (std::size_t t = 0; t < W; ++t)
@@ -253,8 +277,9 @@ void evaluate_forecaster(const runtime::dataset& d, const std::vector<std::strin
       tf.rmse.push_back(n_se[j] ? std::sqrt(se[j] / double(n_se[j])) : 0.0);
       tf.pcc.push_back(n_pcc[j] ? pcc_sum[j] / double(n_pcc[j]) : 0.0);
     }
-    report.test.push_back(std::move(tf));
+    figures.push_back(std::move(tf));
   }
+  return figures;
 }
 
 void evaluate_classifier(const runtime::dataset& d, const std::vector<std::string>& labels, const model_file& m,
@@ -335,7 +360,8 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
   if (!is_classifier && o.window + o.horizon > T)
     return "W + P = " + std::to_string(o.window + o.horizon) + " is longer than the trajectories (" + std::to_string(T) + " samples)";
   if (is_classifier && o.classifier_window > T) return "the classifier window is longer than the trajectories";
-  if (o.stride < 1 || o.epochs < 1 || o.batch < 1 || o.window < 1 || o.horizon < 1) return "stride, epochs, batch, W and P must be positive";
+  if (o.stride < 1 || o.epochs < 0 || o.batch < 1 || o.window < 1 || o.horizon < 1)
+    return "stride, batch, W and P must be positive, epochs not negative";
 
   model_file m;
   if (auto e = training_checksum(o, labels, report.training_data)) return e;
@@ -348,7 +374,23 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
   auto s = split(*d.value, labels, o);
   for (const auto& sl : s)
     if (sl.train.empty()) return o.data.string() + ": label '" + sl.name + "' has no training trajectories";
-  normalisation(*d.value, s, m, is_forecaster, o.per_label_loss);
+  if (o.loss_weighting != "global" && o.loss_weighting != "per_label" && o.loss_weighting != "sqrt_per_label")
+    return "unknown loss weighting '" + o.loss_weighting + "' (global, per_label or sqrt_per_label)";
+  std::optional<model_file> init;
+  if (!o.init.empty()) {
+    if (!is_forecaster) return o.init.string() + ": --init is for forecasters only";
+    auto r = runtime::read_model_file(o.init);
+    if (!r) return r.error;
+    init = std::move(*r.value);
+    // Checked here because the normalisation is taken from it before the rest is compared.
+    for (const char* key : {"normalisation_mean", "normalisation_std", "normalisation_delta_std"})
+      if (auto v = runtime::metadata_number_list(*init, key); !v || v->size() != d.value->joints.size())
+        return o.init.string() + ": the --init model has no " + key + " of " + std::to_string(d.value->joints.size()) +
+               " numbers (one per channel of the data set)";
+  } else if (o.epochs == 0 && !is_baseline) {
+    return "--epochs 0 needs --init MODEL (a random model would be written untrained)";
+  }
+  normalisation(*d.value, s, m, is_forecaster, o.loss_weighting, init ? &*init : nullptr);
 
   if (is_classifier) {
     std::vector<std::string> classes = o.classes.empty() ? labels : o.classes;
@@ -386,6 +428,16 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
     m.metadata["ridge"] = ridge.str();
   }
   if (auto e = runtime::expected_tensors(m, o.output.string()); !e) return e.error;
+  if (init) {
+    if (auto e = check_init(*init, m, o.init.string())) return e;
+    // The file's bytes identify the starting point; its command says how it was trained.
+    std::ifstream in(o.init, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    m.metadata["init_model"] = o.init.filename().string();
+    m.metadata["init_model_hash"] = runtime::checksum_string(runtime::fnv1a64(bytes.str()));
+    if (auto c = runtime::metadata_string(*init, "command")) m.metadata["init_command"] = *c;
+  }
 
   progress_bar bar{progress, o.progress, o.progress_in_place, o.epochs};
   detail::progress_hooks hooks{[&](int e, std::size_t b, std::size_t n, double l) { bar.batch(e, b, n, l); },
@@ -419,16 +471,17 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
               fit.solve(o.ridge));
       }
     } else {
-      if (auto e = detail::fit_forecaster(m, tr, va.count() ? va : tr, o, report, hooks, interrupted))
+      if (auto e = detail::fit_forecaster(m, tr, va.count() ? va : tr, o, report, hooks, interrupted, init ? &*init : nullptr))
         return *e == "interrupted" ? "interrupted: nothing written" : *e;
     }
     if (auto e = set_residual_covariance(m, va.count() ? va : tr, o, s.size())) return e;
   }
-  if (!report.epochs.empty()) {
+  if (!report.epochs.empty() || init) {
     m.metadata["best_epoch"] = std::to_string(report.best_epoch);
     std::ostringstream vl;
     vl.precision(9);
-    vl << report.epochs[std::size_t(report.best_epoch - 1)].validation_loss;
+    vl << (report.best_epoch > 0 ? report.epochs[std::size_t(report.best_epoch - 1)].validation_loss
+                                 : report.initial_validation_loss);
     m.metadata["validation_loss"] = vl.str();
   }
   // The file must load as what it claims before it is written.
@@ -439,8 +492,18 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
   }
   if (interrupted && *interrupted) return "interrupted: nothing written";
   if (auto e = runtime::write_model_file(o.output, m)) return e;
-  if (is_classifier) evaluate_classifier(*d.value, labels, m, o, report);
-  else evaluate_forecaster(*d.value, labels, m, o, report);
+  if (is_classifier) {
+    evaluate_classifier(*d.value, labels, m, o, report);
+  } else {
+    report.validation = evaluate_forecaster(*d.value, labels, m, o, [&](std::size_t li) { return s[li].validation; });
+    report.test = evaluate_forecaster(*d.value, labels, m, o, [&](std::size_t li) {
+      const auto* l = d.value->find(labels[li]);
+      std::vector<std::size_t> k;
+      for (std::size_t i = 0; i < l->count; ++i)
+        if (l->test[i]) k.push_back(i);
+      return k;
+    });
+  }
   return std::nullopt;
 }
 

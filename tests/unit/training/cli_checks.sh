@@ -24,6 +24,16 @@ cp -r "$work/data" "$work/corrupt" && printf 'x' | dd of="$work/corrupt/I_to_A/q
 expect 1 "q.f64" forecaster --data "$work/corrupt" -o "$work/m" $tiny
 expect 0 "wrote $work/ok.safetensors" forecaster --data "$work/data" -o "$work/ok.safetensors" --epochs 1 $tiny
 [ -s "$work/ok.safetensors" ] || { echo "FAIL: no model written"; fail=1; }
+# --init: a model of other sizes is refused with the file's name and what differs; one of the same
+# sizes is the starting point (no epoch: its weights unchanged, best epoch 0).
+expect 2 "needs global, per-label or sqrt" forecaster --data "$work/data" -o "$work/m" --loss-weighting cubic
+expect 1 "ok.safetensors: the --init model has d_model 8 where this training has 16" forecaster --data "$work/data" \
+  -o "$work/m" --init "$work/ok.safetensors" --window 40 --horizon 10 --d-model 16 --heads 2 --layers 1 --ffn 16 -q
+[ -e "$work/m" ] && { echo "FAIL: a refused --init wrote $work/m"; fail=1; }
+expect 0 "from $work/ok.safetensors, validation loss" forecaster --data "$work/data" -o "$work/tuned.safetensors" \
+  --init "$work/ok.safetensors" --epochs 0 --loss-weighting sqrt --learning-rate 1e-4 $tiny
+expect 0 "validation I_to_A (1 trajectories)" forecaster --data "$work/data" -o "$work/tuned.safetensors" \
+  --init "$work/ok.safetensors" --epochs 1 --lr 1e-4 $tiny
 # SIGINT while training: exit 1, "interrupted", no file, no temporary.
 # A background job of a non-interactive shell starts with SIGINT ignored, and the tool installs
 # its handler only once running: wait for its first epoch line (not a fixed sleep, which a loaded

@@ -2,6 +2,7 @@
 // a tiny training run on simulated reaches lowers the loss and writes a loadable, reproducible file.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -162,7 +163,7 @@ TEST_F(TinyTraining, OneThreadGivesTheSameBytesOnRerun) {
 // the data set with no validation part, so that every non-test trajectory is a training one.
 TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   auto o = tiny("forecaster", "weighted.safetensors");
-  o.per_label_loss = true;
+  o.loss_weighting = "per_label";
   o.validation = 0;
   o.epochs = 1;
   training::train_report r;
@@ -212,8 +213,8 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   // same seed.
   auto og = o;
   og.output = dir / "global.safetensors";
-  og.per_label_loss = training::train_options{}.per_label_loss;
-  ASSERT_FALSE(og.per_label_loss);
+  og.loss_weighting = training::train_options{}.loss_weighting;
+  ASSERT_EQ(og.loss_weighting, "global");
   training::train_report rg;
   ASSERT_FALSE(training::train(og, rg, sink));
   auto fg = read_model_file(og.output);
@@ -245,6 +246,215 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   training::train_report rc;
   ASSERT_FALSE(training::train(oc, rc, sink));
   EXPECT_EQ(read_model_file(oc.output).value->metadata.count("loss_weighting"), 0u);
+}
+
+// --loss-weighting sqrt records the same scales s_{l,j} as per-label and trains with the square
+// root of its factor: a third, different model from the same seed; with one label every factor
+// is 1 and it trains what global trains.
+TEST_F(TinyTraining, SqrtLossWeightingKeepsTheScalesAndSoftensTheFactor) {
+  std::ostringstream sink;
+  auto per_label = tiny("forecaster", "sqrt-ref-per-label.safetensors"), root = tiny("forecaster", "sqrt.safetensors"),
+       global = tiny("forecaster", "sqrt-ref-global.safetensors");
+  per_label.loss_weighting = "per_label";
+  root.loss_weighting = "sqrt_per_label";
+  for (auto* o : {&per_label, &root, &global}) o->epochs = 1;
+  training::train_report r1, r2, r3;
+  ASSERT_FALSE(training::train(per_label, r1, sink));
+  ASSERT_FALSE(training::train(root, r2, sink));
+  ASSERT_FALSE(training::train(global, r3, sink));
+  auto fp = read_model_file(per_label.output), fr = read_model_file(root.output);
+  ASSERT_TRUE(fp && fr);
+  EXPECT_EQ(fr.value->metadata.at("loss_weighting"), "sqrt_per_label");
+  EXPECT_EQ(fr.value->metadata.at("loss_delta_scale"), fp.value->metadata.at("loss_delta_scale"));
+  EXPECT_NE(bytes(root.output), bytes(per_label.output));
+  EXPECT_NE(bytes(root.output), bytes(global.output));
+  auto one = root, one_global = global;
+  one.labels = one_global.labels = {"I_to_C"};
+  one.output = dir / "sqrt-one.safetensors";
+  one_global.output = dir / "sqrt-one-global.safetensors";
+  ASSERT_FALSE(training::train(one, r1, sink));
+  ASSERT_FALSE(training::train(one_global, r3, sink));
+  auto a = read_model_file(one.output), b = read_model_file(one_global.output);
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a.value->tensors.size(), b.value->tensors.size());
+  for (std::size_t i = 0; i < a.value->tensors.size(); ++i)
+    for (std::size_t k = 0; k < a.value->tensors[i].values.size(); ++k)
+      ASSERT_NEAR(a.value->tensors[i].values[k], b.value->tensors[i].values[k], 1e-4) << a.value->tensors[i].name;
+  training::train_options bad = root;
+  bad.loss_weighting = "cubic";
+  auto e = training::train(bad, r1, sink);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find("unknown loss weighting 'cubic'"), std::string::npos) << *e;
+}
+
+// The FNV-1a 64 hash written out here (offset basis and prime of the published definition), as
+// the checksum string of the data-set manifests.
+std::string fnv1a64_of_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (char c; in.get(c);) {
+    h ^= std::uint8_t(c);
+    h *= 0x100000001b3ULL;
+  }
+  char b[32];
+  std::snprintf(b, sizeof b, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+std::vector<float> forecast_of(const fs::path& model, int label) {
+  auto f = load_forecaster(model);
+  EXPECT_TRUE(f) << f.error;
+  if (!f) return {};
+  auto h = reach_like(40, 3, 0.2 + 0.1 * label);
+  std::vector<float> out(10 * 3);
+  EXPECT_FALSE((*f.value)->forecast(h, label, out));
+  return out;
+}
+
+// --init with no training step writes the init model's weights (and, on the same data and split,
+// its residual covariances): the same forecasts to the bit; with a learning rate of 1e-10 one
+// epoch moves no forecast by more than 1e-5. The file records where it started.
+TEST_F(TinyTraining, InitWithoutTrainingReproducesTheInitModel) {
+  std::ostringstream sink;
+  auto base = tiny("forecaster", "init-base.safetensors");
+  base.epochs = 2;
+  training::train_report rb;
+  ASSERT_FALSE(training::train(base, rb, sink));
+  auto same = tiny("forecaster", "init-same.safetensors");
+  same.init = base.output;
+  same.epochs = 0;
+  training::train_report rs;
+  auto e = training::train(same, rs, sink);
+  ASSERT_FALSE(e) << *e;
+  auto a = read_model_file(base.output), b = read_model_file(same.output);
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a.value->tensors.size(), b.value->tensors.size());
+  for (std::size_t i = 0; i < a.value->tensors.size(); ++i) {
+    EXPECT_EQ(a.value->tensors[i].name, b.value->tensors[i].name);
+    EXPECT_EQ(a.value->tensors[i].shape, b.value->tensors[i].shape);
+    EXPECT_EQ(a.value->tensors[i].values, b.value->tensors[i].values) << a.value->tensors[i].name;
+  }
+  for (int label = 0; label < 2; ++label) EXPECT_EQ(forecast_of(base.output, label), forecast_of(same.output, label));
+  const auto& meta = b.value->metadata;
+  EXPECT_EQ(meta.at("init_model"), "init-base.safetensors");
+  EXPECT_EQ(meta.at("init_model_hash"), fnv1a64_of_file(base.output));
+  EXPECT_EQ(meta.at("init_command"), "test");
+  EXPECT_EQ(meta.at("best_epoch"), "0");
+  EXPECT_TRUE(rs.epochs.empty());
+  EXPECT_GT(rs.initial_validation_loss, 0.0);
+  // The validation figures come from the validation part: one trajectory per label here.
+  ASSERT_EQ(rs.validation.size(), 2u);
+  for (const auto& v : rs.validation) EXPECT_EQ(v.trajectories, 1u);
+
+  auto tiny_step = tiny("forecaster", "init-tiny-step.safetensors");
+  tiny_step.init = base.output;
+  tiny_step.epochs = 1;
+  tiny_step.learning_rate = 1e-10;
+  training::train_report rt;
+  ASSERT_FALSE(training::train(tiny_step, rt, sink));
+  ASSERT_EQ(rt.epochs.size(), 1u);
+  for (int label = 0; label < 2; ++label) {
+    auto x = forecast_of(base.output, label), y = forecast_of(tiny_step.output, label);
+    ASSERT_EQ(x.size(), y.size());
+    for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(x[i], y[i], 1e-5);
+  }
+  EXPECT_NEAR(rt.epochs[0].validation_loss, rt.initial_validation_loss, 1e-6 * rt.initial_validation_loss);
+}
+
+// The normalisation of the init model is kept even where the data would give other statistics.
+TEST_F(TinyTraining, InitKeepsTheInitModelsNormalisation) {
+  std::ostringstream sink;
+  auto base = tiny("forecaster", "norm-base.safetensors");
+  base.epochs = 1;
+  auto fewer = tiny("forecaster", "norm-fewer.safetensors");
+  fewer.epochs = 1;
+  fewer.max_trajectories = 4;
+  training::train_report r;
+  ASSERT_FALSE(training::train(base, r, sink));
+  ASSERT_FALSE(training::train(fewer, r, sink));
+  auto a = read_model_file(base.output), f = read_model_file(fewer.output);
+  ASSERT_TRUE(a && f);
+  ASSERT_NE(a.value->metadata.at("normalisation_mean"), f.value->metadata.at("normalisation_mean"));  // other data
+  auto tuned = fewer;
+  tuned.output = dir / "norm-tuned.safetensors";
+  tuned.init = base.output;
+  tuned.loss_weighting = "per_label";
+  ASSERT_FALSE(training::train(tuned, r, sink));
+  auto t = read_model_file(tuned.output);
+  ASSERT_TRUE(t);
+  for (const char* key : {"normalisation_mean", "normalisation_std", "normalisation_delta_std"})
+    EXPECT_EQ(t.value->metadata.at(key), a.value->metadata.at(key)) << key;
+  // The per-label scales are clamped against the kept delta_std: none above it.
+  auto scale = metadata_number_list(*t.value, "loss_delta_scale");
+  auto dsd = metadata_number_list(*t.value, "normalisation_delta_std");
+  ASSERT_TRUE(scale && dsd);
+  for (std::size_t i = 0; i < scale->size(); ++i) EXPECT_LE((*scale)[i], (*dsd)[i % 3]);
+}
+
+TEST_F(TinyTraining, FineTuningOnOneThreadGivesTheSameBytesOnRerun) {
+  std::ostringstream sink;
+  auto base = tiny("forecaster", "det-base.safetensors");
+  base.epochs = 1;
+  training::train_report r;
+  ASSERT_FALSE(training::train(base, r, sink));
+  auto x = tiny("forecaster", "det-x.safetensors"), y = tiny("forecaster", "det-y.safetensors");
+  for (auto* o : {&x, &y}) {
+    o->init = base.output;
+    o->epochs = 2;
+    o->learning_rate = 1e-3;
+    o->loss_weighting = "sqrt_per_label";
+    ASSERT_FALSE(training::train(*o, r, sink));
+  }
+  EXPECT_EQ(bytes(x.output), bytes(y.output));
+  EXPECT_NE(bytes(x.output), bytes(base.output));
+}
+
+// A mismatched init file is refused with its name and what differs; nothing is written.
+TEST_F(TinyTraining, MismatchedInitModelIsRejected) {
+  std::ostringstream sink;
+  auto base = tiny("forecaster", "mis-base.safetensors");
+  base.epochs = 1;
+  training::train_report r;
+  ASSERT_FALSE(training::train(base, r, sink));
+  auto classifier = tiny("classifier", "mis-classifier.safetensors");
+  classifier.epochs = 1;
+  ASSERT_FALSE(training::train(classifier, r, sink));
+  const fs::path out = dir / "mis-out.safetensors";
+  auto expect_refused = [&](training::train_options o, const std::string& what) {
+    o.output = out;
+    auto e = training::train(o, r, sink);
+    ASSERT_TRUE(e) << what;
+    EXPECT_NE(e->find(o.init.string()), std::string::npos) << *e;
+    EXPECT_NE(e->find(what), std::string::npos) << *e;
+    EXPECT_FALSE(fs::exists(out));
+  };
+  auto o = tiny("forecaster", "x");
+  o.init = base.output;
+  auto wider = o;
+  wider.size.d_model = 32;
+  wider.size.heads = 4;
+  expect_refused(wider, "d_model");
+  auto longer = o;
+  longer.horizon = 12;
+  expect_refused(longer, "horizon");
+  auto fewer_labels = o;
+  fewer_labels.labels = {"I_to_A"};
+  expect_refused(fewer_labels, "labels");
+  auto from_classifier = o;
+  from_classifier.init = classifier.output;
+  expect_refused(from_classifier, "architecture");
+  auto missing = o;
+  missing.init = dir / "no-such-model.safetensors";
+  expect_refused(missing, "no-such-model.safetensors");
+  auto for_classifier = tiny("classifier", "x");
+  for_classifier.init = base.output;
+  expect_refused(for_classifier, "--init is for forecasters only");
+  auto untrained = tiny("forecaster", "x");
+  untrained.epochs = 0;
+  untrained.output = out;
+  auto e = training::train(untrained, r, sink);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find("--epochs 0 needs --init"), std::string::npos) << *e;
 }
 
 TEST_F(TinyTraining, ClassifierLowersTheLossAndWritesALoadableFile) {

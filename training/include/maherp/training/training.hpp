@@ -38,7 +38,12 @@ struct train_options {
   double learning_rate = 1e-3;
   double validation = 0.1;             // fraction of the training trajectories held out
   int max_trajectories = 0;            // per label, 0 for all (tiny runs and tests)
-  bool per_label_loss = false;         // forecaster: residuals scaled per (label, channel)
+  // forecaster: "global" (one scale per channel), "per_label" (residuals scaled per (label,
+  // channel)) or "sqrt_per_label" (by the square root of the per-label factor); docs/models.md
+  std::string loss_weighting = "global";
+  // forecaster: start from this model file's weights and normalisation instead of a random
+  // initialisation (same architecture, sizes, W, P, channels and labels); empty for none
+  std::filesystem::path init;
   std::uint64_t seed = 1;
   int threads = 1;
   transformer_size size;
@@ -67,7 +72,9 @@ struct test_figures {
 struct train_report {
   std::vector<test_figures> test;
   std::vector<epoch_record> epochs;
-  int best_epoch = 0;
+  int best_epoch = 0;                    // 0: no epoch improved on the --init model
+  double initial_validation_loss = 0;    // of the --init model, before training
+  std::vector<test_figures> validation;  // forecasters: the test figures on the validation part
   std::size_t train_windows = 0, validation_windows = 0;
   std::string training_data;  // the checksum recorded in the model
 };
