@@ -99,6 +99,16 @@ class TinyTraining : public ::testing::Test {
     o.command = "test";
     return o;
   }
+  // A tiny forecaster trained for `epochs` epochs, for the --init tests to start from; its options.
+  static training::train_options trained_base(const std::string& out, int epochs) {
+    auto o = tiny("forecaster", out);
+    o.epochs = epochs;
+    training::train_report r;
+    std::ostringstream sink;
+    const auto e = training::train(o, r, sink);
+    EXPECT_FALSE(e) << *e;
+    return o;
+  }
   static std::string bytes(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
     std::stringstream s;
@@ -316,10 +326,8 @@ std::vector<float> forecast_of(const fs::path& model, int label) {
 // epoch moves no forecast by more than 1e-5. The file records where it started.
 TEST_F(TinyTraining, InitWithoutTrainingReproducesTheInitModel) {
   std::ostringstream sink;
-  auto base = tiny("forecaster", "init-base.safetensors");
-  base.epochs = 2;
-  training::train_report rb;
-  ASSERT_FALSE(training::train(base, rb, sink));
+  const auto base = trained_base("init-base.safetensors", 2);
+  ASSERT_TRUE(fs::exists(base.output));
   auto same = tiny("forecaster", "init-same.safetensors");
   same.init = base.output;
   same.epochs = 0;
@@ -393,10 +401,9 @@ TEST_F(TinyTraining, InitKeepsTheInitModelsNormalisation) {
 
 TEST_F(TinyTraining, FineTuningOnOneThreadGivesTheSameBytesOnRerun) {
   std::ostringstream sink;
-  auto base = tiny("forecaster", "det-base.safetensors");
-  base.epochs = 1;
+  const auto base = trained_base("det-base.safetensors", 1);
+  ASSERT_TRUE(fs::exists(base.output));
   training::train_report r;
-  ASSERT_FALSE(training::train(base, r, sink));
   auto x = tiny("forecaster", "det-x.safetensors"), y = tiny("forecaster", "det-y.safetensors");
   for (auto* o : {&x, &y}) {
     o->init = base.output;
@@ -412,10 +419,9 @@ TEST_F(TinyTraining, FineTuningOnOneThreadGivesTheSameBytesOnRerun) {
 // A mismatched init file is refused with its name and what differs; nothing is written.
 TEST_F(TinyTraining, MismatchedInitModelIsRejected) {
   std::ostringstream sink;
-  auto base = tiny("forecaster", "mis-base.safetensors");
-  base.epochs = 1;
+  const auto base = trained_base("mis-base.safetensors", 1);
+  ASSERT_TRUE(fs::exists(base.output));
   training::train_report r;
-  ASSERT_FALSE(training::train(base, r, sink));
   auto classifier = tiny("classifier", "mis-classifier.safetensors");
   classifier.epochs = 1;
   ASSERT_FALSE(training::train(classifier, r, sink));
