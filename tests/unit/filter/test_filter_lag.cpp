@@ -73,11 +73,7 @@ int expect_lag_posteriors(const tables& t, const std::vector<std::vector<double>
 TEST(FilterFixedLagSmoothing, OneStreamWithSameStreamRulesEqualsTheBruteForcePosterior) {
   std::mt19937_64 rng(401);
   for (int trial = 0; trial < 3; ++trial) {
-    stream_spec sp;
-    sp.labels = 3;
-    sp.min_hi = 2;
-    sp.extra = 2;
-    sp.end_weight = trial == 1 ? 0.0 : 0.15;
+    const stream_spec sp{.labels = 3, .min_hi = 2, .extra = 2, .end_weight = trial == 1 ? 0.0 : 0.15};
     auto t = random_tables(rng, {sp});
     // A soft rule (label 0 should meet label 1, 0.8) and a hard one (label 2 never meets 0).
     add_soft(t, t.streams[0].labels[0], t.streams[0].labels[1], bit(1), 0.8);
@@ -101,12 +97,8 @@ TEST(FilterFixedLagSmoothing, OneStreamWithSameStreamRulesEqualsTheBruteForcePos
 TEST(FilterFixedLagSmoothing, TwoStreamsExactWithHardAndSoftCrossStreamRules) {
   std::mt19937_64 rng(402);
   for (int variant = 0; variant < 2; ++variant) {
-    stream_spec a, b;
-    a.labels = 2;
-    b.labels = 2;
-    a.min_hi = b.min_hi = 2;
-    a.extra = b.extra = 2;
-    a.end_weight = variant == 1 ? 0.2 : 0.0;
+    const stream_spec a{.labels = 2, .min_hi = 2, .extra = 2, .end_weight = variant == 1 ? 0.2 : 0.0};
+    const stream_spec b{.labels = 2, .min_hi = 2, .extra = 2};
     auto t = random_tables(rng, {a, b});
     const int a0 = t.streams[0].labels[0], a1 = t.streams[0].labels[1];
     const int b0 = t.streams[1].labels[0], b1 = t.streams[1].labels[1];
@@ -127,12 +119,8 @@ TEST(FilterFixedLagSmoothing, FactorisedIndependentStreamsEqualTheBruteForcePost
   // Without cross-stream rules the streams are independent and each stream's own chain is the
   // model: factorised mode is exact.
   std::mt19937_64 rng(403);
-  stream_spec a, b;
-  a.labels = 2;
-  b.labels = 3;
-  a.min_hi = b.min_hi = 2;
-  a.extra = b.extra = 1;
-  b.end_weight = 0.2;
+  const stream_spec a{.labels = 2, .min_hi = 2, .extra = 1};
+  const stream_spec b{.labels = 3, .min_hi = 2, .extra = 1, .end_weight = 0.2};
   const auto t = random_tables(rng, {a, b});
   const auto ev = random_evidence(rng, t, 7, 1.5);
   EXPECT_EQ(expect_lag_posteriors(t, ev, 3, filter_mode::factorised, filter_mode::factorised),
@@ -144,10 +132,7 @@ TEST(FilterFixedLagSmoothing, TheBackwardIsCutWhereTheForwardRestarted) {
   // restarts there, so the posterior at u < 4 given samples up to t >= 4 is the one given
   // samples up to 3 (the brute force over the prefix before the cut).
   std::mt19937_64 rng(404);
-  stream_spec sp;
-  sp.labels = 2;
-  sp.min_hi = 2;
-  sp.extra = 2;
+  const stream_spec sp{.labels = 2, .min_hi = 2, .extra = 2};
   const auto t = random_tables(rng, {sp});
   auto ev = random_evidence(rng, t, 8, 1.5);
   for (double& x : ev[4]) x = -std::numeric_limits<double>::infinity();
@@ -179,10 +164,7 @@ TEST(FilterFixedLag, ExactProductViterbiAdvancedWithEveryStepEqualsTheRerunOfEac
   // sample 9 on stream 1: after every sample the on-line labels equal the product Viterbi rerun
   // over the prefix (map_segmentation of a filter that saw the same samples).
   std::mt19937_64 rng(405);
-  stream_spec sp;
-  sp.labels = 2;
-  sp.min_hi = 2;
-  sp.extra = 2;
+  const stream_spec sp{.labels = 2, .min_hi = 2, .extra = 2};
   auto t = random_tables(rng, {sp, sp});
   const int a0 = t.streams[0].labels[0], a1 = t.streams[0].labels[1];
   const int b0 = t.streams[1].labels[0], b1 = t.streams[1].labels[1];

@@ -33,11 +33,7 @@ int longest_label(const tables& t) {
 TEST(FilterProjectedComposites, MultiSlotByMonteCarloMatchTheBruteForceOverTheCompletedTimeline) {
   std::mt19937_64 rng(411);
   for (int variant = 0; variant < 3; ++variant) {
-    stream_spec sp;
-    sp.labels = 2;
-    sp.min_lo = 1;
-    sp.min_hi = 1;
-    sp.extra = 1;
+    const stream_spec sp{.labels = 2, .min_lo = 1, .min_hi = 1, .extra = 1};
     std::vector<stream_spec> specs{sp};
     if (variant == 2) specs.push_back(sp);
     auto t = random_tables(rng, specs);
