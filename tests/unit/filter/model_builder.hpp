@@ -108,6 +108,18 @@ inline relation_mask bit(int k) {
   return static_cast<relation_mask>(1u << k);
 }
 
+// The cross-stream rules of the two-stream tests, between the first two labels a0, a1 of stream 0
+// and b0, b1 of stream 1: a0 never overlaps or starts b0, nor they it (hard); a1 should contain b1
+// (soft, 0.9); with `a0_meets_b1`, a0 should meet b1 (soft, 0.7).
+inline void add_cross_stream_rules(tables& t, bool a0_meets_b1 = true) {
+  const int a0 = t.streams[0].labels[0], a1 = t.streams[0].labels[1];
+  const int b0 = t.streams[1].labels[0], b1 = t.streams[1].labels[1];
+  add_hard(t, a0, b0,
+           static_cast<relation_mask>(all_relations & ~(bit(2) | bit(9) | bit(3) | bit(10))));
+  add_soft(t, a1, b1, bit(11), 0.9);
+  if (a0_meets_b1) add_soft(t, a0, b1, bit(1), 0.7);
+}
+
 // Adds a level-1 composite with the given slots (label alternatives of level 0) and relations
 // (row-major slots x slots; the diagonal must be equals), hull within [dmin, dmax] samples.
 inline int add_composite(tables& t, const std::string& name,

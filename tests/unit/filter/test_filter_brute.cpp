@@ -25,13 +25,10 @@ tables two_stream_model(std::mt19937_64& rng, int variant) {
   a.extra = b.extra = 2;
   a.end_weight = variant == 2 ? 0.2 : 0.0;
   auto t = random_tables(rng, {a, b});
-  const int a0 = t.streams[0].labels[0], a1 = t.streams[0].labels[1];
-  const int b0 = t.streams[1].labels[0], b1 = t.streams[1].labels[1];
-  add_hard(t, a0, b0,
-           static_cast<relation_mask>(all_relations & ~(bit(2) | bit(9) | bit(3) | bit(10))));
-  add_soft(t, a1, b1, bit(11), 0.9);
-  add_soft(t, a0, b1, bit(1), 0.7);
-  if (variant == 3) add_hard(t, a1, a0, static_cast<relation_mask>(all_relations & ~bit(1)));
+  add_cross_stream_rules(t);
+  if (variant == 3)
+    add_hard(t, t.streams[0].labels[1], t.streams[0].labels[0],
+             static_cast<relation_mask>(all_relations & ~bit(1)));
   return t;
 }
 

@@ -73,7 +73,8 @@ int expect_lag_posteriors(const tables& t, const std::vector<std::vector<double>
 TEST(FilterFixedLagSmoothing, OneStreamWithSameStreamRulesEqualsTheBruteForcePosterior) {
   std::mt19937_64 rng(401);
   for (int trial = 0; trial < 3; ++trial) {
-    const stream_spec sp{.labels = 3, .min_hi = 2, .extra = 2, .end_weight = trial == 1 ? 0.0 : 0.15};
+    const stream_spec sp{
+        .labels = 3, .min_hi = 2, .extra = 2, .end_weight = trial == 1 ? 0.0 : 0.15};
     auto t = random_tables(rng, {sp});
     // A soft rule (label 0 should meet label 1, 0.8) and a hard one (label 2 never meets 0).
     add_soft(t, t.streams[0].labels[0], t.streams[0].labels[1], bit(1), 0.8);
@@ -97,16 +98,11 @@ TEST(FilterFixedLagSmoothing, OneStreamWithSameStreamRulesEqualsTheBruteForcePos
 TEST(FilterFixedLagSmoothing, TwoStreamsExactWithHardAndSoftCrossStreamRules) {
   std::mt19937_64 rng(402);
   for (int variant = 0; variant < 2; ++variant) {
-    const stream_spec a{.labels = 2, .min_hi = 2, .extra = 2, .end_weight = variant == 1 ? 0.2 : 0.0};
+    const stream_spec a{
+        .labels = 2, .min_hi = 2, .extra = 2, .end_weight = variant == 1 ? 0.2 : 0.0};
     const stream_spec b{.labels = 2, .min_hi = 2, .extra = 2};
     auto t = random_tables(rng, {a, b});
-    const int a0 = t.streams[0].labels[0], a1 = t.streams[0].labels[1];
-    const int b0 = t.streams[1].labels[0], b1 = t.streams[1].labels[1];
-    // a0 never overlaps or starts b0 (hard); a1 should contain b1 (0.9); a0 should meet b1 (0.7).
-    add_hard(t, a0, b0,
-             static_cast<relation_mask>(all_relations & ~(bit(2) | bit(9) | bit(3) | bit(10))));
-    add_soft(t, a1, b1, bit(11), 0.9);
-    add_soft(t, a0, b1, bit(1), 0.7);
+    add_cross_stream_rules(t);
     auto ev = random_evidence(rng, t, 7, 1.5);
     SCOPED_TRACE(testing::Message() << "variant " << variant);
     for (int lag : {1, 2, 5})
@@ -166,11 +162,7 @@ TEST(FilterFixedLag, ExactProductViterbiAdvancedWithEveryStepEqualsTheRerunOfEac
   std::mt19937_64 rng(405);
   const stream_spec sp{.labels = 2, .min_hi = 2, .extra = 2};
   auto t = random_tables(rng, {sp, sp});
-  const int a0 = t.streams[0].labels[0], a1 = t.streams[0].labels[1];
-  const int b0 = t.streams[1].labels[0], b1 = t.streams[1].labels[1];
-  add_hard(t, a0, b0,
-           static_cast<relation_mask>(all_relations & ~(bit(2) | bit(9) | bit(3) | bit(10))));
-  add_soft(t, a1, b1, bit(11), 0.9);
+  add_cross_stream_rules(t, false);
   auto ev = random_evidence(rng, t, 24, 2.0);
   for (int l : t.streams[1].labels)
     ev[9][static_cast<std::size_t>(l)] = -std::numeric_limits<double>::infinity();
