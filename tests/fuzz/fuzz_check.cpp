@@ -8,17 +8,15 @@
 #include "maherp/grammar/format.hpp"
 #include "maherp/grammar/parser.hpp"
 
+#include "fuzz_budget.hpp"
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   namespace g = maherp::grammar;
   g::source_manager sources;
   g::diagnostic_sink sink;
   const auto& src = sources.add("fuzz.task", std::string(reinterpret_cast<const char*>(data), size));
-  // A small consistency budget: the search's own correctness is fuzzed by fuzz_allen, and here
-  // every input would otherwise pay for a full search; an exhausted budget is W0314, not a hang.
-  // 16 nodes still reach the search's branching, pruning and give-up paths.
   maherp::compiler::check_options opts;
-  opts.budget.search_nodes = 16;
-  opts.budget.hull_leaves = 4;
+  opts.budget = maherp::fuzz::check_budget();
   auto r = maherp::compiler::parse_and_check(src, sink, opts);
   // Rendering must cope with every span the stages produce.
   {

@@ -11,15 +11,15 @@
 #include "maherp/lsp/server.hpp"
 #include "maherp/lsp/transport.hpp"
 
+#include "fuzz_budget.hpp"
+
 namespace {
 
 maherp::lsp::server_options fuzz_options() {
   maherp::lsp::server_options o;
   // Inline and small: the search itself is fuzzed by fuzz_allen; here every input would pay for it.
   o.async_consistency = false;
-  // The same budget as fuzz_check's.
-  o.budget.search_nodes = 16;
-  o.budget.hull_leaves = 4;
+  o.budget = maherp::fuzz::check_budget();
   return o;
 }
 
