@@ -35,6 +35,10 @@ struct common_meta {
   predictor_info info;
   int d_model = 0, heads = 0, layers = 0, ffn = 0, basis = 0;
   std::vector<double> mean, std_dev, delta_std;
+  bool second_difference = false;  // transformer_forecaster: metadata target (docs/models.md)
+  // transformer_forecaster with delta_scaling per_label: each label's scale of one-step
+  // differences, L x C row-major (empty: every label uses delta_std)
+  std::vector<double> label_delta_std;
 };
 
 std::string meta_error(std::string_view source, std::string_view key, std::string_view what) {
@@ -96,6 +100,24 @@ std::optional<std::string> parse_meta(const model_file& m, std::string_view sour
     for (auto [key, v] : {std::pair{"normalisation_std", &c.std_dev}, std::pair{"normalisation_delta_std", &c.delta_std}})
       for (double x : *v)
         if (!(x > 0)) return meta_error(source, key, "must be positive");
+  }
+  if (*arch == transformer_forecaster_name) {
+    auto target = forecaster_target(m);
+    if (!target) return meta_error(source, "target", "must be \"difference\" or \"second_difference\" (or absent: difference)");
+    c.second_difference = *target == "second_difference";
+    auto scaling = metadata_string(m, "delta_scaling");
+    if (m.metadata.count("delta_scaling") && scaling != "global" && scaling != "per_label")
+      return meta_error(source, "delta_scaling", "must be \"global\" or \"per_label\" (or absent: global)");
+    if (scaling == "per_label") {
+      auto v = metadata_number_list(m, "normalisation_label_delta_std");
+      if (!v || v->size() != c.info.labels.size() * C)
+        return meta_error(source, "normalisation_label_delta_std",
+                          "must be a JSON list of one finite number per label and channel (" +
+                              std::to_string(c.info.labels.size() * C) + ")");
+      for (double x : *v)
+        if (!(x > 0)) return meta_error(source, "normalisation_label_delta_std", "must be positive");
+      c.label_delta_std = *v;
+    }
   }
   if (*arch == transformer_classifier_name) {
     auto ml = metadata_integer(m, "max_length", 1, 4096);
@@ -463,6 +485,17 @@ struct transformer_stack {
   }
 };
 
+}  // namespace
+
+std::optional<std::string> forecaster_target(const model_file& m) {
+  if (!m.metadata.count("target")) return std::string("difference");
+  auto t = metadata_string(m, "target");
+  if (t && (*t == "difference" || *t == "second_difference")) return t;
+  return std::nullopt;
+}
+
+namespace {
+
 std::optional<std::string> check_history(const predictor_info& info, std::span<const float> history, int label,
                                          std::span<float> out) {
   const std::size_t C = info.channels.size();
@@ -491,17 +524,22 @@ class transformer_forecaster final : public forecaster {
       inv_std_[j] = float(1.0 / c.std_dev[j]);
       delta_std_[j] = float(c.delta_std[j]);
     }
+    // One row of difference scales per label: delta_std for each, or the label's own scales.
+    for (std::size_t l = 0; l < info_.labels.size(); ++l)
+      for (int j = 0; j < C; ++j)
+        label_delta_.push_back(c.label_delta_std.empty() ? delta_std_[j] : float(c.label_delta_std[l * std::size_t(C) + j]));
     y_ = Eigen::RowVectorXf::Zero(C);
     x_ = Eigen::RowVectorXf::Zero(C);
   }
   std::optional<std::string> forecast(std::span<const float> history, int label, std::span<float> out) override {
     if (auto e = check_history(info_, history, label, out)) return e;
     const int W = info_.window, C = int(info_.channels.size()), k = int(out.size()) / C;
+    const float* delta = label_delta_.data() + std::size_t(label) * std::size_t(C);
     for (int t = 0; t < W; ++t)
       for (int j = 0; j < C; ++j) {
         const float x = history[std::size_t(t) * C + j];
         stack_.feat(t, j) = (x - mean_[j]) * inv_std_[j];
-        stack_.feat(t, C + j) = t == 0 ? 0.0f : (x - history[std::size_t(t - 1) * C + j]) / delta_std_[j];
+        stack_.feat(t, C + j) = t == 0 ? 0.0f : (x - history[std::size_t(t - 1) * C + j]) / delta[j];
       }
     const float* emb = label_emb_ + std::size_t(label) * stack_.d;
     stack_.embed(0, W, emb);
@@ -519,8 +557,11 @@ class transformer_forecaster final : public forecaster {
       }
       y_.noalias() = stack_.out.row(t) * cmap(out_w_, C, stack_.d).transpose();
       y_ += crow(out_b_, C);
+      // target second_difference: the head gives the change of the normalised difference.
+      if (meta_.second_difference)
+        for (int j = 0; j < C; ++j) y_[j] += stack_.feat(t, C + j);
       for (int j = 0; j < C; ++j) {
-        x_[j] += y_[j] * delta_std_[j];
+        x_[j] += y_[j] * delta[j];
         out[std::size_t(step) * C + j] = x_[j];
       }
     }
@@ -534,6 +575,7 @@ class transformer_forecaster final : public forecaster {
   transformer_stack stack_;
   const float *label_emb_ = nullptr, *out_w_ = nullptr, *out_b_ = nullptr;
   std::array<float, 64> mean_{}, inv_std_{}, delta_std_{};
+  std::vector<float> label_delta_;  // L x C: the difference scale of each label and channel
   Eigen::RowVectorXf y_, x_;
 };
 

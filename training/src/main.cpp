@@ -34,6 +34,12 @@ options:
                          --patience N: stop after N without a better validation loss (default 3)
   --batch B              batch size (default 64)
   --lr X                 Adam learning rate (default 0.001; --learning-rate X is the same)
+  --lr-schedule S        constant (default) or cosine (from --lr to 0 over the planned epochs)
+  --delta-scaling S      forecaster: global (default; differences in units of each channel's
+                         scale) or per-label (in units of each label's own scale per channel)
+  --target T             forecaster: difference (default; the head predicts the normalised
+                         one-step difference) or second-difference (its change from the last
+                         difference; the untrained model extrapolates at constant velocity)
   --loss-weighting K     forecaster: global (default), per-label (each label's residuals
                          divided by its own scale of one-step differences) or sqrt (by the
                          square root of that factor); docs/models.md
@@ -128,6 +134,18 @@ int main(int argc, char** argv) {
       else if (a == "--batch") integer(o.batch, 1, 65536);
       else if (a == "--lr" || a == "--learning-rate") number(o.learning_rate, 1e-12, 10);
       else if (a == "--init") o.init = std::string(v);
+      else if (a == "--lr-schedule") {
+        if (v != "constant" && v != "cosine") throw std::string("option --lr-schedule needs constant or cosine, not '" + std::string(v) + "'");
+        o.lr_schedule = std::string(v);
+      } else if (a == "--delta-scaling") {
+        if (v != "global" && v != "per-label")
+          throw std::string("option --delta-scaling needs global or per-label, not '" + std::string(v) + "'");
+        o.delta_scaling = v == "per-label" ? "per_label" : "global";
+      } else if (a == "--target") {
+        if (v != "difference" && v != "second-difference")
+          throw std::string("option --target needs difference or second-difference, not '" + std::string(v) + "'");
+        o.target = v == "second-difference" ? "second_difference" : "difference";
+      }
       else if (a == "--d-model") integer(o.size.d_model, 1, 1024);
       else if (a == "--heads") integer(o.size.heads, 1, 64);
       else if (a == "--layers") integer(o.size.layers, 1, 16);

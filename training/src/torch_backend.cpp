@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <numeric>
 #include <random>
 
@@ -43,6 +44,8 @@ struct params {
   std::map<std::string, Tensor> t;
   std::vector<std::string> order;
   int d = 0, heads = 0, layers = 0, channels = 0;
+  bool second_difference = false;  // forecaster target (docs/models.md)
+  Tensor label_delta_std;          // [L, C] with delta_scaling per_label, else undefined
   Tensor mean, inv_std, delta_std, inv_delta_std;
 
   const Tensor& operator[](const std::string& n) const { return t.at(n); }
@@ -68,6 +71,11 @@ void read_meta(const model_file& m, params& p) {
   p.heads = meta_int(m, "heads");
   p.layers = meta_int(m, "layers");
   p.channels = int(runtime::metadata_string_list(m, "channels")->size());
+  p.second_difference = runtime::forecaster_target(m) == "second_difference";
+  if (runtime::metadata_string(m, "delta_scaling") == "per_label") {
+    auto s = *runtime::metadata_number_list(m, "normalisation_label_delta_std");
+    p.label_delta_std = double_vector(s, false).reshape({std::int64_t(s.size()) / p.channels, p.channels});
+  }
   auto mean = *runtime::metadata_number_list(m, "normalisation_mean");
   auto sd = *runtime::metadata_number_list(m, "normalisation_std");
   auto dsd = *runtime::metadata_number_list(m, "normalisation_delta_std");
@@ -89,7 +97,8 @@ params load_params(const model_file& m) {
 }
 
 // Fresh weights for the architecture's tensor list: linear weights U(-1/sqrt(fan_in), ..),
-// biases 0, norms 1 and 0, embeddings N(0, 0.02); seeded through torch::manual_seed.
+// biases 0, norms 1 and 0, embeddings N(0, 0.02); seeded through torch::manual_seed. A forecaster
+// with target second_difference starts with a zero output head: constant-velocity extrapolation.
 params init_params(const model_file& m) {
   params p;
   read_meta(m, p);
@@ -104,6 +113,7 @@ params init_params(const model_file& m) {
       const double bound = 1.0 / std::sqrt(double(shape[1]));
       v = torch::rand(shape) * (2 * bound) - bound;
     } else v = torch::zeros(shape);  // residual_covariance, prior: set by the caller
+    if (p.second_difference && name.rfind("output.", 0) == 0) v = torch::zeros(shape);
     p.t[name] = v.to(torch::kFloat32).set_requires_grad(name != "residual_covariance" && name != "prior");
     p.order.push_back(name);
   }
@@ -119,11 +129,18 @@ void store_params(const params& p, model_file& m) {
   }
 }
 
-// Features per token: (x - mean) / std and the one-step difference / delta_std (0 at token 0).
-Tensor features(const params& p, const Tensor& x, bool divide_delta) {
+// The scale of one-step differences for each sequence of a batch with these labels, broadcast
+// against [B, T, C]: delta_std, or each label's own with delta_scaling per_label.
+Tensor delta_scale(const params& p, const Tensor& labels) {
+  return p.label_delta_std.defined() ? p.label_delta_std.index_select(0, labels).unsqueeze(1) : p.delta_std;
+}
+
+// Features per token: (x - mean) / std and the one-step difference / delta_std (0 at token 0),
+// or divided by `scale` (delta_scale) where given.
+Tensor features(const params& p, const Tensor& x, bool divide_delta, const Tensor& scale = Tensor()) {
   Tensor z = (x - p.mean) * p.inv_std;
   Tensor diff = x.slice(1, 1) - x.slice(1, 0, x.size(1) - 1);
-  Tensor dz = divide_delta ? diff / p.delta_std : diff * p.inv_delta_std;
+  Tensor dz = scale.defined() ? diff / scale : divide_delta ? diff / p.delta_std : diff * p.inv_delta_std;
   dz = torch::cat({torch::zeros({x.size(0), 1, x.size(2)}), dz}, 1);
   return torch::cat({z, dz}, 2);
 }
@@ -156,14 +173,18 @@ Tensor encode(const params& p, const Tensor& feats, const Tensor& extra, bool ca
 }
 
 // Teacher-forced forecaster loss on sequences x [B, W+P, C]: predicted normalised one-step
-// differences at every token against the true ones. With a per-label weighting [L, C] (undefined
+// differences at every token against the true ones (with target second_difference the head's
+// output plus the token's own normalised difference). With a per-label weighting [L, C] (undefined
 // for the global one), the residual of label l, channel j is multiplied by
 // delta_std_j / s_{l,j}, i.e. it is the residual of the raw difference divided by s_{l,j}.
 Tensor forecaster_loss(const params& p, const Tensor& x, const Tensor& labels, const Tensor& weight) {
   Tensor in = x.slice(1, 0, x.size(1) - 1);
-  Tensor h = encode(p, features(p, in, true), p["label_embedding"].index_select(0, labels), true);
+  const Tensor scale = delta_scale(p, labels);
+  Tensor feats = features(p, in, true, scale);
+  Tensor h = encode(p, feats, p["label_embedding"].index_select(0, labels), true);
   Tensor y = h.matmul(p["output.weight"].t()) + p["output.bias"];
-  Tensor target = (x.slice(1, 1) - in) / p.delta_std;
+  if (p.second_difference) y = y + feats.slice(2, p.channels);
+  Tensor target = (x.slice(1, 1) - in) / scale;
   if (!weight.defined()) return torch::mse_loss(y, target);
   return ((y - target) * weight.index_select(0, labels).unsqueeze(1)).square().mean();
 }
@@ -198,6 +219,11 @@ std::optional<std::string> fit(params& p, std::size_t batches_per_epoch, batch_l
                                validation_loss&& val_loss, const train_options& o, train_report& report,
                                const detail::progress_hooks& hooks, const volatile bool* interrupted, bool warm = false) {
   torch::optim::Adam adam(p.list(), torch::optim::AdamOptions(o.learning_rate));
+  auto set_rate = [&](int epoch, std::size_t b) {
+    if (o.lr_schedule == "constant") return;
+    const double rate = training::scheduled_learning_rate(o, epoch, b, batches_per_epoch);
+    for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(rate);
+  };
   std::map<std::string, Tensor> best;
   double best_loss = std::numeric_limits<double>::infinity();
   int since_best = 0;
@@ -212,6 +238,7 @@ std::optional<std::string> fit(params& p, std::size_t batches_per_epoch, batch_l
     double sum = 0;
     for (std::size_t b = 0; b < batches_per_epoch; ++b) {
       if (interrupted && *interrupted) return std::string("interrupted");
+      set_rate(epoch, b);
       adam.zero_grad();
       Tensor loss = loss_of_batch(epoch, b);
       loss.backward();
@@ -370,6 +397,14 @@ std::optional<std::string> fit_classifier(model_file& m, const trajectory_set& t
 
 void set_torch_threads(int threads) { set_threads(threads); }
 
+double scheduled_learning_rate(const train_options& o, int epoch, std::size_t batch, std::size_t batches_per_epoch) {
+  const double planned = double(o.epochs) * double(batches_per_epoch);
+  if (o.lr_schedule != "cosine" || planned <= 0) return o.learning_rate;
+  const double k = double(epoch - 1) * double(batches_per_epoch) + double(batch);
+  return o.learning_rate * 0.5 * (1.0 + std::cos(std::numbers::pi * k / planned));
+}
+
+
 struct torch_model::impl {
   params p;
   std::string architecture;
@@ -383,14 +418,16 @@ std::vector<float> torch_model::forecast(std::span<const float> history, int lab
   const params& p = impl_->p;
   const int C = p.channels, W = int(history.size()) / C;
   Tensor x = torch::from_blob(const_cast<float*>(history.data()), {1, W, C}, torch::kFloat32).clone();
-  Tensor feats = features(p, x, true);
+  const Tensor scale = delta_scale(p, torch::tensor({std::int64_t(label)}, torch::kInt64)).reshape({1, C});
+  Tensor feats = features(p, x, true, scale);
   Tensor emb = p["label_embedding"].slice(0, label, label + 1);
   Tensor last = x.select(1, W - 1).clone();  // [1, C]
   std::vector<float> out;
   for (int s = 0; s < steps; ++s) {
     Tensor h = encode(p, feats, emb, true);
     Tensor y = h.select(1, h.size(1) - 1).matmul(p["output.weight"].t()) + p["output.bias"];  // [1, C]
-    last = last + y * p.delta_std;
+    if (p.second_difference) y = y + feats.select(1, feats.size(1) - 1).slice(1, C);
+    last = last + y * scale;
     for (int j = 0; j < C; ++j) out.push_back(last[0][j].item<float>());
     Tensor token = torch::cat({(last - p.mean) * p.inv_std, y}, 1).unsqueeze(1);
     feats = torch::cat({feats, token}, 1);

@@ -86,7 +86,8 @@ std::vector<split_label> split(const runtime::dataset& d, const std::vector<std:
 // With an --init model, its statistics are kept instead (so that the inputs mean what they meant
 // to it) and the per-label scales are clamped against its delta_std.
 void normalisation(const runtime::dataset& d, const std::vector<split_label>& s, model_file& m, bool forecaster,
-                   const std::string& loss_weighting, const model_file* init) {
+                   const train_options& o, const model_file* init) {
+  const std::string& loss_weighting = o.loss_weighting;
   const std::size_t T = d.samples, C = d.joints.size(), L = s.size();
   std::vector<double> sum(C), sq(C), dsq(C), label_dsq(L * C);
   std::vector<double> label_dn(L, 0.0);
@@ -126,20 +127,33 @@ void normalisation(const runtime::dataset& d, const std::vector<split_label>& s,
   m.metadata["normalisation_delta_std"] = runtime::json_number_list(dsd);
   if (!forecaster) return;
   m.metadata["loss_weighting"] = loss_weighting;
-  if (loss_weighting != "global") {
-    // Floored at 1e-3 delta_std_j: a joint that never moves in a label would otherwise get an
-    // unbounded weight (at most 1000 on the residual).
-    std::vector<double> scale(L * C);
-    for (std::size_t li = 0; li < L; ++li)
-      for (std::size_t j = 0; j < C; ++j)
-        scale[li * C + j] = std::clamp(std::sqrt(label_dsq[li * C + j] / label_dn[li]), 1e-3 * dsd[j], dsd[j]);
-    m.metadata["loss_delta_scale"] = runtime::json_number_list(scale);
+  m.metadata["delta_scaling"] = o.delta_scaling;
+  // Floored at 1e-3 delta_std_j: a joint that never moves in a label would otherwise get an
+  // unbounded weight (at most 1000 on the residual).
+  std::vector<double> scale(L * C);
+  for (std::size_t li = 0; li < L; ++li)
+    for (std::size_t j = 0; j < C; ++j)
+      scale[li * C + j] = std::clamp(std::sqrt(label_dsq[li * C + j] / label_dn[li]), 1e-3 * dsd[j], dsd[j]);
+  if (loss_weighting != "global") m.metadata["loss_delta_scale"] = runtime::json_number_list(scale);
+  if (o.delta_scaling == "per_label") {
+    m.metadata["normalisation_label_delta_std"] = runtime::json_number_list(scale);
+    if (init && init->metadata.count("normalisation_label_delta_std"))  // the inputs must mean what they meant to it
+      m.metadata["normalisation_label_delta_std"] = init->metadata.at("normalisation_label_delta_std");
   }
 }
 
 // The --init model: a valid transformer_forecaster file with the architecture, sizes, W, P,
 // channels and labels of this training run; nullopt or a sentence naming the file and what differs.
 std::optional<std::string> check_init(const model_file& init, const model_file& m, const std::string& path) {
+  if (runtime::forecaster_target(init) != runtime::forecaster_target(m)) {
+    const auto have = runtime::forecaster_target(init);
+    return path + ": the --init model has target " + (have ? *have : std::string("(invalid)")) + " where this training has " +
+           *runtime::forecaster_target(m) + " (it needs the same architecture, sizes, W, P, channels and labels)";
+  }
+  const auto scaling = [](const model_file& f) { return runtime::metadata_string(f, "delta_scaling").value_or("global"); };
+  if (scaling(init) != scaling(m))
+    return path + ": the --init model has delta_scaling " + scaling(init) + " where this training has " + scaling(m) +
+           " (it needs the same architecture, sizes, W, P, channels and labels)";
   for (const char* key : {"architecture", "d_model", "heads", "layers", "ffn", "window", "horizon", "channels", "labels"}) {
     const auto have = runtime::metadata_string(init, key), want = runtime::metadata_string(m, key);
     if (have != want)
@@ -374,6 +388,14 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
   auto s = split(*d.value, labels, o);
   for (const auto& sl : s)
     if (sl.train.empty()) return o.data.string() + ": label '" + sl.name + "' has no training trajectories";
+  if (o.target != "difference" && o.target != "second_difference")
+    return "unknown forecaster target '" + o.target + "' (difference or second_difference)";
+  if (o.delta_scaling != "global" && o.delta_scaling != "per_label")
+    return "unknown difference scaling '" + o.delta_scaling + "' (global or per_label)";
+  if (o.delta_scaling == "per_label" && o.loss_weighting != "global")
+    return "--delta-scaling per-label already measures each label's residuals in its own scale; it needs --loss-weighting global";
+  if (o.lr_schedule != "constant" && o.lr_schedule != "cosine")
+    return "unknown learning-rate schedule '" + o.lr_schedule + "' (constant or cosine)";
   if (o.loss_weighting != "global" && o.loss_weighting != "per_label" && o.loss_weighting != "sqrt_per_label")
     return "unknown loss weighting '" + o.loss_weighting + "' (global, per_label or sqrt_per_label)";
   std::optional<model_file> init;
@@ -390,7 +412,7 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
   } else if (o.epochs == 0 && !is_baseline) {
     return "--epochs 0 needs --init MODEL (a random model would be written untrained)";
   }
-  normalisation(*d.value, s, m, is_forecaster, o.loss_weighting, init ? &*init : nullptr);
+  normalisation(*d.value, s, m, is_forecaster, o, init ? &*init : nullptr);
 
   if (is_classifier) {
     std::vector<std::string> classes = o.classes.empty() ? labels : o.classes;
@@ -404,6 +426,7 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
     m.metadata["labels"] = runtime::json_string_list(labels);
     m.metadata["window"] = std::to_string(o.window);
     m.metadata["horizon"] = std::to_string(o.horizon);
+    if (is_forecaster) m.metadata["target"] = o.target;
   }
   if (!is_baseline) {
     m.metadata["d_model"] = std::to_string(o.size.d_model);
@@ -416,6 +439,7 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
     lr.precision(17);
     lr << o.learning_rate;
     m.metadata["learning_rate"] = lr.str();
+    m.metadata["lr_schedule"] = o.lr_schedule;
     m.metadata["stride"] = std::to_string(o.stride);
     if (o.size.d_model % o.size.heads != 0) return "--heads must divide --d-model";
   }

@@ -21,11 +21,17 @@ std::vector<float> wavy_history(int W, int C, double phase) {
 }
 
 // The forecaster's formula (docs/models.md) with the reference encoder, every step recomputing
-// every token.
-std::vector<double> reference_forecast(const model_file& m, const std::vector<float>& history, int label, int steps) {
+// every token. With target second_difference the head's output is added to the last token's
+// normalised difference.
+// `label_delta` (L x C), where given, replaces delta_std by the label's own scales.
+std::vector<double> reference_forecast(const model_file& m, const std::vector<float>& history, int label, int steps,
+                                       bool second_difference = false, const std::vector<double>& label_delta = {}) {
   const int C = 3, d = 8;
   reference_transformer ref{m, d, 2, 2, 16, C};
-  const double mean[3] = {0.3, -0.2, 1.1}, sd[3] = {0.5, 0.25, 0.8}, dsd[3] = {0.01, 0.02, 0.005};
+  const double mean[3] = {0.3, -0.2, 1.1}, sd[3] = {0.5, 0.25, 0.8};
+  double dsd[3] = {0.01, 0.02, 0.005};
+  if (!label_delta.empty())
+    for (int j = 0; j < C; ++j) dsd[j] = label_delta[std::size_t(label * C + j)];
   const int W = int(history.size()) / C;
   std::vector<std::vector<double>> feats;
   std::vector<double> x(C), prev(C);
@@ -46,6 +52,8 @@ std::vector<double> reference_forecast(const model_file& m, const std::vector<fl
   for (int s = 0; s < steps; ++s) {
     auto h = ref.encode(feats, emb, true);
     auto y = reference_transformer::linear(h.back(), ow, ob, C, d);
+    if (second_difference)
+      for (int j = 0; j < C; ++j) y[j] += feats.back()[std::size_t(C + j)];
     std::vector<double> f(2 * C);
     for (int j = 0; j < C; ++j) {
       x[j] += y[j] * dsd[j];
@@ -80,6 +88,76 @@ TEST(TransformerForecaster, MatchesThePlainReferenceWithoutCache) {
   ASSERT_FALSE((*f.value)->forecast(h, 0, a));
   ASSERT_FALSE((*f.value)->forecast(h, 1, b));
   EXPECT_NE(a, b);
+}
+
+TEST(TransformerForecaster, SecondDifferenceTargetMatchesThePlainReference) {
+  auto m = maherp::test::transformer_meta(transformer_forecaster_name, 3, 8, 2, 2, 16, 12, 6);
+  maherp::test::fill_random(m, 12);
+  m.metadata["target"] = "second_difference";
+  auto f = make_forecaster(m, "f");
+  ASSERT_TRUE(f) << f.error;
+  auto plain = m;
+  plain.metadata["target"] = "difference";
+  auto g = make_forecaster(plain, "g");
+  ASSERT_TRUE(g) << g.error;
+  for (int label = 0; label < 3; ++label) {
+    auto h = wavy_history(12, 3, 0.7 * label);
+    std::vector<float> out(6 * 3), other(6 * 3);
+    ASSERT_FALSE((*f.value)->forecast(h, label, out));
+    ASSERT_FALSE((*g.value)->forecast(h, label, other));
+    auto ref = reference_forecast(m, h, label, 6, true);
+    for (std::size_t i = 0; i < out.size(); ++i) EXPECT_NEAR(out[i], ref[i], 2e-5) << "label " << label << " i " << i;
+    EXPECT_NE(out, other);  // the target changes what the same weights forecast
+  }
+}
+
+// delta_scaling per_label: each label's differences in its own scales (the reference divides and
+// multiplies by them); with every label's scales equal to delta_std, the same bits as global.
+TEST(TransformerForecaster, PerLabelDifferenceScalesMatchThePlainReference) {
+  auto m = maherp::test::transformer_meta(transformer_forecaster_name, 3, 8, 2, 2, 16, 12, 6);
+  maherp::test::fill_random(m, 14);
+  const std::vector<double> scales = {0.002, 0.02, 0.001, 0.01, 0.004, 0.005, 0.0005, 0.01, 0.005};
+  auto scaled = m;
+  scaled.metadata["delta_scaling"] = "per_label";
+  scaled.metadata["normalisation_label_delta_std"] = json_number_list(scales);
+  auto f = make_forecaster(scaled, "f");
+  ASSERT_TRUE(f) << f.error;
+  auto same = m;
+  same.metadata["delta_scaling"] = "per_label";
+  same.metadata["normalisation_label_delta_std"] = json_number_list({0.01, 0.02, 0.005, 0.01, 0.02, 0.005, 0.01, 0.02, 0.005});
+  auto g = make_forecaster(same, "g");
+  auto plain = make_forecaster(m, "p");
+  ASSERT_TRUE(g && plain);
+  for (int label = 0; label < 3; ++label) {
+    auto h = wavy_history(12, 3, 0.5 * label);
+    std::vector<float> out(6 * 3), a(6 * 3), b(6 * 3);
+    ASSERT_FALSE((*f.value)->forecast(h, label, out));
+    auto ref = reference_forecast(m, h, label, 6, false, scales);
+    for (std::size_t i = 0; i < out.size(); ++i) EXPECT_NEAR(out[i], ref[i], 2e-5) << "label " << label << " i " << i;
+    ASSERT_FALSE((*g.value)->forecast(h, label, a));
+    ASSERT_FALSE((*plain.value)->forecast(h, label, b));
+    EXPECT_EQ(a, b) << "label " << label;
+  }
+}
+
+// With a zero output head, target second_difference keeps the last difference: the forecast is
+// constant-velocity extrapolation from the last two samples of any history.
+TEST(TransformerForecaster, SecondDifferenceWithAZeroHeadExtrapolatesAtConstantVelocity) {
+  auto m = maherp::test::transformer_meta(transformer_forecaster_name, 2, 8, 2, 2, 16, 12, 6);
+  maherp::test::fill_random(m, 13);
+  m.metadata["target"] = "second_difference";
+  for (auto& t : m.tensors)
+    if (t.name == "output.weight" || t.name == "output.bias") std::fill(t.values.begin(), t.values.end(), 0.0f);
+  auto f = make_forecaster(m, "f");
+  ASSERT_TRUE(f) << f.error;
+  auto h = wavy_history(12, 3, 0.4);
+  std::vector<float> out(6 * 3);
+  ASSERT_FALSE((*f.value)->forecast(h, 1, out));
+  for (int s = 0; s < 6; ++s)
+    for (int j = 0; j < 3; ++j) {
+      const double last = h[11 * 3 + j], v = double(h[11 * 3 + j]) - h[10 * 3 + j];
+      EXPECT_NEAR(out[std::size_t(s * 3 + j)], last + v * (s + 1), 1e-6) << "step " << s << " joint " << j;
+    }
 }
 
 TEST(TransformerForecaster, RejectsShortWindowsWrongLabelsAndHorizons) {

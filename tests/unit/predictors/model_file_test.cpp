@@ -287,6 +287,32 @@ TEST(ModelArchitecture, RejectsMissingMetadata) {
   m = valid_forecaster();
   m.metadata["normalisation_std"] = "[1, 0, 1]";
   EXPECT_NE(make_error(m).find("metadata 'normalisation_std' must be positive"), std::string::npos);
+  m = valid_forecaster();
+  m.metadata["target"] = "acceleration";
+  EXPECT_NE(make_error(m).find("f.safetensors: metadata 'target' must be \"difference\" or \"second_difference\""),
+            std::string::npos)
+      << make_error(m);
+  for (const char* ok : {"difference", "second_difference"}) {
+    m.metadata["target"] = ok;
+    EXPECT_TRUE(make_forecaster(m, "f")) << ok;
+  }
+  m = valid_forecaster();
+  m.metadata["delta_scaling"] = "per_joint";
+  EXPECT_NE(make_error(m).find("metadata 'delta_scaling' must be \"global\" or \"per_label\""), std::string::npos) << make_error(m);
+  m.metadata["delta_scaling"] = "per_label";
+  EXPECT_NE(make_error(m).find("metadata 'normalisation_label_delta_std' must be a JSON list of one finite number per label and channel"),
+            std::string::npos)
+      << make_error(m);
+  const auto L = metadata_string_list(m, "labels")->size(), C = metadata_string_list(m, "channels")->size();
+  m.metadata["normalisation_label_delta_std"] = json_number_list(std::vector<double>(L * C + 1, 0.01));
+  EXPECT_NE(make_error(m).find("per label and channel (" + std::to_string(L * C) + ")"), std::string::npos) << make_error(m);
+  std::vector<double> scales(L * C, 0.01);
+  scales.back() = 0;
+  m.metadata["normalisation_label_delta_std"] = json_number_list(scales);
+  EXPECT_NE(make_error(m).find("metadata 'normalisation_label_delta_std' must be positive"), std::string::npos) << make_error(m);
+  scales.back() = 0.02;
+  m.metadata["normalisation_label_delta_std"] = json_number_list(scales);
+  EXPECT_TRUE(make_forecaster(m, "f"));
 }
 
 TEST(ModelArchitecture, RejectsMissingTensor) {

@@ -27,6 +27,12 @@ expect 0 "wrote $work/ok.safetensors" forecaster --data "$work/data" -o "$work/o
 # --init: a model of other sizes is refused with the file's name and what differs; one of the same
 # sizes is the starting point (no epoch: its weights unchanged, best epoch 0).
 expect 2 "needs global, per-label or sqrt" forecaster --data "$work/data" -o "$work/m" --loss-weighting cubic
+expect 2 "option --target needs difference or second-difference, not 'jerk'" forecaster --data "$work/data" -o "$work/m" --target jerk
+expect 2 "option --delta-scaling needs global or per-label, not 'per-joint'" forecaster --data "$work/data" -o "$work/m" --delta-scaling per-joint
+expect 1 "needs --loss-weighting global" forecaster --data "$work/data" -o "$work/m" --delta-scaling per-label --loss-weighting sqrt $tiny
+expect 2 "option --lr-schedule needs constant or cosine, not 'step'" forecaster --data "$work/data" -o "$work/m" --lr-schedule step
+expect 1 "ok.safetensors: the --init model has target difference where this training has second_difference" forecaster \
+  --data "$work/data" -o "$work/m" --init "$work/ok.safetensors" --target second-difference $tiny
 expect 1 "ok.safetensors: the --init model has d_model 8 where this training has 16" forecaster --data "$work/data" \
   -o "$work/m" --init "$work/ok.safetensors" --window 40 --horizon 10 --d-model 16 --heads 2 --layers 1 --ffn 16 -q
 [ -e "$work/m" ] && { echo "FAIL: a refused --init wrote $work/m"; fail=1; }

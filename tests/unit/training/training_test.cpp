@@ -28,9 +28,17 @@ std::vector<float> reach_like(int n, int C, double phase) {
 
 // Parity on fixed inputs, with the paper's W = 100, P = 50 and realistic sizes.
 TEST(Parity, ForecasterEigenAndTorchAgreeOverFiftySteps) {
-  for (auto [d, heads, layers, ffn] : {std::array{16, 2, 1, 32}, std::array{32, 4, 2, 64}}) {
+  // Both targets at the shipped size (the second one with per-label difference scales), the
+  // plain one also at a smaller size.
+  for (auto [d, heads, layers, ffn, second] : {std::array{16, 2, 1, 32, 0}, std::array{32, 4, 2, 64, 0}, std::array{32, 4, 2, 64, 1}}) {
+    const char* target = second ? "second_difference" : "difference";
     auto m = test::transformer_meta(transformer_forecaster_name, 3, d, heads, layers, ffn, 100, 50);
     test::fill_random(m, std::uint64_t(d), 0.15f);
+    m.metadata["target"] = target;
+    if (second) {
+      m.metadata["delta_scaling"] = "per_label";
+      m.metadata["normalisation_label_delta_std"] = json_number_list({0.01, 0.002, 0.005, 0.004, 0.02, 0.001, 0.01, 0.02, 0.0005});
+    }
     auto f = make_forecaster(m, "f");
     ASSERT_TRUE(f) << f.error;
     for (int label = 0; label < 3; ++label) {
@@ -41,7 +49,7 @@ TEST(Parity, ForecasterEigenAndTorchAgreeOverFiftySteps) {
       ASSERT_EQ(torch.size(), eigen.size());
       double worst = 0;
       for (std::size_t i = 0; i < eigen.size(); ++i) worst = std::max(worst, double(std::abs(eigen[i] - torch[i])));
-      EXPECT_LE(worst, 1e-5) << "d " << d << " label " << label;
+      EXPECT_LE(worst, 1e-5) << "d " << d << " label " << label << " target " << target;
     }
   }
 }
@@ -218,6 +226,30 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   }
   // The data has a joint that moves less in one label than overall: the weighting is not a no-op.
   EXPECT_TRUE(some_below_global);
+
+  // --delta-scaling per-label measures the differences in the same scales (recorded as
+  // normalisation_label_delta_std); it refuses a loss weighting on top of them.
+  auto os = o;
+  os.output = dir / "label-scaled.safetensors";
+  os.loss_weighting = "global";
+  os.delta_scaling = "per_label";
+  training::train_report rs;
+  ASSERT_FALSE(training::train(os, rs, sink));
+  auto fs_ = read_model_file(os.output);
+  ASSERT_TRUE(fs_) << fs_.error;
+  EXPECT_EQ(fs_.value->metadata.at("delta_scaling"), "per_label");
+  auto label_scale = metadata_number_list(*fs_.value, "normalisation_label_delta_std");
+  ASSERT_TRUE(label_scale);
+  ASSERT_EQ(label_scale->size(), scale->size());
+  for (std::size_t i = 0; i < scale->size(); ++i) EXPECT_NEAR((*label_scale)[i], (*scale)[i], 1e-12 * (*scale)[i]) << i;
+  EXPECT_TRUE(load_forecaster(os.output)) << "the label-scaled model loads";
+  auto both = os;
+  both.output = dir / "both.safetensors";
+  both.loss_weighting = "per_label";
+  auto e = training::train(both, rs, sink);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find("needs --loss-weighting global"), std::string::npos) << *e;
+  EXPECT_FALSE(fs::exists(both.output));
 
   // --loss-weighting global (the default) records no scales and trains differently from the
   // same seed.
@@ -446,6 +478,12 @@ TEST_F(TinyTraining, MismatchedInitModelIsRejected) {
   auto fewer_labels = o;
   fewer_labels.labels = {"I_to_A"};
   expect_refused(fewer_labels, "labels");
+  auto other_target = o;
+  other_target.target = "second_difference";
+  expect_refused(other_target, "target");
+  auto other_scaling = o;
+  other_scaling.delta_scaling = "per_label";
+  expect_refused(other_scaling, "delta_scaling global where this training has per_label");
   auto from_classifier = o;
   from_classifier.init = classifier.output;
   expect_refused(from_classifier, "architecture");
@@ -461,6 +499,76 @@ TEST_F(TinyTraining, MismatchedInitModelIsRejected) {
   auto e = training::train(untrained, r, sink);
   ASSERT_TRUE(e);
   EXPECT_NE(e->find("--epochs 0 needs --init"), std::string::npos) << *e;
+}
+
+// Target second_difference starts from a zero output head, i.e. from constant-velocity
+// extrapolation: after one epoch at a negligible rate the forecast is still that of the last two
+// samples (closed form); at the usual rate the loss falls and the file records its target.
+TEST_F(TinyTraining, SecondDifferenceTargetStartsAtConstantVelocityAndLearns) {
+  auto o = tiny("forecaster", "second-still.safetensors");
+  o.target = "second_difference";
+  o.epochs = 1;
+  o.learning_rate = 1e-10;
+  training::train_report r;
+  std::ostringstream sink;
+  auto e = training::train(o, r, sink);
+  ASSERT_FALSE(e) << *e;
+  auto f = load_forecaster(o.output);
+  ASSERT_TRUE(f) << f.error;
+  auto h = reach_like(40, 3, 0.2);
+  std::vector<float> out(10 * 3);
+  ASSERT_FALSE((*f.value)->forecast(h, 0, out));
+  for (int s = 0; s < 10; ++s)
+    for (int j = 0; j < 3; ++j) {
+      const double v = double(h[39 * 3 + j]) - h[38 * 3 + j];
+      EXPECT_NEAR(out[std::size_t(s * 3 + j)], h[39 * 3 + j] + v * (s + 1), 1e-5) << "step " << s << " joint " << j;
+    }
+  auto learned = tiny("forecaster", "second.safetensors");
+  learned.target = "second_difference";
+  training::train_report rl;
+  ASSERT_FALSE(training::train(learned, rl, sink));
+  ASSERT_GE(rl.epochs.size(), 2u);
+  EXPECT_LT(rl.epochs.back().train_loss, rl.epochs.front().train_loss);
+  auto file = read_model_file(learned.output);
+  ASSERT_TRUE(file) << file.error;
+  EXPECT_EQ(file.value->metadata.at("target"), "second_difference");
+  EXPECT_EQ(file.value->metadata.at("lr_schedule"), "constant");
+}
+
+// The cosine schedule against its closed form: the full rate at the first batch, half at the
+// middle of the planned batches, near 0 at the last; the constant schedule is flat. A cosine run
+// records its schedule and trains differently from a constant one.
+TEST_F(TinyTraining, CosineScheduleFallsFromTheRateToZero) {
+  training::train_options o;
+  o.learning_rate = 0.004;
+  o.epochs = 4;
+  o.lr_schedule = "cosine";
+  EXPECT_DOUBLE_EQ(training::scheduled_learning_rate(o, 1, 0, 10), 0.004);
+  EXPECT_NEAR(training::scheduled_learning_rate(o, 3, 0, 10), 0.002, 1e-15);
+  EXPECT_NEAR(training::scheduled_learning_rate(o, 2, 0, 10), 0.004 * (1 + std::cos(M_PI / 4)) / 2, 1e-15);
+  EXPECT_NEAR(training::scheduled_learning_rate(o, 4, 9, 10), 0.004 * (1 + std::cos(M_PI * 39 / 40)) / 2, 1e-15);
+  EXPECT_LT(training::scheduled_learning_rate(o, 4, 9, 10), 0.004 * 0.01);
+  o.lr_schedule = "constant";
+  EXPECT_DOUBLE_EQ(training::scheduled_learning_rate(o, 4, 9, 10), 0.004);
+
+  auto a = tiny("forecaster", "constant.safetensors"), b = tiny("forecaster", "cosine.safetensors");
+  a.epochs = b.epochs = 2;
+  b.lr_schedule = "cosine";
+  training::train_report ra, rb;
+  std::ostringstream sink;
+  ASSERT_FALSE(training::train(a, ra, sink));
+  ASSERT_FALSE(training::train(b, rb, sink));
+  auto fa = read_model_file(a.output), fb = read_model_file(b.output);
+  ASSERT_TRUE(fa && fb);
+  EXPECT_EQ(fb.value->metadata.at("lr_schedule"), "cosine");
+  // The first batch has the same rate in both runs, the rest a lower one with cosine.
+  EXPECT_NE(fa.value->find("output.weight")->values, fb.value->find("output.weight")->values);
+  auto bad = tiny("forecaster", "bad-schedule.safetensors");
+  bad.lr_schedule = "linear";
+  auto e = training::train(bad, ra, sink);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->find("unknown learning-rate schedule 'linear'"), std::string::npos) << *e;
+  EXPECT_FALSE(fs::exists(bad.output));
 }
 
 TEST_F(TinyTraining, ClassifierLowersTheLossAndWritesALoadableFile) {

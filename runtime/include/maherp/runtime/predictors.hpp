@@ -95,6 +95,11 @@ inline constexpr std::string_view transformer_classifier_name = "transformer_cla
 inline constexpr std::string_view constant_velocity_name = "constant_velocity";
 inline constexpr std::string_view dct_ridge_name = "dct_ridge";
 
+// What a transformer_forecaster's output head predicts (metadata "target"): "difference", the
+// normalised one-step difference (also when the key is absent), or "second_difference", its
+// change from the last token's difference (docs/models.md); nullopt for any other value.
+std::optional<std::string> forecaster_target(const model_file& m);
+
 // The orthonormal DCT-II basis used by dct_ridge: row k, column t is
 // s_k cos(pi (t + 1/2) k / W), s_0 = sqrt(1/W), s_k = sqrt(2/W). K x W row-major.
 std::vector<double> dct_basis(int basis, int window);

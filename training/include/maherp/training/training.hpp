@@ -36,6 +36,13 @@ struct train_options {
   int stride = 10;                     // samples between consecutive training windows
   int epochs = 20, batch = 64, patience = 3;
   double learning_rate = 1e-3;
+  std::string lr_schedule = "constant";  // or "cosine": from learning_rate to 0 over the planned batches
+  // forecaster: what the output head predicts, "difference" (the normalised one-step difference)
+  // or "second_difference" (its change from the last token's difference); docs/models.md
+  std::string target = "difference";
+  // forecaster: the scale one-step differences are measured in, "global" (delta_std per channel)
+  // or "per_label" (each label's own RMS difference per channel, clamped; docs/models.md)
+  std::string delta_scaling = "global";
   double validation = 0.1;             // fraction of the training trajectories held out
   int max_trajectories = 0;            // per label, 0 for all (tiny runs and tests)
   // forecaster: "global" (one scale per channel), "per_label" (residuals scaled per (label,
@@ -78,6 +85,11 @@ struct train_report {
   std::size_t train_windows = 0, validation_windows = 0;
   std::string training_data;  // the checksum recorded in the model
 };
+
+// The Adam rate of batch `batch` (from 0) of epoch `epoch` (from 1): options.learning_rate with
+// the constant schedule; with cosine, learning_rate * (1 + cos(pi k / K)) / 2 for batch k of the
+// K = epochs * batches_per_epoch planned batches (planned even if early stopping ends sooner).
+double scheduled_learning_rate(const train_options& options, int epoch, std::size_t batch, std::size_t batches_per_epoch);
 
 // Trains and writes options.output atomically. Returns a sentence naming the file, label or
 // option on failure (nothing written); a set `*interrupted` stops training at the next batch
