@@ -27,22 +27,6 @@ using namespace maherp::runtime;
 // The Transformer forecaster trained on D-0, on the D-0 sample: per label and joint.
 constexpr double forecaster_rmse_max = 0.01;  // rad
 constexpr double forecaster_pcc_min = 0.95;
-// Where the shipped model misses that target: q3 of I_to_B barely moves (its per-window standard
-// deviation is a few milliradians, the size of the forecast error), so the correlation over 50
-// steps is mostly noise. The shipped D-0 forecaster reaches 0.83 there on this sample (0.83 on
-// the whole test split; the target of 0.95 is missed, docs/models.md); this bound keeps it from
-// getting worse.
-struct pcc_exception {
-  const char* label;
-  int joint;  // 0-based
-  double pcc_min;
-};
-constexpr pcc_exception forecaster_pcc_exceptions[] = {{"I_to_B", 2, 0.80}};
-double pcc_min_for(const std::string& label, std::size_t joint) {
-  for (const auto& e : forecaster_pcc_exceptions)
-    if (label == e.label && std::size_t(e.joint) == joint) return e.pcc_min;
-  return forecaster_pcc_min;
-}
 // Every other forecaster (baselines, the D-0-10-30 forecaster) on the D-0 sample: a sanity bound.
 constexpr double other_forecaster_rmse_max = 0.1;  // rad
 // Classifiers: the share of test trajectories whose majority vote over the 10-sample sliding
@@ -173,7 +157,7 @@ TEST(shipped_models, forecasters_reach_their_accuracy) {
         EXPECT_TRUE(std::isfinite(rmse)) << label << " q" << j + 1;
         if (strict) {
           EXPECT_LE(rmse, forecaster_rmse_max) << label << " q" << j + 1 << ": measured RMSE " << rmse << " rad";
-          EXPECT_GE(mean_pcc, pcc_min_for(label, j)) << label << " q" << j + 1 << ": measured PCC " << mean_pcc;
+          EXPECT_GE(mean_pcc, forecaster_pcc_min) << label << " q" << j + 1 << ": measured PCC " << mean_pcc;
         } else {
           EXPECT_LE(rmse, other_forecaster_rmse_max) << label << " q" << j + 1 << ": measured RMSE " << rmse << " rad";
         }
