@@ -401,6 +401,42 @@ TEST_F(TinyTraining, InitWithoutTrainingReproducesTheInitModel) {
   EXPECT_NEAR(rt.epochs[0].validation_loss, rt.initial_validation_loss, 1e-6 * rt.initial_validation_loss);
 }
 
+// A model of the shipped recipe (second differences in per-label scales, cosine) as --init: its
+// per-label scales are kept even where fewer trajectories would give others, and without a
+// training step its forecasts are reproduced exactly.
+TEST_F(TinyTraining, InitKeepsTheInitModelsPerLabelScales) {
+  std::ostringstream sink;
+  auto base = tiny("forecaster", "scaled-base.safetensors");
+  base.target = "second_difference";
+  base.delta_scaling = "per_label";
+  base.lr_schedule = "cosine";
+  base.epochs = 1;
+  training::train_report rb;
+  ASSERT_FALSE(training::train(base, rb, sink));
+  auto tuned = base;
+  tuned.output = dir / "scaled-tuned.safetensors";
+  tuned.init = base.output;
+  tuned.epochs = 0;
+  tuned.max_trajectories = 4;  // other trajectories: other per-label scales from the data
+  training::train_report rt;
+  auto e = training::train(tuned, rt, sink);
+  ASSERT_FALSE(e) << *e;
+  auto a = read_model_file(base.output), b = read_model_file(tuned.output);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a.value->metadata.at("normalisation_label_delta_std"), b.value->metadata.at("normalisation_label_delta_std"));
+  EXPECT_EQ(b.value->metadata.at("target"), "second_difference");
+  for (int label = 0; label < 2; ++label) EXPECT_EQ(forecast_of(base.output, label), forecast_of(tuned.output, label));
+  // The data alone would have given other scales: the check above is not vacuous.
+  auto fresh = tuned;
+  fresh.output = dir / "scaled-fresh.safetensors";
+  fresh.init.clear();
+  fresh.epochs = 1;
+  training::train_report rf;
+  ASSERT_FALSE(training::train(fresh, rf, sink));
+  EXPECT_NE(read_model_file(fresh.output).value->metadata.at("normalisation_label_delta_std"),
+            a.value->metadata.at("normalisation_label_delta_std"));
+}
+
 // The normalisation of the init model is kept even where the data would give other statistics.
 TEST_F(TinyTraining, InitKeepsTheInitModelsNormalisation) {
   std::ostringstream sink;
