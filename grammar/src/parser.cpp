@@ -66,7 +66,7 @@ struct parse_state {
   std::size_t last_offset = static_cast<std::size_t>(-1);
 
   // A syntax error that rules::unknown<E> recorded for the enclosing rules::guarded<>.
-  std::optional<rules::syntax_failure> pending;
+  std::optional<rules::syntax_failure> pending = std::nullopt;
   template <typename E, typename Input>
   void fail_with(const Input& in) {
     constexpr const errors::entry& e = errors::error_for<E>;
