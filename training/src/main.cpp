@@ -40,6 +40,8 @@ options:
   --target T             forecaster: difference (default; the head predicts the normalised
                          one-step difference) or second-difference (its change from the last
                          difference; the untrained model extrapolates at constant velocity)
+                         The shipped D-0 forecaster: --target second-difference
+                         --delta-scaling per-label --lr-schedule cosine (docs/models.md)
   --loss-weighting K     forecaster: global (default), per-label (each label's residuals
                          divided by its own scale of one-step differences) or sqrt (by the
                          square root of that factor); docs/models.md
