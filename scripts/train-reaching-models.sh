@@ -32,7 +32,7 @@ if [[ $quick == 1 ]]; then
 else
   common=()
   f_d0=(--stride 20 --epochs 8 --patience 3 --target second-difference --delta-scaling per-label --lr-schedule cosine)
-  f_mix=(--stride 60 --epochs 4 --patience 3)
+  f_mix=(--stride 60 --epochs 4 --patience 3 --target second-difference --delta-scaling per-label --lr-schedule cosine)
   c_d0=(--stride 20 --epochs 6 --patience 3)
   c_mix=(--stride 60 --epochs 6 --patience 3)
 fi
