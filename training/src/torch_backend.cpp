@@ -404,7 +404,6 @@ double scheduled_learning_rate(const train_options& o, int epoch, std::size_t ba
   return o.learning_rate * 0.5 * (1.0 + std::cos(std::numbers::pi * k / planned));
 }
 
-
 struct torch_model::impl {
   params p;
   std::string architecture;
