@@ -85,10 +85,10 @@ std::vector<vec3> uniform_targets(const target_volume& v, int count, std::uint64
   const double h = v.side / v.grid;
   for (std::size_t k = 0; k < cells.size(); ++k) {
     // SplitMix64 keyed by (seed, volume, index): the same targets whatever the thread count.
-    std::uint64_t state = seed * 0x9e3779b97f4a7c15ULL ^ (std::uint64_t(k) << 8) ^
-                          std::uint64_t(static_cast<unsigned char>(v.name.empty() ? 0 : v.name[0]));
-    auto uniform = [&state]() {
-      std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    std::uint64_t mix = seed * 0x9e3779b97f4a7c15ULL ^ (std::uint64_t(k) << 8) ^
+                        std::uint64_t(static_cast<unsigned char>(v.name.empty() ? 0 : v.name[0]));
+    auto uniform = [&mix]() {
+      std::uint64_t z = (mix += 0x9e3779b97f4a7c15ULL);
       z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
       z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
       z ^= z >> 31;
