@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace maherp::runtime {
@@ -392,25 +393,31 @@ struct transformer_stack {
         std::array<float, HD == Eigen::Dynamic ? 1 : HD> qs_fixed{};
         float* qs = HD == Eigen::Dynamic ? qs_dynamic.data() : qs_fixed.data();
         for (int c = 0; c < hd; ++c) qs[c] = q[c0 + c] * scale;
-        // Eight keys at a time: the hd multiply-adds accumulate in registers.
+        // Eight keys at a time: the hd multiply-adds accumulate in registers, and so does the
+        // running maximum of the scores.
         int u = 0;
+        block top = block::Constant(-std::numeric_limits<float>::infinity());
         for (; u + B <= visible; u += B) {
           block acc = qs[0] * cblock_map(kt + u);
           for (int c = 1; c < (HD == Eigen::Dynamic ? hd : HD); ++c) acc += qs[c] * cblock_map(kt + std::size_t(c) * tokens + u);
           block_map(sc + u) = acc;
+          top = top.max(acc);
         }
+        float mx = top.maxCoeff();
         for (; u < visible; ++u) {
           float acc = 0;
           for (int c = 0; c < hd; ++c) acc += qs[c] * kt[std::size_t(c) * tokens + u];
           sc[u] = acc;
+          mx = std::max(mx, acc);
         }
+        // The weights stay unnormalised; the weighted sum of the values is divided once.
         arr_map s(sc, visible);
-        const float mx = s.maxCoeff();
         s = (s - mx).exp();
-        s *= 1.0f / s.sum();
+        const float total = s.sum();
         vec_map acc(o + c0, hd);
         acc.setZero();
         for (int v = 0; v < visible; ++v) acc += s[v] * cvec_map(V.row(v).data() + c0, hd);
+        acc *= 1.0f / total;
       }
     }
   }
