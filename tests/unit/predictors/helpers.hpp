@@ -2,6 +2,7 @@
 // Transformer (no cache, no Eigen) as an independent reference for the Eigen inference.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -60,6 +61,20 @@ inline void fill_random(model_file& m, std::uint64_t seed, float scale = 0.3f) {
       for (auto& x : v) x = 1.0f / float(n);
     m.put(name, shape, std::move(v));
   }
+}
+
+// The largest distance of a forecast `out` (steps x C) from constant-velocity extrapolation of
+// the last two samples of `history` (samples x C): sample s of the forecast should be
+// x_last + (s + 1) (x_last - x_before).
+inline double constant_velocity_deviation(const std::vector<float>& history, const std::vector<float>& out, int C) {
+  const std::size_t n = history.size() / std::size_t(C);
+  double worst = 0;
+  for (std::size_t s = 0; s < out.size() / std::size_t(C); ++s)
+    for (std::size_t j = 0; j < std::size_t(C); ++j) {
+      const double last = history[(n - 1) * C + j], v = last - history[(n - 2) * C + j];
+      worst = std::max(worst, std::abs(out[s * C + j] - (last + v * double(s + 1))));
+    }
+  return worst;
 }
 
 // Reference Transformer in double with plain loops, straight from docs/models.md: pre-norm

@@ -153,11 +153,7 @@ TEST(TransformerForecaster, SecondDifferenceWithAZeroHeadExtrapolatesAtConstantV
   auto h = wavy_history(12, 3, 0.4);
   std::vector<float> out(6 * 3);
   ASSERT_FALSE((*f.value)->forecast(h, 1, out));
-  for (int s = 0; s < 6; ++s)
-    for (int j = 0; j < 3; ++j) {
-      const double last = h[11 * 3 + j], v = double(h[11 * 3 + j]) - h[10 * 3 + j];
-      EXPECT_NEAR(out[std::size_t(s * 3 + j)], last + v * (s + 1), 1e-6) << "step " << s << " joint " << j;
-    }
+  EXPECT_LE(maherp::test::constant_velocity_deviation(h, out, 3), 1e-6);
 }
 
 TEST(TransformerForecaster, RejectsShortWindowsWrongLabelsAndHorizons) {

@@ -117,6 +117,16 @@ class TinyTraining : public ::testing::Test {
     EXPECT_FALSE(e) << *e;
     return o;
   }
+  // Trains o, which must succeed, and reads back the file it wrote.
+  static model_file trained_file(const training::train_options& o) {
+    training::train_report r;
+    std::ostringstream sink;
+    const auto e = training::train(o, r, sink);
+    EXPECT_FALSE(e) << *e;
+    auto f = read_model_file(o.output);
+    EXPECT_TRUE(f) << f.error;
+    return f ? std::move(*f.value) : model_file{};
+  }
   static std::string bytes(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
     std::stringstream s;
@@ -184,14 +194,11 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   o.loss_weighting = "per_label";
   o.validation = 0;
   o.epochs = 1;
-  training::train_report r;
   std::ostringstream sink;
-  ASSERT_FALSE(training::train(o, r, sink));
-  auto file = read_model_file(o.output);
-  ASSERT_TRUE(file) << file.error;
-  EXPECT_EQ(file.value->metadata.at("loss_weighting"), "per_label");
-  auto scale = metadata_number_list(*file.value, "loss_delta_scale");
-  auto global = metadata_number_list(*file.value, "normalisation_delta_std");
+  const auto file = trained_file(o);
+  EXPECT_EQ(file.metadata.at("loss_weighting"), "per_label");
+  auto scale = metadata_number_list(file, "loss_delta_scale");
+  auto global = metadata_number_list(file, "normalisation_delta_std");
   ASSERT_TRUE(scale && global);
   ASSERT_EQ(scale->size(), 2u * 3u);
   auto d = load_dataset(dir / "data", "D-0");
@@ -233,12 +240,9 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   os.output = dir / "label-scaled.safetensors";
   os.loss_weighting = "global";
   os.delta_scaling = "per_label";
-  training::train_report rs;
-  ASSERT_FALSE(training::train(os, rs, sink));
-  auto fs_ = read_model_file(os.output);
-  ASSERT_TRUE(fs_) << fs_.error;
-  EXPECT_EQ(fs_.value->metadata.at("delta_scaling"), "per_label");
-  auto label_scale = metadata_number_list(*fs_.value, "normalisation_label_delta_std");
+  const auto scaled = trained_file(os);
+  EXPECT_EQ(scaled.metadata.at("delta_scaling"), "per_label");
+  auto label_scale = metadata_number_list(scaled, "normalisation_label_delta_std");
   ASSERT_TRUE(label_scale);
   ASSERT_EQ(label_scale->size(), scale->size());
   for (std::size_t i = 0; i < scale->size(); ++i) EXPECT_NEAR((*label_scale)[i], (*scale)[i], 1e-12 * (*scale)[i]) << i;
@@ -246,6 +250,7 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   auto both = os;
   both.output = dir / "both.safetensors";
   both.loss_weighting = "per_label";
+  training::train_report rs;
   auto e = training::train(both, rs, sink);
   ASSERT_TRUE(e);
   EXPECT_NE(e->find("needs --loss-weighting global"), std::string::npos) << *e;
@@ -554,11 +559,7 @@ TEST_F(TinyTraining, SecondDifferenceTargetStartsAtConstantVelocityAndLearns) {
   auto h = reach_like(40, 3, 0.2);
   std::vector<float> out(10 * 3);
   ASSERT_FALSE((*f.value)->forecast(h, 0, out));
-  for (int s = 0; s < 10; ++s)
-    for (int j = 0; j < 3; ++j) {
-      const double v = double(h[39 * 3 + j]) - h[38 * 3 + j];
-      EXPECT_NEAR(out[std::size_t(s * 3 + j)], h[39 * 3 + j] + v * (s + 1), 1e-5) << "step " << s << " joint " << j;
-    }
+  EXPECT_LE(test::constant_velocity_deviation(h, out, 3), 1e-5);
   auto learned = tiny("forecaster", "second.safetensors");
   learned.target = "second_difference";
   training::train_report rl;
