@@ -46,7 +46,8 @@ options:
                          divided by its own scale of one-step differences) or sqrt (by the
                          square root of that factor); docs/models.md
   --init MODEL           forecaster: start from MODEL's weights and keep its normalisation
-                         (same architecture, sizes, W, P, channels and labels); early stopping
+                         (same architecture, sizes, W, P, channels, labels, target and
+                         difference scaling); early stopping
                          keeps MODEL's weights when no epoch lowers its validation loss
   --d-model D --heads H --layers N --ffn F   Transformer size (default 32, 4, 2, 64)
   --baseline NAME        baseline: dct_ridge (default) or constant_velocity

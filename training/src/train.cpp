@@ -142,23 +142,23 @@ void normalisation(const runtime::dataset& d, const std::vector<split_label>& s,
   }
 }
 
-// The --init model: a valid transformer_forecaster file with the architecture, sizes, W, P,
-// channels and labels of this training run; nullopt or a sentence naming the file and what differs.
+// The --init model: a valid transformer_forecaster file with the architecture, sizes, W, P, target,
+// difference scaling, channels and labels of this training run; nullopt or a sentence naming the file
+// and what differs.
 std::optional<std::string> check_init(const model_file& init, const model_file& m, const std::string& path) {
-  if (runtime::forecaster_target(init) != runtime::forecaster_target(m)) {
-    const auto have = runtime::forecaster_target(init);
-    return path + ": the --init model has target " + (have ? *have : std::string("(invalid)")) + " where this training has " +
-           *runtime::forecaster_target(m) + " (it needs the same architecture, sizes, W, P, channels and labels)";
-  }
-  const auto scaling = [](const model_file& f) { return runtime::metadata_string(f, "delta_scaling").value_or("global"); };
-  if (scaling(init) != scaling(m))
-    return path + ": the --init model has delta_scaling " + scaling(init) + " where this training has " + scaling(m) +
-           " (it needs the same architecture, sizes, W, P, channels and labels)";
-  for (const char* key : {"architecture", "d_model", "heads", "layers", "ffn", "window", "horizon", "channels", "labels"}) {
-    const auto have = runtime::metadata_string(init, key), want = runtime::metadata_string(m, key);
+  // Keys whose absence means a default (files written before they existed) compare as that default.
+  const auto value = [](const model_file& f, const char* key) {
+    auto v = runtime::metadata_string(f, key);
+    if (!v && std::string_view(key) == "target") return std::optional<std::string>("difference");
+    if (!v && std::string_view(key) == "delta_scaling") return std::optional<std::string>("global");
+    return v;
+  };
+  for (const char* key : {"architecture", "d_model", "heads", "layers", "ffn", "window", "horizon", "channels", "labels", "target",
+                          "delta_scaling"}) {
+    const auto have = value(init, key), want = value(m, key);
     if (have != want)
       return path + ": the --init model has " + key + " " + (have ? *have : std::string("(none)")) + " where this training has " +
-             (want ? *want : std::string("(none)")) + " (it needs the same architecture, sizes, W, P, channels and labels)";
+             (want ? *want : std::string("(none)")) + " (it needs the same architecture, sizes, W, P, channels, labels, target and difference scaling)";
   }
   if (auto f = runtime::make_forecaster(init, path); !f) return f.error;  // every tensor's shape and value
   return std::nullopt;
