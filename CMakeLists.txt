@@ -79,12 +79,17 @@ add_subdirectory(allen)
 add_subdirectory(grammar)
 add_subdirectory(compiler)
 add_subdirectory(runtime)
-add_subdirectory(eval)
+# The data-set reader sits beside the simulator's writer; the runtime's umbrella includes it, so it
+# is built with or without the simulator.
+add_subdirectory(sim/dataset)
+maherp_umbrella(NAME runtime PARTS support tables filter predictors png dataset)
 # The language server (maherp lsp) on the compiler front end.
 add_subdirectory(lsp)
 if(MAHERP_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
   add_subdirectory(sim)
 endif()
+# After the simulator: the reaching evaluation is built only with it.
+add_subdirectory(eval)
 if(MAHERP_BUILD_CLI)
   add_subdirectory(cli)
   if(MAHERP_STATIC_OPENCV_FOUND)
@@ -111,8 +116,10 @@ if(MAHERP_BUILD_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
-# Package export: downstream projects do find_package(maherp) and link maherp::runtime.
+# Package export: downstream projects do find_package(maherp [COMPONENTS ...]) and link the parts
+# they use (maherp::tables, maherp::filter, ... or the umbrella maherp::runtime).
 get_property(MAHERP_EXPORTED_PARTS GLOBAL PROPERTY MAHERP_EXPORTED_PARTS)
+get_property(MAHERP_PART_TABLE GLOBAL PROPERTY MAHERP_PART_TABLE)
 install(EXPORT maherpTargets NAMESPACE maherp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maherp)
 configure_package_config_file(cmake/maherpConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/maherpConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maherp)

@@ -1,10 +1,14 @@
 # Helpers shared by every maherp library target.
 
-# maherp_library(NAME <part> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
-# Creates target maherp_<part> with alias maherp::<part>, public headers in include/,
-# installed and exported as maherp::<part>.
+# maherp_library(NAME <part> SOURCES ... [DIR <dir>] [INTERNAL_DIR <dir>] [PUBLIC_DEPS ...]
+#                [PRIVATE_DEPS ...])
+# Creates target maherp_<part> with alias maherp::<part>, public headers in <dir>/include/
+# (installed), headers shared with the other maherp libraries but not with consumers in
+# INTERNAL_DIR (on the include path of the build tree only, never installed), installed and
+# exported as maherp::<part>. Every target asks its consumers for C++20 (its public headers use
+# it).
 function(maherp_library)
-  cmake_parse_arguments(ARG "" "NAME;DIR" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;DIR;INTERNAL_DIR" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   if(NOT ARG_DIR)
     set(ARG_DIR ${CMAKE_CURRENT_SOURCE_DIR})
   endif()
@@ -16,17 +20,63 @@ function(maherp_library)
   add_library(${target} ${ARG_SOURCES})
   add_library(maherp::${ARG_NAME} ALIAS ${target})
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${ARG_NAME} POSITION_INDEPENDENT_CODE ON)
+  target_compile_features(${target} PUBLIC cxx_std_20)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${ARG_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  if(ARG_INTERNAL_DIR)
+    target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${ARG_INTERNAL_DIR}>)
+  endif()
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   maherp_warnings(${target})
   install(TARGETS ${target} EXPORT maherpTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(DIRECTORY ${ARG_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  set_property(GLOBAL APPEND PROPERTY MAHERP_EXPORTED_PARTS ${ARG_NAME})
+  if(EXISTS ${ARG_DIR}/include)
+    install(DIRECTORY ${ARG_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  endif()
+  maherp_record_part(${ARG_NAME} ${ARG_PUBLIC_DEPS} ${ARG_PRIVATE_DEPS})
+endfunction()
+
+# maherp_umbrella(NAME <part> PARTS ...): an interface target maherp::<part> that links the given
+# parts, for consumers that want all of them under one name.
+function(maherp_umbrella)
+  cmake_parse_arguments(ARG "" "NAME" "PARTS" ${ARGN})
+  set(target maherp_${ARG_NAME})
+  add_library(${target} INTERFACE)
+  add_library(maherp::${ARG_NAME} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${ARG_NAME})
+  set(deps)
+  foreach(part ${ARG_PARTS})
+    list(APPEND deps maherp::${part})
+  endforeach()
+  target_link_libraries(${target} INTERFACE ${deps})
+  install(TARGETS ${target} EXPORT maherpTargets)
+  maherp_record_part(${ARG_NAME} ${deps})
+endfunction()
+
+# maherp_record_part(<part> <dep>...): remembers an exported part, the maherp parts it links and
+# the packages its link interface needs (public or private dependencies alike: the libraries are
+# static), for maherpConfig.cmake, which looks up only what the parts a consumer asks for need.
+function(maherp_record_part part)
+  set(parts)
+  set(packages)
+  foreach(dep ${ARGN})
+    if(dep MATCHES "^maherp::(.+)$")
+      list(APPEND parts ${CMAKE_MATCH_1})
+    elseif(dep MATCHES "opencv")
+      list(APPEND packages OpenCV)
+    elseif(dep MATCHES "^(fmt|nlohmann_json|Eigen3|PNG|Threads)::")
+      list(APPEND packages ${CMAKE_MATCH_1})
+    elseif(dep MATCHES "^taocpp::pegtl$")
+      list(APPEND packages pegtl)
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES packages)
+  set_property(GLOBAL APPEND PROPERTY MAHERP_EXPORTED_PARTS ${part})
+  set_property(GLOBAL APPEND_STRING PROPERTY MAHERP_PART_TABLE
+    "set(_maherp_deps_${part} ${parts})\nset(_maherp_packages_${part} ${packages})\n")
 endfunction()
 
 function(maherp_warnings target)

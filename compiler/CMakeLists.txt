@@ -4,7 +4,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/allen/CMakeLists.txt)
 endif()
 file(GLOB compiler_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/lower/*.cpp)
-set(compiler_deps maherp::grammar maherp::runtime)
+set(compiler_deps maherp::grammar maherp::tables)
 if(TARGET maherp::consistency)
   list(APPEND compiler_deps maherp::consistency)
 endif()

@@ -1,6 +1,7 @@
 // The evidence file (`maherp.evidence`, version 1): per-sample natural-log likelihoods of every
-// level-0 label, as CSV. A validating reader with located errors, a deterministic writer, and an
-// evidence source over a file read into memory. The format is documented in docs/filter.md.
+// level-0 label, as CSV. A validating reader with located errors, a deterministic writer, an
+// evidence source over a file read into memory and the parameters of the synthetic noise model.
+// The format is documented in docs/filter.md; synthetic evidence itself is in evidence.hpp.
 #pragma once
 
 #include <cstdint>
@@ -11,8 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "maherp/runtime/filter.hpp"
-#include "maherp/runtime/sampler.hpp"
+#include "maherp/runtime/evidence_source.hpp"
 #include "maherp/runtime/tables.hpp"
 
 namespace maherp::runtime {
@@ -98,14 +98,5 @@ struct evidence_noise {
 
 // Reads "margin=M,sd=S" (either key may be left out; defaults above); M and S finite, >= 0.
 std::optional<evidence_noise> parse_evidence_noise(std::string_view spec, std::string& error);
-
-// Evidence for samples 0 .. samples-1 of a sampled truth (its level-0 segments), drawn with the
-// noise model from a generator seeded by `seed` (the same seed gives the same values).
-evidence_table synthetic_evidence(const tables& t, const sample_result& truth,
-                                  std::int64_t samples, const evidence_noise& noise,
-                                  std::uint64_t seed);
-
-// A standard normal draw by the Box-Muller transform from two uniforms of the generator.
-double standard_normal(random_source& rng);
 
 }  // namespace maherp::runtime

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "maherp/runtime/filter.hpp"
+#include "maherp/runtime/evidence_source.hpp"
 #include "maherp/runtime/predictors.hpp"
 
 namespace maherp::runtime {

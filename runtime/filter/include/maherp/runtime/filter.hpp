@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "maherp/runtime/evidence_source.hpp"
 #include "maherp/runtime/tables.hpp"
 
 namespace maherp::runtime {
@@ -44,15 +45,6 @@ struct filter_options {
 // index* (composites' entries ignored), -inf allowed, NaN/+inf rejected by the reader.
 struct evidence_view {
   std::span<const double> log_likelihood;
-};
-
-// Anything that produces per-sample label scores (file, neural predictor) implements this.
-class evidence_source {
- public:
-  virtual ~evidence_source() = default;
-  // Writes lambda_t(l) for every level-0 label into out (size tables.label_count()); false when
-  // there is no sample t.
-  virtual bool evidence_at(std::int64_t t, std::span<double> out) = 0;
 };
 
 // Where the evidence contradicted the model: the sample, the stream whose evidence had no mass
