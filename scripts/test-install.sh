@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs maherp to a temporary prefix, builds examples/load_tables and examples/filter_online
 # against the installed package (find_package(maherp REQUIRED COMPONENTS runtime), maherp::runtime)
-# and runs them on a compiled task, then checks that a runtime-only consumer gets no OpenCV:
-# install/export keep working.
+# and runs them on a compiled task, then checks that a runtime-only consumer gets no OpenCV and
+# that a tables-only consumer that sets no C++ standard builds and runs: install/export keep
+# working.
 #
 # usage: scripts/test-install.sh [BUILD_DIR]   (default build/dev; it must be configured and built,
 #                                               including the maherp executable)
@@ -88,4 +89,45 @@ if cmake -S "$tmp/runtime_only" -B "$tmp/runtime_only/build2" -G Ninja -DCMAKE_P
   echo "test-install: a component that does not exist was found" >&2
   exit 1
 fi
-echo "test-install: ok ($(head -1 "$tmp/out.txt"); $(tail -1 "$tmp/online.txt"); runtime-only consumer without OpenCV)"
+# A consumer that asks for the tables alone (as a tool reading compiled tasks does) and sets no C++
+# standard itself: the targets ask for C++20, the package looks up neither Eigen nor libpng nor
+# OpenCV, the consumer links no filter, and no header of the installation includes a
+# `detail/` header that is not installed.
+if find "$tmp/prefix/include" -path '*/detail/*' | grep -q .; then
+  echo "test-install: detail/ headers installed: $(find "$tmp/prefix/include" -path '*/detail/*')" >&2
+  exit 1
+fi
+mkdir -p "$tmp/tables_only"
+cat > "$tmp/tables_only/CMakeLists.txt" <<'CMAKE'
+cmake_minimum_required(VERSION 3.25)
+project(tables_only LANGUAGES CXX)
+find_package(maherp REQUIRED COMPONENTS tables)
+foreach(package Eigen3 PNG OpenCV)
+  if(${package}_FOUND)
+    message(FATAL_ERROR "find_package(maherp COMPONENTS tables) looked up ${package}")
+  endif()
+endforeach()
+add_executable(probe probe.cpp)
+target_link_libraries(probe PRIVATE maherp::tables)
+CMAKE
+cat > "$tmp/tables_only/probe.cpp" <<'CPP'
+#include <cstdio>
+#include "maherp/runtime/tables_json.hpp"
+int main(int argc, char** argv) {
+  if (argc != 2) return 2;
+  auto loaded = maherp::runtime::load_tables_file(argv[1]);
+  if (!loaded.value) return 1;
+  std::printf("%zu labels\n", loaded.value->labels.size());
+  return 0;
+}
+CPP
+cmake -S "$tmp/tables_only" -B "$tmp/tables_only/build" -G Ninja -DCMAKE_PREFIX_PATH="$tmp/prefix" \
+  -DCMAKE_BUILD_TYPE=Release > "$tmp/tables_only.log"
+cmake --build "$tmp/tables_only/build" > "$tmp/tables_only_build.log"
+if grep -q 'maherp_filter\|libmaherp_filter' "$tmp/tables_only/build/build.ninja"; then
+  echo "test-install: a tables-only consumer links the filter" >&2
+  exit 1
+fi
+"$tmp/tables_only/build/probe" "$tmp/handover.tables.json" | grep -q ' labels$'
+
+echo "test-install: ok ($(head -1 "$tmp/out.txt"); $(tail -1 "$tmp/online.txt"); runtime-only consumer without OpenCV; tables-only consumer without a C++ standard of its own)"
