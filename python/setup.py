@@ -17,11 +17,30 @@ from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 here = os.path.dirname(os.path.abspath(__file__))
+
+
+def require(module, what, debian):
+    """Stops with a clear message when the interpreter lacks a package the build needs (with
+    --no-build-isolation, pip installs neither the build requirements nor the dependencies)."""
+    try:
+        __import__(module)
+    except ImportError:
+        sys.exit(f"maherp: {sys.executable} has no '{module}' module, which {what}: install it "
+                 f"(apt-get install {debian}, or {sys.executable} -m pip install {module}) and "
+                 "run pip again")
+
+
+# pip builds a wheel, and its metadata through the wheel command; this setuptools needs the `wheel`
+# package for both (without it: "invalid command 'bdist_wheel'").
+if {"bdist_wheel", "dist_info", "editable_wheel"} & set(sys.argv[1:]):
+    require("wheel", "pip needs to build the package", "python3-wheel")
+
 root = os.path.dirname(here)
 
 
 class cmake_build_ext(build_ext):
     def build_extension(self, ext):
+        require("numpy", "the module's functions take and return", "python3-numpy")
         build_dir = os.environ.get("MAHERP_PYTHON_BUILD_DIR") or os.path.join(here, "build", "cmake")
         build_dir = os.path.abspath(build_dir)
         if not os.path.exists(os.path.join(build_dir, "CMakeCache.txt")):
