@@ -161,10 +161,10 @@ int run_allen(std::span<const std::string_view> argv, io& io) {
 
   const auto text = runtime::read_file(file);
   if (!text) {
-    io.err << "maherp allen: " << text.error << "\n";
+    io.err << "maherp allen: " << text.error() << "\n";
     return exit_usage;
   }
-  const auto parsed = allen::parse_csp(*text.text);
+  const auto parsed = allen::parse_csp(*text);
   if (!parsed.ok()) {
     for (const auto& e : parsed.errors)
       io.err << file << ":" << e.line << ": error: " << e.message << "\n";

@@ -40,11 +40,7 @@ int run_convert(std::span<const std::string_view> argv, io& io) {
 
   const std::string& path = a.positional().front();
   auto loaded = runtime::load_tables_file(path);
-  if (!loaded.value) {
-    for (const auto& p : loaded.problems)
-      io.err << fmt::format("maherp: {}: {}\n", path, p.message());
-    return loaded.io_error ? exit_usage : exit_input_errors;
-  }
+  if (!loaded) return report_problems(io, path, loaded);
   const std::string bytes = format == "binary" ? runtime::write_tables_binary(*loaded.value)
                                                : runtime::write_tables(*loaded.value);
   if (auto err = runtime::write_file_atomically(*output, bytes)) {

@@ -208,7 +208,7 @@ int run_explain(std::span<const std::string_view> argv, io& io) {
     wo.width = width;
     auto bytes = timeline::render_witness(w, wo);
     if (!bytes) {
-      io.err << "maherp explain: cannot draw the witness of '" << c->name << "': " << bytes.error
+      io.err << "maherp explain: cannot draw the witness of '" << c->name << "': " << bytes.error()
              << "\n";
       return exit_input_errors;
     }

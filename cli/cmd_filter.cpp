@@ -96,39 +96,26 @@ int run_filter(std::span<const std::string_view> argv, io& io) {
 
   const std::string& path = a.positional().front();
   auto loaded = runtime::load_tables_file(path);
-  if (!loaded.value) {
-    for (const auto& p : loaded.problems)
-      io.err << fmt::format("maherp: {}: {}\n", path, p.message());
-    return loaded.io_error ? exit_usage : exit_input_errors;
-  }
+  if (!loaded) return report_problems(io, path, loaded);
   const runtime::tables& t = *loaded.value;
   std::int64_t horizon = 0;
   {
-    std::string error;
-    auto h = runtime::parse_sample_duration(a.value("horizon").value_or("1s"), t.dt, error);
-    if (!h) throw usage_error{"--horizon: " + error};
+    auto h = runtime::parse_sample_duration(a.value("horizon").value_or("1s"), t.dt);
+    if (!h) throw usage_error{"--horizon: " + h.error()};
     horizon = *h;
   }
 
   auto ev = runtime::read_evidence_file(*evidence_path, t);
-  if (!ev.evidence) {
-    for (const auto& p : ev.problems)
-      io.err << "maherp: " << runtime::format_evidence_problem(*evidence_path, p) << "\n";
-    return ev.io_error ? exit_usage : exit_input_errors;
-  }
+  if (!ev) return report_problems(io, *evidence_path, ev);
   std::optional<runtime::track> truth;
   if (auto truth_path = a.value("truth")) {
     auto r = runtime::read_intervals_file(*truth_path);
-    if (!r.file) {
-      for (const auto& p : r.problems)
-        io.err << fmt::format("maherp: {}:{}: {}\n", *truth_path, p.location, p.reason);
-      return r.io_error ? exit_usage : exit_input_errors;
-    }
-    if (r.file->tracks.empty()) {
+    if (!r) return report_problems(io, *truth_path, r);
+    if (r->tracks.empty()) {
       io.err << fmt::format("maherp: {}: the truth has no track\n", *truth_path);
       return exit_input_errors;
     }
-    truth = r.file->tracks.front();
+    truth = r->tracks.front();
     truth->name = "truth";
   }
 
@@ -136,7 +123,7 @@ int run_filter(std::span<const std::string_view> argv, io& io) {
   run.filter = opts;
   run.horizon = horizon;
   run.smooth = a.has("smooth");
-  auto result = runtime::run_recognition(t, *ev.evidence, run);
+  auto result = runtime::run_recognition(t, *ev, run);
   if (truth) result.file.tracks.insert(result.file.tracks.begin(), *truth);
   auto problems = runtime::validate_intervals(result.file);
   if (!problems.empty()) {
@@ -149,7 +136,7 @@ int run_filter(std::span<const std::string_view> argv, io& io) {
     return exit_usage;
   }
   if (a.has("quiet")) return exit_ok;
-  const std::int64_t samples = ev.evidence->samples();
+  const std::int64_t samples = ev->samples();
   io.out << fmt::format("{}: {} samples filtered in {} mode\n", *evidence_path, samples,
                         runtime::filter_mode_name(result.mode));
   for (const auto& n : result.notes) io.out << "  note: " << n << "\n";

@@ -33,13 +33,13 @@ int run_fmt(std::span<const std::string_view> argv, io& io) {
   for (const auto& path : a.positional()) {
     auto file = runtime::read_file(path);
     if (!file) {
-      io.err << "maherp: " << file.error << "\n";
+      io.err << "maherp: " << file.error() << "\n";
       rc = exit_usage;
       continue;
     }
     grammar::source_manager sources;
     grammar::diagnostic_sink sink;
-    const auto& src = sources.add(path, std::move(*file.text));
+    const auto& src = sources.add(path, std::move(*file));
     auto tree = grammar::parse(src, sink);
     if (sink.has_errors() || !tree.root) {
       print_diagnostics(io, sources, sink, {});

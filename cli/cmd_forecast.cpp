@@ -56,7 +56,7 @@ std::string joined(const std::vector<std::string>& xs) {
 #ifdef MAHERP_HAVE_timeline
 // One panel per joint: the truth over the whole trajectory, then every forecast as a red run
 // (non-finite points separate the runs).
-rt::model_result<std::string> plot_forecasts(const rt::trajectory_forecasts& f, const std::vector<double>& traj,
+rt::result<std::string> plot_forecasts(const rt::trajectory_forecasts& f, const std::vector<double>& traj,
                                              const std::vector<std::string>& joints, double dt, const std::string& what,
                                              int width) {
   namespace tl = maherp::timeline;
@@ -94,11 +94,7 @@ rt::model_result<std::string> plot_forecasts(const rt::trajectory_forecasts& f, 
   tl::plot_options o;
   o.width = width;
   o.height = std::max(200, width * 2 / 5);
-  auto png = tl::render_line_plots(panels, o);
-  rt::model_result<std::string> r;
-  if (!png) r.error = png.error;
-  else r.value = *png.value;
-  return r;
+  return tl::render_line_plots(panels, o);
 }
 #endif
 
@@ -129,7 +125,7 @@ int run_forecast(std::span<const std::string_view> argv, io& io) {
 #endif
 
   auto file = rt::read_model_file(model_path);
-  if (!file) return fail(io, file.error);
+  if (!file) return fail(io, file.error());
   if (auto arch = rt::metadata_string(*file.value, "architecture")) {
     const auto* info = rt::find_architecture(*arch);
     if (info && info->kind == rt::model_kind::classifier)
@@ -139,7 +135,7 @@ int run_forecast(std::span<const std::string_view> argv, io& io) {
   }
   const std::string dataset_name = a.value("dataset").value_or(rt::metadata_string(*file.value, "dataset").value_or("D-0"));
   auto model = rt::make_forecaster(std::move(*file.value), model_path);
-  if (!model) return fail(io, model.error);
+  if (!model) return fail(io, model.error());
   rt::forecaster& f = **model.value;
   const auto& info = f.info();
   const int model_label = info.label_index(*label);
@@ -148,7 +144,7 @@ int run_forecast(std::span<const std::string_view> argv, io& io) {
     return fail(io, fmt::format("--steps {}: the model forecasts at most P = {} steps", steps, info.horizon));
 
   auto d = rt::load_dataset(*data, dataset_name);
-  if (!d) return fail(io, d.error);
+  if (!d) return fail(io, d.error());
   if (d.value->joints != info.channels)
     return fail(io, fmt::format("{}: the model reads channels {} but data set {} in {} has joints {}", model_path,
                                 joined(info.channels), dataset_name, *data, joined(d.value->joints)));
@@ -177,7 +173,7 @@ int run_forecast(std::span<const std::string_view> argv, io& io) {
 #ifdef MAHERP_HAVE_timeline
   if (png) {
     auto bytes = plot_forecasts(r, x, info.channels, d.value->dt, where, width);
-    if (!bytes) return fail(io, "--png: " + bytes.error);
+    if (!bytes) return fail(io, "--png: " + bytes.error());
     png_bytes = std::move(*bytes.value);
   }
 #endif

@@ -88,22 +88,12 @@ int run_render(std::span<const std::string_view> argv, io& io) {
   options.legend = !a.has("no-legend");
 
   const std::string& input = a.positional()[0];
-  runtime::intervals_read_result read = runtime::read_intervals_file(input);
-  if (read.io_error) {
-    io.err << "maherp render: " << read.problems.front().reason << "\n";
-    return exit_usage;
-  }
-  if (!read.file) {
-    for (const auto& p : read.problems) {
-      io.err << input << ":" << (p.location.empty() ? "" : p.location + ":")
-             << " error: " << p.reason << "\n";
-    }
-    return exit_input_errors;
-  }
+  const auto read = runtime::read_intervals_file(input);
+  if (!read) return report_problems(io, input, read);
 
-  auto png = timeline::render_timeline(*read.file, options);
+  auto png = timeline::render_timeline(*read, options);
   if (!png) {
-    io.err << "maherp render: " << input << ": " << png.error << "\n";
+    io.err << "maherp render: " << input << ": " << png.error() << "\n";
     return exit_input_errors;
   }
   if (auto err = runtime::write_file_atomically(*output, *png)) {

@@ -61,22 +61,16 @@ int run_sample(std::span<const std::string_view> argv, io& io) {
     throw usage_error{"--evidence-noise needs --evidence E.csv (where to write the evidence)"};
   runtime::evidence_noise noise;
   if (noise_text) {
-    std::string error;
-    auto n = runtime::parse_evidence_noise(*noise_text, error);
-    if (!n) throw usage_error{"--evidence-noise: " + error};
+    auto n = runtime::parse_evidence_noise(*noise_text);
+    if (!n) throw usage_error{"--evidence-noise: " + n.error()};
     noise = *n;
   }
   const std::uint64_t seed = *a.unsigned_integer("seed");
   const std::string& path = a.positional().front();
   auto loaded = runtime::load_tables_file(path);
-  if (!loaded.value) {
-    for (const auto& p : loaded.problems)
-      io.err << fmt::format("maherp: {}: {}\n", path, p.message());
-    return loaded.io_error ? exit_usage : exit_input_errors;
-  }
-  std::string error;
-  auto duration = runtime::parse_sample_duration(*duration_text, loaded.value->dt, error);
-  if (!duration) throw usage_error{"--duration: " + error};
+  if (!loaded) return report_problems(io, path, loaded);
+  auto duration = runtime::parse_sample_duration(*duration_text, loaded.value->dt);
+  if (!duration) throw usage_error{"--duration: " + duration.error()};
 
   runtime::sample_options opts;
   opts.seed = seed;

@@ -4,6 +4,9 @@
 #include <ostream>
 #include <span>
 #include <string_view>
+#include <vector>
+
+#include "maherp/runtime/result.hpp"
 
 namespace maherp::cli {
 
@@ -26,6 +29,16 @@ struct command {
   std::string_view summary;
   command_fn run;
 };
+
+// The one way the subcommands show what a reader found wrong: every problem on stderr as
+// "maherp: " + runtime::format_problem(path, p). Returns the exit status: exit_usage when the
+// input could not be read at all, exit_input_errors when it is malformed.
+int report_problems(io& io, std::string_view path, const std::vector<runtime::problem>& problems,
+                    bool io_error);
+template <class T>
+int report_problems(io& io, std::string_view path, const runtime::result<T>& r) {
+  return report_problems(io, path, r.problems, r.io_error);
+}
 
 }  // namespace maherp::cli
 

@@ -29,16 +29,22 @@ std::optional<compiler::front_end_result> load_task(io& io, const std::string& p
   // Spans are 32-bit byte offsets: read_file's 256 MiB limit keeps every offset in range.
   auto file = runtime::read_file(path);
   if (!file) {
-    io.err << "maherp: " << file.error << "\n";
+    io.err << "maherp: " << file.error() << "\n";
     return std::nullopt;
   }
-  const auto& src = sources.add(path, std::move(*file.text));
+  const auto& src = sources.add(path, std::move(*file));
   compiler::check_options opts;
   opts.task_dir = std::filesystem::path(path).parent_path();
   if (opts.task_dir.empty()) opts.task_dir = ".";
   opts.consistency = consistency;
   opts.budget = budget;
   return compiler::parse_and_check(src, sink, opts);
+}
+
+int report_problems(io& io, std::string_view path, const std::vector<runtime::problem>& problems,
+                    bool io_error) {
+  for (const auto& p : problems) io.err << "maherp: " << runtime::format_problem(path, p) << "\n";
+  return io_error ? exit_usage : exit_input_errors;
 }
 
 }  // namespace maherp::cli

@@ -13,6 +13,7 @@
 maherp_library(NAME support DIR ${CMAKE_CURRENT_SOURCE_DIR}/support
   INTERNAL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/support/internal
   SOURCES support/src/atomic_file.cpp support/src/read_file.cpp support/src/json_reader.cpp
+    support/src/result.cpp
   PRIVATE_DEPS nlohmann_json::nlohmann_json fmt::fmt)
 
 file(GLOB tables_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tables/src/*.cpp)
@@ -32,7 +33,7 @@ maherp_library(NAME predictors DIR ${CMAKE_CURRENT_SOURCE_DIR}/predictors
   PRIVATE_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen fmt::fmt)
 
 maherp_library(NAME png DIR ${CMAKE_CURRENT_SOURCE_DIR}/png SOURCES png/src/png.cpp
-  PRIVATE_DEPS PNG::PNG)
+  PUBLIC_DEPS maherp::support PRIVATE_DEPS PNG::PNG)
 
 if(MAHERP_BUILD_TIMELINE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/timeline/CMakeLists.txt)
   add_subdirectory(timeline)

@@ -17,18 +17,19 @@ int main(int argc, char** argv) {
   // load_tables_file reads the binary encoding (`maherp compile --format binary`) or JSON.
   auto loaded = rt::load_tables_file(argv[1]);
   if (!loaded.value) {
-    std::fprintf(stderr, "filter_online: %s: %s\n", argv[1], loaded.problem->message().c_str());
+    for (const auto& p : loaded.problems)
+      std::fprintf(stderr, "filter_online: %s\n", rt::format_problem(argv[1], p).c_str());
     return loaded.io_error ? 2 : 1;
   }
   const rt::tables& t = *loaded.value;
   // Here the evidence comes from a file; a classifier would implement rt::evidence_source.
   auto read = rt::read_evidence_file(argv[2], t);
-  if (!read.evidence) {
+  if (!read) {
     for (const auto& p : read.problems)
-      std::fprintf(stderr, "filter_online: %s\n", rt::format_evidence_problem(argv[2], p).c_str());
+      std::fprintf(stderr, "filter_online: %s\n", rt::format_problem(argv[2], p).c_str());
     return read.io_error ? 2 : 1;
   }
-  rt::evidence_table_source source(std::move(*read.evidence));
+  rt::evidence_table_source source(std::move(*read));
 
   rt::filter f(t);
   std::printf("task %s: %s mode\n", t.task.c_str(), rt::filter_mode_name(f.mode()).data());

@@ -17,14 +17,9 @@ std::string fspath(py::handle path) {
   return py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
 }
 
-intervals_file from_read(runtime::intervals_read_result r, const std::string& source) {
-  if (!r.file) {
-    if (r.io_error) raise_io_error(r.problems.empty() ? source : r.problems.front().reason);
-    std::vector<std::pair<std::string, std::string>> list;
-    for (const auto& p : r.problems) list.emplace_back(p.location, p.reason);
-    raise_format_error(source, list);
-  }
-  return std::move(*r.file);
+intervals_file from_read(runtime::result<intervals_file> r, const std::string& source) {
+  if (!r) raise_problems(source, r);
+  return std::move(*r.value);
 }
 
 const runtime::track& find_track(const intervals_file& f, const std::optional<std::string>& name) {
@@ -61,7 +56,7 @@ std::string render_png(const intervals_file& f, const timeline::render_options& 
     py::gil_scoped_release release;
     png = timeline::render_timeline(f, o);
   }
-  if (!png) throw py::value_error(png.error);
+  if (!png) throw py::value_error(png.error());
   return std::move(*png.value);
 }
 
@@ -106,7 +101,7 @@ void bind_intervals(py::module_& m) {
           "read",
           [](py::handle path) {
             const std::string p = fspath(path);
-            runtime::intervals_read_result r;
+            runtime::result<intervals_file> r;
             {
               py::gil_scoped_release release;
               r = runtime::read_intervals_file(p);

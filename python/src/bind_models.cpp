@@ -17,15 +17,15 @@ std::string fspath(py::handle path) {
 }
 
 template <class T>
-std::unique_ptr<T> loaded_or_raise(runtime::model_result<std::unique_ptr<T>> r, const std::string& path) {
+std::unique_ptr<T> loaded_or_raise(runtime::result<std::unique_ptr<T>> r, const std::string& path) {
   if (r) return std::move(*r.value);
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
     PyErr_SetString(PyExc_FileNotFoundError, fmt::format("{}: no such file", path).c_str());
     throw py::error_already_set();
   }
-  raise_with(exceptions().format_error, r.error,
-             {{"source", py::str(path)}, {"location", py::str("")}, {"reason", py::str(r.error)},
+  raise_with(exceptions().format_error, r.error(),
+             {{"source", py::str(path)}, {"location", py::str("")}, {"reason", py::str(r.error())},
               {"problems", py::list()}});
 }
 
@@ -172,7 +172,7 @@ void bind_models(py::module_& m) {
       "load_dataset",
       [](py::handle dir, const std::string& name) {
         const std::string d = fspath(dir);
-        runtime::dataset_result<runtime::dataset> r;
+        runtime::result<runtime::dataset> r;
         {
           py::gil_scoped_release release;
           r = runtime::load_dataset(d, name);
@@ -180,11 +180,11 @@ void bind_models(py::module_& m) {
         if (!r) {
           std::error_code ec;
           if (!std::filesystem::exists(std::filesystem::path(d) / "manifest.json", ec)) {
-            PyErr_SetString(PyExc_FileNotFoundError, r.error.c_str());
+            PyErr_SetString(PyExc_FileNotFoundError, r.error().c_str());
             throw py::error_already_set();
           }
-          raise_with(exceptions().format_error, r.error,
-                     {{"source", py::str(d)}, {"location", py::str("")}, {"reason", py::str(r.error)},
+          raise_with(exceptions().format_error, r.error(),
+                     {{"source", py::str(d)}, {"location", py::str("")}, {"reason", py::str(r.error())},
                       {"problems", py::list()}});
         }
         auto ds = std::make_shared<runtime::dataset>(std::move(*r.value));

@@ -16,18 +16,8 @@ namespace {
 
 using runtime::tables;
 
-[[noreturn]] void raise_tables_problems(const std::string& source, const runtime::tables_load_result& r) {
-  std::vector<std::pair<std::string, std::string>> list;
-  for (const auto& p : r.problems) list.emplace_back(p.location, p.reason);
-  if (list.empty() && r.problem) list.emplace_back(r.problem->location, r.problem->reason);
-  raise_format_error(source, list);
-}
-
-shared_tables from_result(runtime::tables_load_result r, const std::string& source) {
-  if (!r.value) {
-    if (r.io_error) raise_io_error(r.problems.empty() ? source + ": cannot be read" : r.problems.front().reason);
-    raise_tables_problems(source, r);
-  }
+shared_tables from_result(runtime::result<tables> r, const std::string& source) {
+  if (!r) raise_problems(source, r);
   return std::make_shared<tables>(std::move(*r.value));
 }
 
@@ -123,7 +113,7 @@ void bind_tables(py::module_& m) {
           "load",
           [](py::handle path) {
             const std::string p = py::str(py::module_::import("os").attr("fspath")(path));
-            runtime::tables_load_result r;
+            runtime::result<tables> r;
             {
               py::gil_scoped_release release;
               r = runtime::load_tables_file(p);
@@ -298,19 +288,13 @@ void bind_tables(py::module_& m) {
           "read_evidence",
           [](const tables& t, py::handle path) {
             const std::string p = py::str(py::module_::import("os").attr("fspath")(path));
-            runtime::evidence_read_result r;
+            runtime::result<runtime::evidence_table> r;
             {
               py::gil_scoped_release release;
               r = runtime::read_evidence_file(p, t);
             }
-            if (!r.evidence) {
-              if (r.io_error) raise_io_error(r.problems.empty() ? p : r.problems.front().reason);
-              std::vector<std::pair<std::string, std::string>> list;
-              for (const auto& q : r.problems)
-                list.emplace_back(q.line ? fmt::format("{}:{}", q.line, q.column) : "", q.reason);
-              raise_format_error(p, list);
-            }
-            return evidence_array(*r.evidence);
+            if (!r) raise_problems(p, r);
+            return evidence_array(*r);
           },
           py::arg("path"), "Reads an evidence file (maherp.evidence CSV) as an array [T, L].")
       .def(

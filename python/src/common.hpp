@@ -41,6 +41,16 @@ exception_types& exceptions();
 // An OSError (FileNotFoundError where it applies) for a file that could not be read.
 [[noreturn]] void raise_io_error(const std::string& message);
 
+// What a reader of the runtime found wrong, raised the one way: an OSError when the input could
+// not be read at all, else a FormatError whose problems are (location, reason) pairs, the
+// location a JSON pointer or "LINE:COLUMN" for a text file.
+[[noreturn]] void raise_problems(const std::string& source,
+                                 const std::vector<runtime::problem>& problems, bool io_error);
+template <class T>
+[[noreturn]] void raise_problems(const std::string& source, const runtime::result<T>& r) {
+  raise_problems(source, r.problems, r.io_error);
+}
+
 // "(T, 9)" from a shape with -1 standing for a named free dimension.
 std::string shape_text(const std::vector<py::ssize_t>& shape, const std::vector<std::string>& names);
 

@@ -36,6 +36,18 @@ void raise_format_error(const std::string& source,
               {"problems", all}});
 }
 
+void raise_problems(const std::string& source, const std::vector<runtime::problem>& problems,
+                    bool io_error) {
+  if (io_error) raise_io_error(problems.empty() ? source : problems.front().reason);
+  std::vector<std::pair<std::string, std::string>> list;
+  for (const auto& p : problems) {
+    std::string where = p.location;
+    if (where.empty() && p.line > 0) where = fmt::format("{}:{}", p.line, p.column);
+    list.emplace_back(std::move(where), p.reason);
+  }
+  raise_format_error(source, list);
+}
+
 void raise_io_error(const std::string& message) {
   // The runtime's readers say "cannot open FILE: No such file or directory" and the like.
   PyObject* type = message.find("No such file") != std::string::npos ? PyExc_FileNotFoundError

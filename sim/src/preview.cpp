@@ -143,8 +143,8 @@ std::optional<std::string> render_preview(const arm_model& arm, const reach_solu
        cv::Point(16, top + panel_h - 14), 0.5, cv::Scalar(90, 90, 90));
   const auto png =
       runtime::encode_png(img.data, img.cols, img.rows, img.step[0], runtime::pixel_format::bgr);
-  if (!png.ok()) return "cannot encode the preview as PNG: " + png.error;
-  return runtime::write_file_atomically(out, png.bytes);
+  if (!png.ok()) return "cannot encode the preview as PNG: " + png.error();
+  return runtime::write_file_atomically(out, *png);
 }
 
 }  // namespace maherp::sim

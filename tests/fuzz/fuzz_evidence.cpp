@@ -39,18 +39,18 @@ const rt::tables fuzz_tables = make_tables();
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view input(reinterpret_cast<const char*>(data), size);
   auto r = rt::parse_evidence(input, fuzz_tables);
-  if (r.evidence.has_value() == !r.problems.empty()) __builtin_trap();
+  if (r.value.has_value() == !r.problems.empty()) __builtin_trap();
   for (const auto& p : r.problems) {
     if (p.reason.empty() || p.line < 0 || p.column < 0) __builtin_trap();
     if (p.line > 0 && static_cast<std::size_t>(p.line) > size + 2) __builtin_trap();
   }
   if (r.problems.size() > rt::evidence_max_problems) __builtin_trap();
-  if (!r.evidence) return 0;
-  const std::string text = rt::write_evidence(fuzz_tables, *r.evidence);
+  if (!r.value) return 0;
+  const std::string text = rt::write_evidence(fuzz_tables, *r.value);
   auto back = rt::parse_evidence(text, fuzz_tables);
-  if (!back.evidence) __builtin_trap();
+  if (!back.value) __builtin_trap();
   // Bitwise equality except that -0 and 0 compare equal: the writer keeps the sign anyway.
-  if (!(*back.evidence == *r.evidence)) __builtin_trap();
-  if (rt::write_evidence(fuzz_tables, *back.evidence) != text) __builtin_trap();
+  if (!(*back.value == *r.value)) __builtin_trap();
+  if (rt::write_evidence(fuzz_tables, *back.value) != text) __builtin_trap();
   return 0;
 }

@@ -14,7 +14,7 @@ namespace rt = maherp::runtime;
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::string_view bytes(reinterpret_cast<const char*>(data), size);
   auto r = rt::decode_model_file(bytes, "fuzz");
-  if (r.value.has_value() == !r.error.empty()) __builtin_trap();
+  if (r.value.has_value() == !r.error().empty()) __builtin_trap();
   if (!r) return 0;
   auto again = rt::decode_model_file(rt::encode_model_file(*r.value), "again");
   if (!again || again.value->metadata != r.value->metadata || again.value->tensors.size() != r.value->tensors.size())
@@ -28,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::vector<float> h(std::size_t(info.window) * C, 0.25f), out(std::size_t(info.horizon) * C);
       if ((*f.value)->forecast(h, 0, out)) __builtin_trap();
     }
-  } else if (f.error.empty()) {
+  } else if (f.error().empty()) {
     __builtin_trap();
   }
   if (auto c = rt::make_classifier(*r.value, "fuzz")) {

@@ -18,7 +18,7 @@ namespace {
 void check(std::string_view bytes) {
   auto r = rt::load_tables_binary(bytes);
   // Exactly one of value and problem.
-  if (r.value.has_value() == r.problem.has_value()) __builtin_trap();
+  if (r.value.has_value() == !r.problems.empty()) __builtin_trap();
   if (!r.value) return;
   if (rt::write_tables_binary(*r.value) != bytes) __builtin_trap();
   auto json = rt::load_tables(rt::write_tables(*r.value));

@@ -11,7 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::string_view text(reinterpret_cast<const char*>(data), size);
   auto r = maherp::runtime::load_tables(text);
   // Exactly one of value and problem.
-  if (r.value.has_value() == r.problem.has_value()) __builtin_trap();
+  if (r.value.has_value() == !r.problems.empty()) __builtin_trap();
   if (r.value) {
     auto again = maherp::runtime::load_tables(maherp::runtime::write_tables(*r.value));
     if (!again.value || !(*again.value == *r.value)) __builtin_trap();

@@ -38,7 +38,7 @@ std::string fmt_duration(double s) {
 std::optional<std::string> training_checksum(const train_options& o, const std::vector<std::string>& labels,
                                              std::string& out) {
   auto man = runtime::read_dataset_manifest(o.data);
-  if (!man) return man.error;
+  if (!man) return man.error();
   const runtime::dataset_definition* def = nullptr;
   for (const auto& d : man.value->datasets)
     if (d.name == o.dataset) def = &d;
@@ -160,7 +160,7 @@ std::optional<std::string> check_init(const model_file& init, const model_file& 
       return path + ": the --init model has " + key + " " + (have ? *have : std::string("(none)")) + " where this training has " +
              (want ? *want : std::string("(none)")) + " (it needs the same architecture, sizes, W, P, channels, labels, target and difference scaling)";
   }
-  if (auto f = runtime::make_forecaster(init, path); !f) return f.error;  // every tensor's shape and value
+  if (auto f = runtime::make_forecaster(init, path); !f) return f.error();  // every tensor's shape and value
   return std::nullopt;
 }
 
@@ -208,7 +208,7 @@ std::optional<std::string> set_residual_covariance(model_file& m, const detail::
     for (std::size_t j = 0; j < C; ++j) cov[l * C * C + j * C + j] = 1.0f;
   m.put("residual_covariance", {std::int64_t(L), std::int64_t(C), std::int64_t(C)}, cov);
   auto f = runtime::make_forecaster(m, o.output.string());
-  if (!f) return f.error;
+  if (!f) return f.error();
   std::vector<double> sum(L * C * C, 0.0), mean(L * C, 0.0);
   std::vector<std::size_t> n(L, 0);
   std::vector<float> out(C);
@@ -362,7 +362,7 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
   if (is_baseline && o.baseline != runtime::dct_ridge_name && o.baseline != runtime::constant_velocity_name)
     return "unknown baseline '" + o.baseline + "' (dct_ridge or constant_velocity)";
   auto d = runtime::load_dataset(o.data, o.dataset);
-  if (!d) return d.error;
+  if (!d) return d.error();
   std::vector<std::string> labels = o.labels;
   if (labels.empty())
     for (const auto& l : d.value->labels) labels.push_back(l.name);
@@ -402,7 +402,7 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
   if (!o.init.empty()) {
     if (!is_forecaster) return o.init.string() + ": --init is for forecasters only";
     auto r = runtime::read_model_file(o.init);
-    if (!r) return r.error;
+    if (!r) return r.error();
     init = std::move(*r.value);
     // Checked here because the normalisation is taken from it before the rest is compared.
     for (const char* key : {"normalisation_mean", "normalisation_std", "normalisation_delta_std"})
@@ -451,7 +451,7 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
     ridge << o.ridge;
     m.metadata["ridge"] = ridge.str();
   }
-  if (auto e = runtime::expected_tensors(m, o.output.string()); !e) return e.error;
+  if (auto e = runtime::expected_tensors(m, o.output.string()); !e) return e.error();
   if (init) {
     if (auto e = check_init(*init, m, o.init.string())) return e;
     // The file's bytes identify the starting point; its command says how it was trained.
@@ -510,9 +510,9 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
   }
   // The file must load as what it claims before it is written.
   if (is_classifier) {
-    if (auto c = runtime::make_classifier(m, o.output.string()); !c) return c.error;
+    if (auto c = runtime::make_classifier(m, o.output.string()); !c) return c.error();
   } else if (auto f = runtime::make_forecaster(m, o.output.string()); !f) {
-    return f.error;
+    return f.error();
   }
   if (interrupted && *interrupted) return "interrupted: nothing written";
   if (auto e = runtime::write_model_file(o.output, m)) return e;

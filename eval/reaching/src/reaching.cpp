@@ -198,15 +198,15 @@ std::optional<std::string> check_model(const fs::path& file, runtime::model_kind
     return fmt::format("{}: missing: the evaluation needs this model (docs/evaluation.md)",
                        file.string());
   auto m = runtime::read_model_file(file);
-  if (!m) return m.error;
+  if (!m) return m.error();
   if (check_data)
     if (auto e = check_trained_on(*m.value, file, man, set, data)) return e;
   if (kind == runtime::model_kind::forecaster) {
     auto f = runtime::make_forecaster(std::move(*m.value), file.string());
-    if (!f) return f.error;
+    if (!f) return f.error();
   } else {
     auto c = runtime::make_classifier(std::move(*m.value), file.string());
-    if (!c) return c.error;
+    if (!c) return c.error();
   }
   return std::nullopt;
 }
@@ -219,7 +219,7 @@ std::optional<std::string> load_models(const reaching_eval_options& o, const std
   if (forecasters) {
     for (const auto& k : needed_forecasters(o)) {
       auto f = runtime::load_forecaster(model_path(o.models, k.stem, set));
-      if (!f) return f.error;
+      if (!f) return f.error();
       out.forecasters[k.stem] = std::move(*f.value);
     }
   }
@@ -227,10 +227,10 @@ std::optional<std::string> load_models(const reaching_eval_options& o, const std
     for (const auto& g : classifier_groups()) {
       const fs::path file = model_path(o.models, "classifier-" + g.name, set);
       auto m = runtime::read_model_file(file);
-      if (!m) return m.error;
+      if (!m) return m.error();
       auto data_labels = runtime::metadata_string_list(*m.value, "data_labels");
       auto c = runtime::make_classifier(std::move(*m.value), file.string());
-      if (!c) return c.error;
+      if (!c) return c.error();
       std::vector<int> classes;
       for (std::size_t i = 0; i < g.labels.size(); ++i) {
         int k = -1;
@@ -261,7 +261,7 @@ using namespace detail;
 
 std::optional<std::string> check_reaching_inputs(const reaching_eval_options& o) {
   auto man = runtime::read_dataset_manifest(o.data);
-  if (!man) return man.error;
+  if (!man) return man.error();
   const auto sets = datasets_of(o, *man.value);
   if (sets.empty())
     return fmt::format("{}: the data has neither D-0 nor D-0-10-30; name one with --dataset",
@@ -322,7 +322,7 @@ std::optional<std::string> check_reaching_inputs(const reaching_eval_options& o)
   }
   if (!o.generalisation.empty()) {
     auto g = runtime::read_dataset_manifest(o.generalisation);
-    if (!g) return g.error;
+    if (!g) return g.error();
     std::size_t gt = 0;
     for (const auto& t : g.value->test) gt += t.size();
     if (gt == 0) return fmt::format("{}: the data has no test split", o.generalisation.string());
@@ -358,7 +358,7 @@ void detail::configuration_plot(const reaching_eval_options& o, const std::strin
     }
     p.lines = {motion, predicted};
     auto png = timeline::render_line_plot(p);
-    if (!png) throw std::runtime_error("figure " + name + ": " + png.error);
+    if (!png) throw std::runtime_error("figure " + name + ": " + png.error());
     write_output(o, fmt::format("{}-q1q{}.png", name, j + 1), *png);
   }
 }
@@ -394,10 +394,10 @@ std::optional<std::string> run_reaching_eval(const reaching_eval_options& o) {
     }
     if (o.forecast || o.classify) {
       auto clean = runtime::load_dataset(o.data, "D-0");
-      if (!clean) return clean.error;
+      if (!clean) return clean.error();
       for (const auto& set : sets) {
         auto data = runtime::load_dataset(o.data, set);
-        if (!data) return data.error;
+        if (!data) return data.error();
         if (o.forecast)
           report["forecast"][set] = forecast_dataset(o, *data.value, *clean.value, models.at(set), "");
         if (o.classify)
@@ -405,7 +405,7 @@ std::optional<std::string> run_reaching_eval(const reaching_eval_options& o) {
       }
       if (!o.generalisation.empty()) {
         auto g = runtime::load_dataset(o.generalisation, "D-0");
-        if (!g) return g.error;
+        if (!g) return g.error();
         auto& m = models.begin()->second;
         json gen;
         gen["data"] = o.generalisation.filename().string();

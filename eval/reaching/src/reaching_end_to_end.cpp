@@ -334,7 +334,7 @@ void timeline_figure(const reaching_eval_options& o, const std::vector<reach>& c
   ro.title = fmt::format("{} consecutive reaches at {} % noise: truth, MA-HERP filter, majority vote",
                          r.size(), noise);
   auto png = timeline::render_timeline(f, ro);
-  if (!png) throw std::runtime_error("timeline figure: " + png.error);
+  if (!png) throw std::runtime_error("timeline figure: " + png.error());
   write_output(o, fmt::format("end-to-end-timeline-noise{}.png", noise), *png);
 }
 

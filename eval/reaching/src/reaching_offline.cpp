@@ -189,7 +189,7 @@ void confusion_figure(const reaching_eval_options& o, const std::string& name,
   for (const auto& row : j["confusion"])
     for (const auto& c : row) cm.counts.push_back(c.get<std::int64_t>());
   auto png = timeline::render_confusion_matrix(cm);
-  if (!png) throw std::runtime_error("figure " + name + ": " + png.error);
+  if (!png) throw std::runtime_error("figure " + name + ": " + png.error());
   write_output(o, name, *png);
 }
 
@@ -343,7 +343,7 @@ json classify_dataset(const reaching_eval_options& o, const runtime::dataset& da
     curve.lines.push_back(s);
   }
   auto png = timeline::render_line_plot(curve);
-  if (!png) throw std::runtime_error("prefix figure: " + png.error);
+  if (!png) throw std::runtime_error("prefix figure: " + png.error());
   write_output(o, fmt::format("{}prefix-accuracy-{}.png", prefix, data.name), *png);
   return out;
 }

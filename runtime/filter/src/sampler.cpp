@@ -459,8 +459,8 @@ intervals_file to_intervals_file(const tables& t, const sample_result& r, std::s
   return f;
 }
 
-std::optional<std::int64_t> parse_sample_duration(std::string_view text, double dt,
-                                                  std::string& error) {
+result<std::int64_t> parse_sample_duration(std::string_view text, double dt) {
+  auto fail = [](std::string reason) { return result<std::int64_t>::fail(std::move(reason)); };
   std::size_t k = 0;
   while (k < text.size() && ((text[k] >= '0' && text[k] <= '9') || text[k] == '.' ||
                              text[k] == 'e' || text[k] == 'E' ||
@@ -475,13 +475,11 @@ std::optional<std::int64_t> parse_sample_duration(std::string_view text, double 
   auto [ptr, ec] = std::from_chars(number.data(), number.data() + number.size(), value);
   if (number.empty() || ec != std::errc() || ptr != number.data() + number.size() ||
       !std::isfinite(value)) {
-    error = fmt::format(
-        "'{}' is not a duration; write a number with a unit, e.g. 30s, 500ms or 100samples", text);
-    return std::nullopt;
+    return fail(fmt::format(
+        "'{}' is not a duration; write a number with a unit, e.g. 30s, 500ms or 100samples", text));
   }
   if (!(dt > 0)) {
-    error = "the tables have no valid dt";
-    return std::nullopt;
+    return fail("the tables have no valid dt");
   }
   double samples = 0;
   if (unit == "s")
@@ -490,28 +488,24 @@ std::optional<std::int64_t> parse_sample_duration(std::string_view text, double 
     samples = value * 1e-3 / dt;
   else if (unit == "samples") {
     if (value != std::floor(value)) {
-      error = fmt::format("'{}' is not a whole number of samples", text);
-      return std::nullopt;
+      return fail(fmt::format("'{}' is not a whole number of samples", text));
     }
     samples = value;
   } else {
-    error = unit.empty()
+    return fail(unit.empty()
                 ? fmt::format("the duration '{}' needs a unit: s, ms or samples (e.g. {}s)", text,
                               number)
-                : fmt::format("unknown unit '{}' in '{}'; use s, ms or samples", unit, text);
-    return std::nullopt;
+                : fmt::format("unknown unit '{}' in '{}'; use s, ms or samples", unit, text));
   }
   const double rounded = std::round(samples);
   if (!(rounded >= 1)) {
-    error = fmt::format("the duration '{}' is shorter than one sample (dt = {} s)", text, dt);
-    return std::nullopt;
+    return fail(fmt::format("the duration '{}' is shorter than one sample (dt = {} s)", text, dt));
   }
   if (rounded > static_cast<double>(max_sample_duration)) {
-    error = fmt::format("the duration '{}' is {} samples; at most {} are supported", text, rounded,
-                        max_sample_duration);
-    return std::nullopt;
+    return fail(fmt::format("the duration '{}' is {} samples; at most {} are supported", text, rounded,
+                        max_sample_duration));
   }
-  return static_cast<std::int64_t>(rounded);
+  return result<std::int64_t>::ok(static_cast<std::int64_t>(rounded));
 }
 
 }  // namespace maherp::runtime

@@ -68,36 +68,33 @@ bool encode(std::string* out, error_state* error, const std::uint8_t* pixels, pn
 
 }  // namespace
 
-png_encoded encode_png(const std::uint8_t* pixels, int width, int height, std::size_t row_bytes,
-                       pixel_format format) {
-  png_encoded out;
+result<std::string> encode_png(const std::uint8_t* pixels, int width, int height,
+                               std::size_t row_bytes, pixel_format format) {
+  using encoded = result<std::string>;
   const int channels = format == pixel_format::gray ? 1 : format == pixel_format::bgr ? 3 : 4;
   if (width < 1 || height < 1) {
-    out.error = "PNG encoding: the image is empty";
-    return out;
+    return encoded::fail("PNG encoding: the image is empty");
   }
   if (pixels == nullptr || row_bytes < static_cast<std::size_t>(width) * channels) {
-    out.error = "PNG encoding: bad row layout";
-    return out;
+    return encoded::fail("PNG encoding: bad row layout");
   }
   const int colour_type = format == pixel_format::gray  ? PNG_COLOR_TYPE_GRAY
                           : format == pixel_format::bgr ? PNG_COLOR_TYPE_RGB
                                                         : PNG_COLOR_TYPE_RGBA;
   error_state error{};
+  std::string bytes;
   try {
-    out.bytes.reserve(static_cast<std::size_t>(height) * row_bytes / 8 + 1024);
+    bytes.reserve(static_cast<std::size_t>(height) * row_bytes / 8 + 1024);
   } catch (const std::bad_alloc&) {
-    out.error = "PNG encoding: out of memory";
-    return out;
+    return encoded::fail("PNG encoding: out of memory");
   }
-  if (!encode(&out.bytes, &error, pixels, static_cast<png_uint_32>(width),
+  if (!encode(&bytes, &error, pixels, static_cast<png_uint_32>(width),
               static_cast<png_uint_32>(height), row_bytes, colour_type,
               format != pixel_format::gray)) {
-    out.bytes.clear();
-    out.error = std::string("PNG encoding: ") +
-                (error.message[0] != '\0' ? error.message : "libpng could not start");
+    return encoded::fail(std::string("PNG encoding: ") +
+                         (error.message[0] != '\0' ? error.message : "libpng could not start"));
   }
-  return out;
+  return encoded::ok(std::move(bytes));
 }
 
 }  // namespace maherp::runtime

@@ -70,7 +70,7 @@ std::vector<std::string> leading_keys(std::string_view at, std::size_t n) {
 
 // One line of the loader's message: the file, what the problem is in (a tensor, a metadata key or
 // the header), its JSON pointer in the header, and the reason.
-std::string problem_line(std::string_view source, const detail::json_problem& p) {
+std::string problem_line(std::string_view source, const problem& p) {
   if (p.location.empty()) return fmt::format("{}: header: {}", source, p.reason);
   auto keys = leading_keys(p.location, 2);
   if (keys.empty()) return fmt::format("{}: header at {}: {}", source, p.location, p.reason);
@@ -195,10 +195,8 @@ std::string header_json(const model_file& m, const std::vector<std::uint64_t>& o
 }
 
 template <class T>
-model_result<T> fail(std::string_view source, const std::string& why) {
-  model_result<T> r;
-  r.error = std::string(source) + ": " + why;
-  return r;
+result<T> fail(std::string_view source, const std::string& why) {
+  return result<T>::fail(std::string(source) + ": " + why);
 }
 
 }  // namespace
@@ -239,7 +237,7 @@ std::string encode_model_file(const model_file& m) {
   return out;
 }
 
-model_result<model_file> decode_model_file(std::string_view bytes, std::string_view source) {
+result<model_file> decode_model_file(std::string_view bytes, std::string_view source) {
   if (bytes.size() < 8) return fail<model_file>(source, "shorter than the 8-byte header length");
   std::uint64_t n = 0;
   for (int i = 0; i < 8; ++i) n |= std::uint64_t(static_cast<unsigned char>(bytes[i])) << (8 * i);
@@ -253,12 +251,9 @@ model_result<model_file> decode_model_file(std::string_view bytes, std::string_v
   parse_header(bytes.substr(8, n), data.size(), ph, sink);
   if (!sink.empty()) {
     // One line per problem, each naming the file and where in the header it is.
-    model_result<model_file> r;
-    for (const auto& p : sink.problems()) {
-      if (!r.error.empty()) r.error += '\n';
-      r.error += problem_line(source, p);
-    }
-    return r;
+    std::vector<problem> lines;
+    for (const auto& p : sink.problems()) lines.push_back(problem{{}, problem_line(source, p)});
+    return result<model_file>::fail(std::move(lines));
   }
   model_file m;
   m.metadata = std::move(ph.metadata);
@@ -270,12 +265,10 @@ model_result<model_file> decode_model_file(std::string_view bytes, std::string_v
         return fail<model_file>(source, "tensor '" + e.name + "': value " + std::to_string(i) + " is not finite");
     m.tensors.push_back(std::move(t));
   }
-  model_result<model_file> r;
-  r.value = std::move(m);
-  return r;
+  return result<model_file>::ok(std::move(m));
 }
 
-model_result<model_file> read_model_file(const std::filesystem::path& path) {
+result<model_file> read_model_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return fail<model_file>(path.string(), "cannot open the model file");
   std::ostringstream ss;

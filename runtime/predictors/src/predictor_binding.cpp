@@ -38,32 +38,30 @@ std::optional<std::string> check(const tables& t, const predictor_table& p, cons
 }
 
 template <class T>
-model_result<T> failed(std::string e) {
-  model_result<T> r;
-  r.error = std::move(e);
-  return r;
+result<T> failed(std::string e) {
+  return result<T>::fail(std::move(e));
 }
 
 }  // namespace
 
-model_result<bound_predictors> load_bound_predictors(const tables& t) {
+result<bound_predictors> load_bound_predictors(const tables& t) {
   bound_predictors out;
   for (const auto& p : t.predictors) {
     if (p.kind == predictor_kind::motion) {
       auto f = load_forecaster(p.path);
-      if (!f) return failed<bound_predictors>(f.error);
+      if (!f) return result<bound_predictors>::fail(f);
       bound_forecaster b{p.path, std::move(*f.value), {}};
       if (auto e = check(t, p, b.model->info(), b.bindings)) return failed<bound_predictors>(*e);
       out.forecasters.push_back(std::move(b));
     } else {
       auto c = load_classifier(p.path);
-      if (!c) return failed<bound_predictors>(c.error);
+      if (!c) return result<bound_predictors>::fail(c);
       bound_classifier b{p.path, std::move(*c.value), {}};
       if (auto e = check(t, p, b.model->info(), b.bindings)) return failed<bound_predictors>(*e);
       out.classifiers.push_back(std::move(b));
     }
   }
-  model_result<bound_predictors> r;
+  result<bound_predictors> r;
   r.value = std::move(out);
   return r;
 }

@@ -693,10 +693,8 @@ class dct_ridge final : public forecaster {
 };
 
 template <class T>
-model_result<T> failed(std::string e) {
-  model_result<T> r;
-  r.error = std::move(e);
-  return r;
+result<T> failed(std::string e) {
+  return result<T>::fail(std::move(e));
 }
 
 }  // namespace
@@ -720,22 +718,22 @@ const architecture_info* find_architecture(std::string_view name) {
   return nullptr;
 }
 
-model_result<tensor_list> expected_tensors(const model_file& m, std::string_view source) {
+result<tensor_list> expected_tensors(const model_file& m, std::string_view source) {
   common_meta c;
   if (auto e = parse_meta(m, source, c)) return failed<tensor_list>(*e);
-  model_result<tensor_list> r;
+  result<tensor_list> r;
   r.value = tensors_for(c);
   return r;
 }
 
-model_result<std::unique_ptr<forecaster>> make_forecaster(model_file m, std::string_view source) {
+result<std::unique_ptr<forecaster>> make_forecaster(model_file m, std::string_view source) {
   using R = std::unique_ptr<forecaster>;
   common_meta c;
   if (auto e = parse_meta(m, source, c)) return failed<R>(*e);
   if (c.info.kind != model_kind::forecaster)
     return failed<R>(std::string(source) + ": architecture " + c.info.architecture + " is a classifier, not a forecaster");
   if (auto e = check_tensors(m, c, source)) return failed<R>(*e);
-  model_result<R> r;
+  result<R> r;
   if (c.info.architecture == transformer_forecaster_name) {
     auto p = std::make_unique<transformer_forecaster>(std::move(m), c);
     p->set_covariance();
@@ -748,27 +746,27 @@ model_result<std::unique_ptr<forecaster>> make_forecaster(model_file m, std::str
   return r;
 }
 
-model_result<std::unique_ptr<classifier>> make_classifier(model_file m, std::string_view source) {
+result<std::unique_ptr<classifier>> make_classifier(model_file m, std::string_view source) {
   using R = std::unique_ptr<classifier>;
   common_meta c;
   if (auto e = parse_meta(m, source, c)) return failed<R>(*e);
   if (c.info.kind != model_kind::classifier)
     return failed<R>(std::string(source) + ": architecture " + c.info.architecture + " is a forecaster, not a classifier");
   if (auto e = check_tensors(m, c, source)) return failed<R>(*e);
-  model_result<R> r;
+  result<R> r;
   r.value = std::make_unique<transformer_classifier>(std::move(m), c);
   return r;
 }
 
-model_result<std::unique_ptr<forecaster>> load_forecaster(const std::filesystem::path& path) {
+result<std::unique_ptr<forecaster>> load_forecaster(const std::filesystem::path& path) {
   auto f = read_model_file(path);
-  if (!f) return failed<std::unique_ptr<forecaster>>(f.error);
+  if (!f) return result<std::unique_ptr<forecaster>>::fail(f);
   return make_forecaster(std::move(*f.value), path.string());
 }
 
-model_result<std::unique_ptr<classifier>> load_classifier(const std::filesystem::path& path) {
+result<std::unique_ptr<classifier>> load_classifier(const std::filesystem::path& path) {
   auto f = read_model_file(path);
-  if (!f) return failed<std::unique_ptr<classifier>>(f.error);
+  if (!f) return result<std::unique_ptr<classifier>>::fail(f);
   return make_classifier(std::move(*f.value), path.string());
 }
 

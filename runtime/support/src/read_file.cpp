@@ -10,25 +10,27 @@
 
 namespace maherp::runtime {
 
-read_file_result read_file(const std::filesystem::path& path, std::size_t max_bytes) {
-  read_file_result r;
+result<std::string> read_file(const std::filesystem::path& path, std::size_t max_bytes) {
+  result<std::string> r;
+  r.io_error = true;  // until the bytes are read
+  auto fail = [&](std::string reason) {
+    r.problems.push_back(problem{{}, std::move(reason)});
+    return r;
+  };
   const std::string name = path.string();
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    r.error = fmt::format("'{}' is a directory, not a file", name);
-    return r;
+    return fail(fmt::format("'{}' is a directory, not a file", name));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    r.error = fmt::format("cannot read '{}': {}", name, std::strerror(errno));
-    return r;
+    return fail(fmt::format("cannot read '{}': {}", name, std::strerror(errno)));
   }
   // A regular file's size is known before reading; a pipe's is not (then the check runs after).
   const auto size = std::filesystem::file_size(path, ec);
   auto too_large = [&](std::uintmax_t bytes) {
-    r.error = fmt::format("'{}' is too large ({} MiB; the limit is {} MiB)", name, bytes >> 20,
-                          max_bytes >> 20);
-    return r;
+    return fail(fmt::format("'{}' is too large ({} MiB; the limit is {} MiB)", name, bytes >> 20,
+                            max_bytes >> 20));
   };
   if (!ec && size > max_bytes) return too_large(size);
   if (!ec && std::filesystem::is_regular_file(path, ec) && !ec) {
@@ -37,8 +39,7 @@ read_file_result read_file(const std::filesystem::path& path, std::size_t max_by
     std::string text(static_cast<std::size_t>(size), '\0');
     in.read(text.data(), static_cast<std::streamsize>(size));
     if (in.bad()) {
-      r.error = fmt::format("cannot read '{}': {}", name, std::strerror(errno));
-      return r;
+      return fail(fmt::format("cannot read '{}': {}", name, std::strerror(errno)));
     }
     text.resize(static_cast<std::size_t>(in.gcount()));
     if (in) {
@@ -47,19 +48,16 @@ read_file_result read_file(const std::filesystem::path& path, std::size_t max_by
       text += std::move(rest).str();
     }
     if (text.size() > max_bytes) return too_large(text.size());
-    r.text = std::move(text);
-    return r;
+    return result<std::string>::ok(std::move(text));
   }
   std::ostringstream buffer;
   buffer << in.rdbuf();
   if (in.bad()) {
-    r.error = fmt::format("cannot read '{}': {}", name, std::strerror(errno));
-    return r;
+    return fail(fmt::format("cannot read '{}': {}", name, std::strerror(errno)));
   }
   std::string text = std::move(buffer).str();
   if (text.size() > max_bytes) return too_large(text.size());
-  r.text = std::move(text);
-  return r;
+  return result<std::string>::ok(std::move(text));
 }
 
 }  // namespace maherp::runtime

@@ -108,31 +108,28 @@ class problem_sink {
   void add(int line, int column, std::string reason) {
     if (full_) return;
     if (problems_.size() + 1 >= evidence_max_problems) {
-      problems_.push_back({line, column, "too many problems; stopping here"});
+      problems_.push_back({{}, "too many problems; stopping here", line, column});
       full_ = true;
       return;
     }
-    problems_.push_back({line, column, std::move(reason)});
+    problems_.push_back({{}, std::move(reason), line, column});
   }
   bool full() const { return full_; }
   bool empty() const { return problems_.empty(); }
-  std::vector<evidence_problem> take() { return std::move(problems_); }
+  std::vector<problem> take() { return std::move(problems_); }
 
  private:
-  std::vector<evidence_problem> problems_;
+  std::vector<problem> problems_;
   bool full_ = false;
 };
 
 }  // namespace
 
-evidence_read_result parse_evidence(std::string_view csv, const tables& t) {
-  evidence_read_result result;
+result<evidence_table> parse_evidence(std::string_view csv, const tables& t) {
   problem_sink sink;
   if (csv.starts_with("\xEF\xBB\xBF")) csv.remove_prefix(3);
-  if (csv.empty()) {
-    result.problems.push_back({0, 0, "the file is empty; expected the header t,<level-0 labels>"});
-    return result;
-  }
+  if (csv.empty())
+    return result<evidence_table>::fail("the file is empty; expected the header t,<level-0 labels>");
   // Lines, each without its "\n" or "\r\n"; a final newline ends the last line.
   std::vector<std::string_view> lines;
   for (std::size_t begin = 0; begin < csv.size();) {
@@ -257,26 +254,14 @@ evidence_read_result parse_evidence(std::string_view csv, const tables& t) {
     }
     if (sink.empty()) e.values.insert(e.values.end(), row.begin(), row.end());
   }
-  result.problems = sink.take();
-  if (result.problems.empty()) result.evidence = std::move(e);
-  return result;
+  if (!sink.empty()) return result<evidence_table>::fail(sink.take());
+  return result<evidence_table>::ok(std::move(e));
 }
 
-evidence_read_result read_evidence_file(const std::filesystem::path& path, const tables& t) {
+result<evidence_table> read_evidence_file(const std::filesystem::path& path, const tables& t) {
   auto text = read_file(path);
-  if (!text) {
-    evidence_read_result r;
-    r.io_error = true;
-    r.problems.push_back({0, 0, text.error});
-    return r;
-  }
-  return parse_evidence(*text.text, t);
-}
-
-std::string format_evidence_problem(std::string_view path, const evidence_problem& p) {
-  if (p.line == 0) return fmt::format("{}: {}", path, p.reason);
-  if (p.column == 0) return fmt::format("{}:{}: {}", path, p.line, p.reason);
-  return fmt::format("{}:{}:{}: {}", path, p.line, p.column, p.reason);
+  if (!text) return result<evidence_table>::fail(text);
+  return parse_evidence(*text, t);
 }
 
 std::string write_evidence(const tables& t, const evidence_table& e) {
@@ -308,31 +293,29 @@ bool evidence_table_source::evidence_at(std::int64_t t, std::span<double> out) {
   return true;
 }
 
-std::optional<evidence_noise> parse_evidence_noise(std::string_view spec, std::string& error) {
+result<evidence_noise> parse_evidence_noise(std::string_view spec) {
+  auto fail = [](std::string reason) { return result<evidence_noise>::fail(std::move(reason)); };
   evidence_noise n;
   std::set<std::string_view> given;
   for (const auto& f : split(spec)) {
     const auto eq = f.text.find('=');
     const std::string_view key = f.text.substr(0, eq);
     if (eq == std::string_view::npos || (key != "margin" && key != "sd")) {
-      error = fmt::format("'{}' is not margin=M or sd=S (e.g. margin=2,sd=1)", shown(f.text));
-      return std::nullopt;
+      return fail(fmt::format("'{}' is not margin=M or sd=S (e.g. margin=2,sd=1)", shown(f.text)));
     }
     if (!given.insert(key).second) {
-      error = fmt::format("'{}' is given twice", key);
-      return std::nullopt;
+      return fail(fmt::format("'{}' is given twice", key));
     }
     const std::string_view value = f.text.substr(eq + 1);
     double v = 0;
     const auto [ptr, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
     if (value.empty() || ec != std::errc() || ptr != value.data() + value.size() ||
         !std::isfinite(v) || v < 0) {
-      error = fmt::format("{} '{}' is not a finite number >= 0", key, shown(value));
-      return std::nullopt;
+      return fail(fmt::format("{} '{}' is not a finite number >= 0", key, shown(value)));
     }
     (key == "margin" ? n.margin : n.sd) = v;
   }
-  return n;
+  return result<evidence_noise>::ok(n);
 }
 
 }  // namespace maherp::runtime

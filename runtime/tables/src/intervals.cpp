@@ -171,13 +171,6 @@ class reader {
   int version_ = intervals_format_version;
 };
 
-std::vector<intervals_problem> to_problems(std::vector<detail::json_problem> problems) {
-  std::vector<intervals_problem> out;
-  out.reserve(problems.size());
-  for (auto& p : problems) out.push_back({std::move(p.location), std::move(p.reason)});
-  return out;
-}
-
 void validate_into(const intervals_file& file, problem_sink& sink) {
   if (file.task.empty()) sink.add("/task", "must not be empty");
   if (!std::isfinite(file.dt) || file.dt <= 0) {
@@ -344,39 +337,29 @@ char* write_number(char* p, double x) {
 
 }  // namespace
 
-intervals_read_result parse_intervals(std::string_view json_text) {
-  intervals_read_result result;
+result<intervals_file> parse_intervals(std::string_view json_text) {
   problem_sink sink(intervals_max_problems);
   std::optional<json> root = detail::parse_json(json_text, sink);
-  if (!root) {
-    result.problems = to_problems(sink.take());
-    return result;
-  }
+  if (!root) return result<intervals_file>::fail(sink.take());
   reader r(sink);
   std::optional<intervals_file> file = r.read(*root);
   // The semantic rules run only when every value was read: a missing "end" read as 0 would
   // otherwise also be reported as "end must be greater than start".
   if (file && sink.values_sound()) validate_into(*file, sink);
-  result.problems = to_problems(sink.take());
-  if (result.problems.empty() && file) result.file = std::move(file);
-  return result;
+  if (!sink.empty() || !file) return result<intervals_file>::fail(sink.take());
+  return result<intervals_file>::ok(std::move(*file));
 }
 
-intervals_read_result read_intervals_file(const std::filesystem::path& path) {
-  read_file_result text = read_file(path);
-  if (!text) {
-    intervals_read_result result;
-    result.io_error = true;
-    result.problems.push_back({"", std::move(text.error)});
-    return result;
-  }
-  return parse_intervals(*text.text);
+result<intervals_file> read_intervals_file(const std::filesystem::path& path) {
+  result<std::string> text = read_file(path);
+  if (!text) return result<intervals_file>::fail(text);
+  return parse_intervals(*text);
 }
 
-std::vector<intervals_problem> validate_intervals(const intervals_file& file) {
+std::vector<problem> validate_intervals(const intervals_file& file) {
   problem_sink sink(intervals_max_problems);
   validate_into(file, sink);
-  return to_problems(sink.take());
+  return sink.take();
 }
 
 std::string write_intervals(const intervals_file& file) {

@@ -507,69 +507,63 @@ std::string write_tables_binary(const tables& t) {
   return out;
 }
 
-tables_load_result load_tables_binary(std::string_view bytes) {
-  tables_load_result r;
-  auto problem = [&](std::string location, std::string reason) {
-    r.problem = tables_problem{std::move(location), std::move(reason)};
-    return std::move(r);
+result<tables> load_tables_binary(std::string_view bytes) {
+  auto fail = [](std::string location, std::string reason) {
+    return result<tables>::fail(problem{std::move(location), std::move(reason)});
   };
   const std::size_t file_size = bytes.size();
   const std::size_t magic_bytes = std::min(file_size, tables_binary_magic.size());
   if (bytes.substr(0, magic_bytes) != tables_binary_magic.substr(0, magic_bytes) ||
       file_size == 0) {
-    return problem("", "not a maherp binary tables file (it does not begin with \"MAHERPTB\")");
+    return fail("", "not a maherp binary tables file (it does not begin with \"MAHERPTB\")");
   }
   if (file_size < tables_binary_header_size) {
-    return problem("", fmt::format("file ends inside the header ({} of its {} bytes)", file_size,
+    return fail("", fmt::format("file ends inside the header ({} of its {} bytes)", file_size,
                                    tables_binary_header_size));
   }
   const auto version = header_field<std::uint32_t>(bytes, 8);
   if (version != tables_binary_version) {
-    return problem("", fmt::format("binary encoding version {} is not supported (this build "
+    return fail("", fmt::format("binary encoding version {} is not supported (this build "
                                    "reads {})",
                                    version, tables_binary_version));
   }
   const auto flags = header_field<std::uint32_t>(bytes, 12);
   if (flags != 0) {
-    return problem(
+    return fail(
         "", fmt::format("header flags are {:#x}; this build knows none (they must be 0)", flags));
   }
   const auto size = header_field<std::uint64_t>(bytes, 16);
   const std::size_t present = file_size - tables_binary_header_size;
   if (size > present) {
-    return problem("", fmt::format("file ends inside the payload (byte {} of the {} that the "
+    return fail("", fmt::format("file ends inside the payload (byte {} of the {} that the "
                                    "header announces)",
                                    file_size, size + tables_binary_header_size));
   }
   if (size < present) {
-    return problem("", fmt::format("{} trailing bytes after the payload (which ends at byte {})",
+    return fail("", fmt::format("{} trailing bytes after the payload (which ends at byte {})",
                                    present - size, size + tables_binary_header_size));
   }
   const std::string_view payload = bytes.substr(tables_binary_header_size);
   if (tables_binary_checksum(payload) != header_field<std::uint64_t>(bytes, 24))
-    return problem("", "checksum mismatch: the file is corrupted");
+    return fail("", "checksum mismatch: the file is corrupted");
 
   try {
     tables t;
     reader in(payload, tables_binary_header_size, file_size);
     fields(in, t);
     if (in.position() != payload.size()) {
-      return problem("", fmt::format("{} trailing bytes after the last field (byte {} of {})",
+      return fail("", fmt::format("{} trailing bytes after the last field (byte {} of {})",
                                      payload.size() - in.position(),
                                      tables_binary_header_size + in.position(), file_size));
     }
-    if (auto p = validate_tables(t)) {
-      r.problem = std::move(*p);
-      return r;
-    }
+    if (auto p = validate_tables(t)) return result<tables>::fail(std::move(*p));
     check_binary_only(t);
-    r.value = std::move(t);
+    return result<tables>::ok(std::move(t));
   } catch (const bad_field& b) {
-    r.problem = tables_problem{b.where, b.why};
+    return fail(b.where, b.why);
   } catch (const std::bad_alloc&) {
-    r.problem = tables_problem{"", "the tables do not fit in memory"};
+    return fail("", "the tables do not fit in memory");
   }
-  return r;
 }
 
 }  // namespace maherp::runtime

@@ -8,7 +8,7 @@
 namespace maherp::runtime::detail {
 
 // A field that failed a check: its JSON pointer and why. Thrown inside the loader only; the
-// public entry points turn it into a tables_problem.
+// public entry points turn it into a runtime::problem.
 struct bad_field {
   std::string where;
   std::string why;

@@ -17,10 +17,6 @@ namespace maherp::runtime {
 using ojson = nlohmann::ordered_json;
 using json = nlohmann::json;
 
-std::string tables_problem::message() const {
-  return location.empty() ? reason : fmt::format("at {}: {}", location, reason);
-}
-
 // ---------------------------------------------------------------------------------------------
 // Writer
 
@@ -690,35 +686,23 @@ class loader {
   int level_count_ = 0;
 };
 
-std::vector<tables_problem> to_problems(std::vector<detail::json_problem> problems) {
-  std::vector<tables_problem> out;
-  out.reserve(problems.size());
-  for (auto& p : problems) out.push_back({std::move(p.location), std::move(p.reason)});
-  return out;
-}
-
-tables_load_result failed(std::vector<tables_problem> problems) {
-  tables_load_result r;
-  r.problem = problems.front();
-  r.problems = std::move(problems);
-  return r;
+result<tables> failed(std::vector<problem> problems) {
+  return result<tables>::fail(std::move(problems));
 }
 
 }  // namespace
 
-tables_load_result load_tables(std::string_view json_text) {
+result<tables> load_tables(std::string_view json_text) {
   problem_sink sink(tables_max_problems);
   std::optional<json> doc = detail::parse_json(json_text, sink);
-  if (!doc) return failed(to_problems(sink.take()));
+  if (!doc) return failed(sink.take());
   try {
     tables t;
     loader(sink, t).read(*doc);
-    if (!sink.empty()) return failed(to_problems(sink.take()));
+    if (!sink.empty()) return failed(sink.take());
     // The rules run on tables whose every field was read: they report the first broken one.
     if (auto p = validate_tables(t)) return failed({std::move(*p)});
-    tables_load_result r;
-    r.value = std::move(t);
-    return r;
+    return result<tables>::ok(std::move(t));
   } catch (const std::bad_alloc&) {
     return failed({{"", "the tables do not fit in memory"}});
   } catch (const std::exception& e) {
@@ -727,20 +711,12 @@ tables_load_result load_tables(std::string_view json_text) {
   }
 }
 
-tables_load_result load_tables_file(const std::filesystem::path& path) {
-  read_file_result bytes = read_file(path);
-  if (!bytes) {
-    tables_load_result r;
-    r.io_error = true;
-    r.problem = tables_problem{"", std::move(bytes.error)};
-    r.problems = {*r.problem};
-    return r;
-  }
+result<tables> load_tables_file(const std::filesystem::path& path) {
+  result<std::string> bytes = read_file(path);
+  if (!bytes) return result<tables>::fail(bytes);
   // The binary encoding begins with its magic; anything else is read as JSON.
-  if (!is_tables_binary(*bytes.text)) return load_tables(*bytes.text);
-  tables_load_result r = load_tables_binary(*bytes.text);
-  if (r.problem && r.problems.empty()) r.problems = {*r.problem};
-  return r;
+  if (!is_tables_binary(*bytes)) return load_tables(*bytes);
+  return load_tables_binary(*bytes);
 }
 
 }  // namespace maherp::runtime

@@ -412,11 +412,11 @@ void validate(const tables& t) {
 
 }  // namespace
 
-std::optional<tables_problem> validate_tables(const tables& t) {
+std::optional<problem> validate_tables(const tables& t) {
   try {
     validate(t);
   } catch (const bad_field& b) {
-    return tables_problem{b.where, b.why};
+    return problem{b.where, b.why};
   }
   return std::nullopt;
 }

@@ -104,9 +104,7 @@ result<std::string> encode_png(const cv::Mat& img) {
   const auto format = img.channels() == 1   ? runtime::pixel_format::gray
                       : img.channels() == 3 ? runtime::pixel_format::bgr
                                             : runtime::pixel_format::bgra;
-  auto png = runtime::encode_png(img.data, img.cols, img.rows, img.step[0], format);
-  if (!png.ok()) return result<std::string>::fail(png.error);
-  return result<std::string>::ok(std::move(png.bytes));
+  return runtime::encode_png(img.data, img.cols, img.rows, img.step[0], format);
 }
 
 std::string check_size(double width, double height) {

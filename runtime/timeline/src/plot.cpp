@@ -180,7 +180,7 @@ double plot_layout::y_of(double y) const {
 
 result<plot_layout> compute_line_plot_layout(const line_plot& plot, const plot_options& options) {
   auto p = make_line_plan(plot, options);
-  if (!p) return result<plot_layout>::fail(p.error);
+  if (!p) return result<plot_layout>::fail(p);
   return result<plot_layout>::ok(std::move(p.value->layout));
 }
 
@@ -279,7 +279,7 @@ void draw_line_plot(cv::Mat& img, const line_plot& lp, const line_plan& p) {
 
 result<std::string> render_line_plot(const line_plot& lp, const plot_options& options) {
   auto planned = make_line_plan(lp, options);
-  if (!planned) return result<std::string>::fail(planned.error);
+  if (!planned) return result<std::string>::fail(planned);
   cv::Mat img(planned->layout.height, planned->layout.width, CV_8UC3, detail::bgr(background));
   draw_line_plot(img, lp, *planned);
   return detail::encode_png(img);
@@ -295,7 +295,7 @@ result<std::string> render_line_plots(const std::vector<line_plot>& plots,
   std::vector<line_plan> plans;
   for (const auto& lp : plots) {
     auto planned = make_line_plan(lp, options);
-    if (!planned) return R::fail(planned.error);
+    if (!planned) return R::fail(planned);
     plans.push_back(std::move(*planned.value));
   }
   cv::Mat img(options.height * int(plots.size()), options.width, CV_8UC3, detail::bgr(background));
@@ -376,7 +376,7 @@ result<confusion_plan> make_confusion_plan(const confusion_matrix& m, const plot
   using R = result<confusion_plan>;
   if (std::string e = check_plot_size(o); !e.empty()) return R::fail(e);
   auto sc = score(m);
-  if (!sc) return R::fail(sc.error);
+  if (!sc) return R::fail(sc);
   const std::size_t n = m.labels.size();
   if (n == 0) return R::fail("the confusion matrix has no labels");
   confusion_plan p;
@@ -445,14 +445,14 @@ std::string fixed3(double v) {
 result<confusion_layout> compute_confusion_layout(const confusion_matrix& matrix,
                                                   const plot_options& options) {
   auto p = make_confusion_plan(matrix, options);
-  if (!p) return result<confusion_layout>::fail(p.error);
+  if (!p) return result<confusion_layout>::fail(p);
   return result<confusion_layout>::ok(std::move(p.value->layout));
 }
 
 result<std::string> render_confusion_matrix(const confusion_matrix& m,
                                             const plot_options& options) {
   auto planned = make_confusion_plan(m, options);
-  if (!planned) return result<std::string>::fail(planned.error);
+  if (!planned) return result<std::string>::fail(planned);
   const confusion_plan& p = *planned;
   const confusion_layout& L = p.layout;
   const auto& st = p.st;

@@ -548,13 +548,13 @@ rgb chart_layout::colour_of(std::string_view label) const {
 
 result<chart_layout> compute_layout(const intervals_file& file, const render_options& options) {
   auto p = make_plan(file, options);
-  if (!p) return result<chart_layout>::fail(p.error);
+  if (!p) return result<chart_layout>::fail(p);
   return result<chart_layout>::ok(std::move(p.value->layout));
 }
 
 result<std::string> render_timeline(const intervals_file& file, const render_options& options) {
   auto planned = make_plan(file, options);
-  if (!planned) return result<std::string>::fail(planned.error);
+  if (!planned) return result<std::string>::fail(planned);
   const plan& p = *planned;
   const chart_layout& L = p.layout;
   const style& st = p.st;

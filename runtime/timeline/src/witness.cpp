@@ -142,13 +142,13 @@ int witness_layout::column_of(double sample) const {
 result<witness_layout> compute_witness_layout(const witness_scenario& scenario,
                                               const witness_options& options) {
   auto p = make_plan(scenario, options);
-  if (!p) return result<witness_layout>::fail(p.error);
+  if (!p) return result<witness_layout>::fail(p);
   return result<witness_layout>::ok(std::move(p.value->layout));
 }
 
 result<std::string> render_witness(const witness_scenario& w, const witness_options& options) {
   auto planned = make_plan(w, options);
-  if (!planned) return result<std::string>::fail(planned.error);
+  if (!planned) return result<std::string>::fail(planned);
   const witness_plan& p = *planned;
   const witness_layout& L = p.layout;
   const auto& st = p.st;

@@ -300,40 +300,30 @@ std::vector<double> read_array(const std::filesystem::path& dir, const dataset_a
 
 }  // namespace
 
-dataset_result<dataset_manifest> read_dataset_manifest(const std::filesystem::path& dir) {
-  dataset_result<dataset_manifest> r;
+result<dataset_manifest> read_dataset_manifest(const std::filesystem::path& dir) {
   auto path = dir / "manifest.json";
-  read_file_result text = read_file(path);
-  if (!text) {
-    r.error = std::move(text.error);
-    return r;
-  }
+  result<std::string> text = read_file(path);
+  if (!text) return result<dataset_manifest>::fail(text);
   problem_sink sink;
   std::optional<dataset_manifest> manifest;
-  if (std::optional<json> m = detail::parse_json(*text.text, sink)) {
+  if (std::optional<json> m = detail::parse_json(*text, sink)) {
     manifest = parse_manifest(*m, sink);
   }
-  if (manifest && sink.empty()) {
-    r.value = std::move(manifest);
-    return r;
-  }
-  // One line per problem, each naming the file and the field.
+  if (manifest && sink.empty()) return result<dataset_manifest>::ok(std::move(*manifest));
+  // One problem per field, each naming the file (a data set is read by its folder).
+  std::vector<problem> problems;
   for (const auto& p : sink.problems()) {
-    if (!r.error.empty()) r.error += '\n';
-    r.error += p.location.empty()
-                   ? fmt::format("'{}': {}", path.string(), p.reason)
-                   : fmt::format("'{}': {}: {}", path.string(), p.location, p.reason);
+    problems.push_back(problem{
+        {},
+        p.location.empty() ? fmt::format("'{}': {}", path.string(), p.reason)
+                           : fmt::format("'{}': {}: {}", path.string(), p.location, p.reason)});
   }
-  return r;
+  return result<dataset_manifest>::fail(std::move(problems));
 }
 
-dataset_result<dataset> load_dataset(const std::filesystem::path& dir, std::string_view name) {
-  dataset_result<dataset> r;
+result<dataset> load_dataset(const std::filesystem::path& dir, std::string_view name) {
   auto m = read_dataset_manifest(dir);
-  if (!m) {
-    r.error = m.error;
-    return r;
-  }
+  if (!m) return result<dataset>::fail(m);
   const dataset_manifest& man = *m.value;
   const dataset_definition* def = nullptr;
   for (const auto& d : man.datasets)
@@ -341,8 +331,8 @@ dataset_result<dataset> load_dataset(const std::filesystem::path& dir, std::stri
   if (!def) {
     std::vector<std::string> names;
     for (const auto& d : man.datasets) names.push_back(d.name);
-    r.error = fmt::format("'{}' holds no data set '{}' (it has {})", dir.string(), name, fmt::join(names, ", "));
-    return r;
+    return result<dataset>::fail(
+        fmt::format("'{}' holds no data set '{}' (it has {})", dir.string(), name, fmt::join(names, ", ")));
   }
   try {
     dataset out;
@@ -374,18 +364,17 @@ dataset_result<dataset> load_dataset(const std::filesystem::path& dir, std::stri
       }
       out.labels.push_back(std::move(lab));
     }
-    r.value = std::move(out);
+    return result<dataset>::ok(std::move(out));
   } catch (const bad& e) {
-    r.error = e.what();
+    return result<dataset>::fail(std::string(e.what()));
   } catch (const std::bad_alloc&) {
-    r.error = fmt::format("'{}' is too large to load", dir.string());
+    return result<dataset>::fail(fmt::format("'{}' is too large to load", dir.string()));
   }
-  return r;
 }
 
 std::optional<std::string> verify_dataset(const std::filesystem::path& dir) {
   auto m = read_dataset_manifest(dir);
-  if (!m) return m.error;
+  if (!m) return m.error();
   try {
     for (const auto& a : m.value->arrays) read_array(dir, a);
   } catch (const bad& e) {

@@ -30,11 +30,11 @@ rt::tables evidence_tables() {
 }
 
 // The single problem of a parse that must fail once.
-rt::evidence_problem only_problem(const std::string& csv) {
+rt::problem only_problem(const std::string& csv) {
   auto r = rt::parse_evidence(csv, evidence_tables());
-  EXPECT_FALSE(r.evidence.has_value());
+  EXPECT_FALSE(r.value.has_value());
   EXPECT_EQ(r.problems.size(), 1u) << csv;
-  return r.problems.empty() ? rt::evidence_problem{} : r.problems.front();
+  return r.problems.empty() ? rt::problem{} : r.problems.front();
 }
 
 void expect_problem(const std::string& csv, int line, int column, const std::string& words) {
@@ -51,8 +51,8 @@ const double neg_inf = -std::numeric_limits<double>::infinity();
 TEST(evidence, reads_columns_in_any_order_into_table_label_order) {
   auto r = rt::parse_evidence("t,look,grasp,reach\n0,-1,-2,-3\n1,0,-inf,-0.5\n",
                               evidence_tables());
-  ASSERT_TRUE(r.evidence) << r.problems.front().reason;
-  const auto& e = *r.evidence;
+  ASSERT_TRUE(r.value) << r.problems.front().reason;
+  const auto& e = *r.value;
   EXPECT_EQ(e.samples(), 2);
   EXPECT_EQ(e.label_count, 4u);
   // Table order: reach, grasp, look, take (the composite's entry is 0).
@@ -66,10 +66,10 @@ TEST(evidence, reads_columns_in_any_order_into_table_label_order) {
 TEST(evidence, crlf_bom_spaces_and_no_final_newline) {
   auto r = rt::parse_evidence("\xEF\xBB\xBFt, reach ,grasp,look\r\n0, -1 ,-2,-Infinity\r\n1,0,0,0",
                               evidence_tables());
-  ASSERT_TRUE(r.evidence) << r.problems.front().reason;
-  EXPECT_EQ(r.evidence->samples(), 2);
-  EXPECT_EQ(r.evidence->row(0)[0], -1.0);
-  EXPECT_EQ(r.evidence->row(0)[2], neg_inf);
+  ASSERT_TRUE(r.value) << r.problems.front().reason;
+  EXPECT_EQ(r.value->samples(), 2);
+  EXPECT_EQ(r.value->row(0)[0], -1.0);
+  EXPECT_EQ(r.value->row(0)[2], neg_inf);
 }
 
 TEST(evidence, rejects_an_empty_file_and_a_header_without_rows) {
@@ -124,14 +124,14 @@ TEST(evidence, rejects_wrong_field_counts_and_empty_lines) {
 
 TEST(evidence, collects_every_problem_with_its_location) {
   auto r = rt::parse_evidence("t,reach,wave,grasp\n0,x,0,0\n2,0,0,nan\n", evidence_tables());
-  ASSERT_FALSE(r.evidence);
+  ASSERT_FALSE(r.value);
   ASSERT_EQ(r.problems.size(), 5u);
   EXPECT_EQ((std::pair{r.problems[0].line, r.problems[0].column}), (std::pair{1, 9}));   // wave
   EXPECT_EQ((std::pair{r.problems[1].line, r.problems[1].column}), (std::pair{1, 19}));  // look
   EXPECT_EQ((std::pair{r.problems[2].line, r.problems[2].column}), (std::pair{2, 3}));   // x
   EXPECT_EQ((std::pair{r.problems[3].line, r.problems[3].column}), (std::pair{3, 1}));   // t
   EXPECT_EQ((std::pair{r.problems[4].line, r.problems[4].column}), (std::pair{3, 7}));   // nan
-  EXPECT_EQ(rt::format_evidence_problem("E.csv", r.problems[2]),
+  EXPECT_EQ(rt::format_problem("E.csv", r.problems[2]),
             "E.csv:2:3: 'x' is not a number; write a decimal number or -inf (column 'reach')");
 }
 
@@ -152,15 +152,15 @@ TEST(evidence, writer_round_trips_byte_for_byte) {
   EXPECT_EQ(text,
             "t,reach,grasp,look\n0,-0.1,-inf,-1e-300\n1,0.3333333333333333,-12345.678,-0\n");
   auto back = rt::parse_evidence(text, t);
-  ASSERT_TRUE(back.evidence);
-  EXPECT_EQ(*back.evidence, e);
-  EXPECT_EQ(rt::write_evidence(t, *back.evidence), text);
+  ASSERT_TRUE(back.value);
+  EXPECT_EQ(*back.value, e);
+  EXPECT_EQ(rt::write_evidence(t, *back.value), text);
 }
 
 TEST(evidence, source_over_a_table) {
   auto r = rt::parse_evidence("t,reach,grasp,look\n0,-1,-2,-3\n", evidence_tables());
-  ASSERT_TRUE(r.evidence);
-  rt::evidence_table_source src(*r.evidence);
+  ASSERT_TRUE(r.value);
+  rt::evidence_table_source src(*r.value);
   std::vector<double> out(4, 9.0);
   EXPECT_TRUE(src.evidence_at(0, out));
   EXPECT_EQ(out, (std::vector<double>{-1, -2, -3, 0}));
@@ -171,5 +171,5 @@ TEST(evidence, source_over_a_table) {
 TEST(evidence, unreadable_file_is_an_io_error) {
   auto r = rt::read_evidence_file("/nonexistent/evidence.csv", evidence_tables());
   EXPECT_TRUE(r.io_error);
-  EXPECT_FALSE(r.evidence);
+  EXPECT_FALSE(r.value);
 }

@@ -29,7 +29,7 @@ rt::intervals_file two_blocks() {
   return f;
 }
 
-std::string problems_of(const rt::intervals_read_result& r) {
+std::string problems_of(const rt::result<rt::intervals_file>& r) {
   std::string out;
   for (const auto& p : r.problems) out += p.location + ": " + p.reason + "\n";
   return out;
@@ -44,9 +44,9 @@ TEST(intervals_v2, blocks_round_trip_as_version_2) {
   EXPECT_NE(text.find("\"version\": 2,"), std::string::npos);
   EXPECT_NE(text.find("\"level\": 1,"), std::string::npos);
   auto back = rt::parse_intervals(text);
-  ASSERT_TRUE(back.file) << problems_of(back);
-  EXPECT_EQ(*back.file, f);
-  EXPECT_EQ(rt::write_intervals(*back.file), text);
+  ASSERT_TRUE(back.value) << problems_of(back);
+  EXPECT_EQ(*back.value, f);
+  EXPECT_EQ(rt::write_intervals(*back.value), text);
 }
 
 TEST(intervals_v2, one_block_without_a_level_stays_version_1) {
@@ -55,8 +55,8 @@ TEST(intervals_v2, one_block_without_a_level_stays_version_1) {
   const std::string text = rt::write_intervals(f);
   EXPECT_NE(text.find("\"version\": 1,"), std::string::npos);
   auto back = rt::parse_intervals(text);
-  ASSERT_TRUE(back.file) << problems_of(back);
-  EXPECT_EQ(*back.file, f);
+  ASSERT_TRUE(back.value) << problems_of(back);
+  EXPECT_EQ(*back.value, f);
 }
 
 TEST(intervals_v2, a_level_needs_version_2_and_excludes_a_stream) {
@@ -64,13 +64,13 @@ TEST(intervals_v2, a_level_needs_version_2_and_excludes_a_stream) {
   std::string text = rt::write_intervals(f);
   const auto v1 = text.replace(text.find("\"version\": 2"), 12, "\"version\": 1");
   auto r = rt::parse_intervals(v1);
-  ASSERT_FALSE(r.file);
+  ASSERT_FALSE(r.value);
   EXPECT_NE(problems_of(r).find("/beliefs/1/level: a beliefs block with a level needs version 2"),
             std::string::npos)
       << problems_of(r);
   f.belief_sets[1].stream = "hand";
   auto both = rt::parse_intervals(rt::write_intervals(f));
-  ASSERT_FALSE(both.file);
+  ASSERT_FALSE(both.value);
   EXPECT_NE(problems_of(both).find("a stream or a level, not both"), std::string::npos);
 }
 

@@ -110,8 +110,8 @@ TEST(recognition_file, contradictions_are_located_notes_in_the_written_file) {
         << text.substr(text.size() - 400);
     // Still an intervals file, the same one (readers ignore x- fields).
     const auto back = rt::parse_intervals(text);
-    ASSERT_TRUE(back.file) << (back.problems.empty() ? "" : back.problems[0].reason);
-    EXPECT_EQ(*back.file, r.file);
+    ASSERT_TRUE(back.value) << (back.problems.empty() ? "" : back.problems[0].reason);
+    EXPECT_EQ(*back.value, r.file);
     // Without contradictions the text is write_intervals'.
     EXPECT_EQ(rt::write_recognition(t, r.file, {}), rt::write_intervals(r.file));
   }

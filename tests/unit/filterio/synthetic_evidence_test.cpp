@@ -109,18 +109,18 @@ TEST(synthetic_evidence, same_seed_same_values) {
 }
 
 TEST(synthetic_evidence, parses_the_noise_spec) {
-  std::string error;
-  auto n = rt::parse_evidence_noise("margin=3,sd=0.5", error);
+  auto n = rt::parse_evidence_noise("margin=3,sd=0.5");
   ASSERT_TRUE(n);
   EXPECT_EQ(n->margin, 3.0);
   EXPECT_EQ(n->sd, 0.5);
-  n = rt::parse_evidence_noise("sd=2", error);
+  n = rt::parse_evidence_noise("sd=2");
   ASSERT_TRUE(n);
   EXPECT_EQ(n->margin, 2.0);
   EXPECT_EQ(n->sd, 2.0);
   for (const char* bad : {"margin=-1", "sd=nan", "noise=2", "margin", "margin=2,margin=3",
                           "sd=1e999", "margin=2;sd=1"}) {
-    EXPECT_FALSE(rt::parse_evidence_noise(bad, error)) << bad;
-    EXPECT_FALSE(error.empty());
+    const auto r = rt::parse_evidence_noise(bad);
+    EXPECT_FALSE(r) << bad;
+    EXPECT_FALSE(r.error().empty()) << bad;
   }
 }

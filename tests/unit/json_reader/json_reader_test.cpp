@@ -320,25 +320,25 @@ TEST(read_file, reads_bytes_and_names_the_file_when_it_cannot) {
     out << "one\r\ntwo\0three";
   }
   auto ok = runtime::read_file(file);
-  ASSERT_TRUE(ok) << ok.error;
-  EXPECT_EQ(*ok.text, std::string("one\r\ntwo"));  // the literal stops at its NUL
-  EXPECT_TRUE(ok.error.empty());
+  ASSERT_TRUE(ok) << ok.error();
+  EXPECT_EQ(*ok.value, std::string("one\r\ntwo"));  // the literal stops at its NUL
+  EXPECT_TRUE(ok.error().empty());
 
   auto missing = runtime::read_file(dir / "none.txt");
   EXPECT_FALSE(missing);
-  EXPECT_NE(missing.error.find("cannot read '" + (dir / "none.txt").string() + "'"),
+  EXPECT_NE(missing.error().find("cannot read '" + (dir / "none.txt").string() + "'"),
             std::string::npos)
-      << missing.error;
+      << missing.error();
   auto directory = runtime::read_file(dir);
   EXPECT_FALSE(directory);
-  EXPECT_NE(directory.error.find("is a directory"), std::string::npos) << directory.error;
+  EXPECT_NE(directory.error().find("is a directory"), std::string::npos) << directory.error();
   auto large = runtime::read_file(file, 4);
   EXPECT_FALSE(large);
-  EXPECT_NE(large.error.find("too large"), std::string::npos) << large.error;
+  EXPECT_NE(large.error().find("too large"), std::string::npos) << large.error();
   std::ofstream(dir / "empty.txt").close();
   auto empty = runtime::read_file(dir / "empty.txt");
-  ASSERT_TRUE(empty) << empty.error;
-  EXPECT_TRUE(empty.text->empty());
+  ASSERT_TRUE(empty) << empty.error();
+  EXPECT_TRUE(empty.value->empty());
   std::filesystem::remove_all(dir);
 }
 

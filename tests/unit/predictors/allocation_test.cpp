@@ -90,11 +90,11 @@ TEST(Allocation, ForecastClassifyAndEvidenceAllocateNothing) {
   auto fm = maherp::test::transformer_meta(transformer_forecaster_name, 3, 16, 4, 2, 32, 100, 50);
   maherp::test::fill_random(fm, 1, 0.1f);
   auto f = make_forecaster(fm, "f");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   auto cm = maherp::test::transformer_meta(transformer_classifier_name, 3, 16, 4, 2, 32, 10, 251);
   maherp::test::fill_random(cm, 2, 0.1f);
   auto c = make_classifier(cm, "c");
-  ASSERT_TRUE(c) << c.error;
+  ASSERT_TRUE(c) << c.error();
   std::vector<float> history(300, 0.1f), out(150), window(30, 0.2f), prefix(251 * 3, 0.3f), p(3);
   dynamics_evidence de(**f.value, 4, {{0, 0}, {2, 1}, {3, 2}});
   classifier_evidence ce(**c.value, 4, {{0, 0}, {1, 1}, {3, 2}}, 10, false);

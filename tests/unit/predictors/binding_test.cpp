@@ -47,13 +47,13 @@ class Binding : public ::testing::Test {
   std::string error() {
     auto r = load_bound_predictors(t);
     EXPECT_FALSE(r) << "accepted";
-    return r.error;
+    return r.error();
   }
 };
 
 TEST_F(Binding, MapsTableLabelsToModelLabels) {
   auto r = load_bound_predictors(t);
-  ASSERT_TRUE(r) << r.error;
+  ASSERT_TRUE(r) << r.error();
   ASSERT_EQ(r.value->forecasters.size(), 1u);
   ASSERT_EQ(r.value->classifiers.size(), 1u);
   const auto& fb = r.value->forecasters[0].bindings;

@@ -22,7 +22,7 @@ TEST(DynamicsEvidence, GaussianLogDensityOfTheOneStepResidual) {
   // Sigma_a = diag(0.01, 0.04); Sigma_b = [[0.02, 0.01], [0.01, 0.03]]
   m.put("residual_covariance", {2, 2, 2}, {0.01f, 0, 0, 0.04f, 0.02f, 0.01f, 0.01f, 0.03f});
   auto f = make_forecaster(m, "cv");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   // Table labels: 0 <- b, 1 unbound, 2 <- a.
   dynamics_evidence ev(**f.value, 3, {{0, 1}, {2, 0}}, -7.0);
   std::vector<double> out(3);
@@ -58,7 +58,7 @@ TEST(DynamicsEvidence, RefusesBindingsOutsideTheModelOrTables) {
   m.metadata["horizon"] = "1";
   m.put("residual_covariance", {1, 1, 1}, {1.0f});
   auto f = make_forecaster(m, "cv");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   std::vector<evidence_binding> bad_model{{0, 1}}, bad_table{{5, 0}};
   EXPECT_TRUE(dynamics_evidence::check(**f.value, 2, bad_model));
   EXPECT_TRUE(dynamics_evidence::check(**f.value, 2, bad_table));
@@ -75,7 +75,7 @@ TEST(ClassifierEvidence, ScaledLikelihoodOfAConstantClassifier) {
   m.find("head.bias")->values = {0.5f, -1.0f, 2.0f};
   m.find("prior")->values = {0.5f, 0.3f, 0.2f};
   auto c = make_classifier(m, "c");
-  ASSERT_TRUE(c) << c.error;
+  ASSERT_TRUE(c) << c.error();
   const double z = std::exp(0.5) + std::exp(-1.0) + std::exp(2.0);
   const double p[3] = {std::exp(0.5) / z, std::exp(-1.0) / z, std::exp(2.0) / z}, prior[3] = {0.5, 0.3, 0.2};
   for (bool prefix : {false, true}) {

@@ -43,7 +43,7 @@ inline model_file transformer_meta(std::string_view arch, int labels, int d, int
 // layer-norm weights around 1, covariances diagonal, priors uniform.
 inline void fill_random(model_file& m, std::uint64_t seed, float scale = 0.3f) {
   auto want = runtime::expected_tensors(m, "test");
-  if (!want) throw std::runtime_error(want.error);
+  if (!want) throw std::runtime_error(want.error());
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> u(-scale, scale);
   for (const auto& [name, shape] : *want.value) {

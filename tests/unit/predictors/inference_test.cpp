@@ -70,7 +70,7 @@ TEST(TransformerForecaster, MatchesThePlainReferenceWithoutCache) {
   auto m = maherp::test::transformer_meta(transformer_forecaster_name, 3, 8, 2, 2, 16, 12, 6);
   maherp::test::fill_random(m, 11);
   auto f = make_forecaster(m, "f");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   for (int label = 0; label < 3; ++label) {
     auto h = wavy_history(12, 3, 0.7 * label);
     std::vector<float> out(6 * 3);
@@ -95,11 +95,11 @@ TEST(TransformerForecaster, SecondDifferenceTargetMatchesThePlainReference) {
   maherp::test::fill_random(m, 12);
   m.metadata["target"] = "second_difference";
   auto f = make_forecaster(m, "f");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   auto plain = m;
   plain.metadata["target"] = "difference";
   auto g = make_forecaster(plain, "g");
-  ASSERT_TRUE(g) << g.error;
+  ASSERT_TRUE(g) << g.error();
   for (int label = 0; label < 3; ++label) {
     auto h = wavy_history(12, 3, 0.7 * label);
     std::vector<float> out(6 * 3), other(6 * 3);
@@ -121,7 +121,7 @@ TEST(TransformerForecaster, PerLabelDifferenceScalesMatchThePlainReference) {
   scaled.metadata["delta_scaling"] = "per_label";
   scaled.metadata["normalisation_label_delta_std"] = json_number_list(scales);
   auto f = make_forecaster(scaled, "f");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   auto same = m;
   same.metadata["delta_scaling"] = "per_label";
   same.metadata["normalisation_label_delta_std"] = json_number_list({0.01, 0.02, 0.005, 0.01, 0.02, 0.005, 0.01, 0.02, 0.005});
@@ -149,7 +149,7 @@ TEST(TransformerForecaster, SecondDifferenceWithAZeroHeadExtrapolatesAtConstantV
   for (auto& t : m.tensors)
     if (t.name == "output.weight" || t.name == "output.bias") std::fill(t.values.begin(), t.values.end(), 0.0f);
   auto f = make_forecaster(m, "f");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   auto h = wavy_history(12, 3, 0.4);
   std::vector<float> out(6 * 3);
   ASSERT_FALSE((*f.value)->forecast(h, 1, out));
@@ -176,7 +176,7 @@ TEST(TransformerClassifier, MatchesThePlainReferenceForWindowsAndPrefixes) {
   auto m = maherp::test::transformer_meta(transformer_classifier_name, 3, 8, 2, 2, 16, 4, 20);
   maherp::test::fill_random(m, 5, 0.5f);
   auto c = make_classifier(m, "c");
-  ASSERT_TRUE(c) << c.error;
+  ASSERT_TRUE(c) << c.error();
   reference_transformer ref{m, 8, 2, 2, 16, 3};
   const double mean[3] = {0.3, -0.2, 1.1}, sd[3] = {0.5, 0.25, 0.8}, dsd[3] = {0.01, 0.02, 0.005};
   for (int n : {1, 4, 13, 20}) {
@@ -225,7 +225,7 @@ model_file baseline_file(std::string_view arch, int W, int P, int basis = 0) {
 
 TEST(ConstantVelocity, IsExactOnALine) {
   auto f = make_forecaster(baseline_file(constant_velocity_name, 10, 5), "cv");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   // x_j(t) = a_j + b_j t
   const float a[3] = {0.5f, -1.0f, 0.25f}, b[3] = {0.01f, -0.02f, 0.005f};
   std::vector<float> h(30);
@@ -269,7 +269,7 @@ TEST(DctRidge, IsExactOnQuadratics) {
   auto m = baseline_file(dct_ridge_name, W, P, K);
   m.put("weights", {2, K * C + 1, P * C}, fit.solve(1e-10));
   auto f = make_forecaster(m, "ridge");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   std::vector<float> h(W * C), out(P * C);
   const double co[3][3] = {{0.2, -0.4, 0.7}, {-0.5, 0.1, 0.3}, {0.9, 0.6, -0.8}};
   for (int t = 0; t < W; ++t)

@@ -35,7 +35,7 @@ std::string floats(std::initializer_list<float> v) {
 std::string decode_error(const std::string& bytes) {
   auto r = decode_model_file(bytes, "m.safetensors");
   EXPECT_FALSE(r) << "accepted";
-  return r.error;
+  return r.error();
 }
 
 TEST(ModelFile, RoundTripKeepsTensorsAndMetadata) {
@@ -52,7 +52,7 @@ TEST(ModelFile, RoundTripKeepsTensorsAndMetadata) {
   EXPECT_EQ((8 + n) % 8, 0u);
   EXPECT_EQ(bytes.size(), 8 + n + 7 * 4);
   auto r = decode_model_file(bytes, "m");
-  ASSERT_TRUE(r) << r.error;
+  ASSERT_TRUE(r) << r.error();
   EXPECT_EQ(r.value->metadata, m.metadata);
   ASSERT_EQ(r.value->tensors.size(), 3u);
   EXPECT_EQ(r.value->find("a")->shape, (std::vector<std::int64_t>{2, 3}));
@@ -66,7 +66,7 @@ TEST(ModelFile, ReadsAHandWrittenFile) {
   std::string bytes = raw(R"({"w":{"dtype":"F32","shape":[2],"data_offsets":[4,12]},"v":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},"__metadata__":{"k":"v"}})",
                           floats({9, 1, 2}));
   auto r = decode_model_file(bytes, "m");
-  ASSERT_TRUE(r) << r.error;
+  ASSERT_TRUE(r) << r.error();
   EXPECT_EQ(r.value->find("w")->values, (std::vector<float>{1, 2}));
   EXPECT_EQ(r.value->find("v")->values, (std::vector<float>{9}));
   EXPECT_EQ(r.value->metadata.at("k"), "v");
@@ -224,7 +224,7 @@ TEST(ModelFile, RejectsNonFiniteValues) {
 TEST(ModelFile, MissingFileNamesThePath) {
   auto r = read_model_file("/nonexistent/dir/model.safetensors");
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error.find("/nonexistent/dir/model.safetensors: cannot open"), std::string::npos);
+  EXPECT_NE(r.error().find("/nonexistent/dir/model.safetensors: cannot open"), std::string::npos);
 }
 
 TEST(ModelFile, WriteIsAtomicAndRefusesInconsistentTensors) {
@@ -235,7 +235,7 @@ TEST(ModelFile, WriteIsAtomicAndRefusesInconsistentTensors) {
   m.put("a", {2}, {1, 2});
   ASSERT_FALSE(write_model_file(dir / "m.safetensors", m));
   auto r = read_model_file(dir / "m.safetensors");
-  ASSERT_TRUE(r) << r.error;
+  ASSERT_TRUE(r) << r.error();
   model_file bad;
   bad.tensors.push_back({"w", {3}, {1, 2}});
   auto e = write_model_file(dir / "bad.safetensors", bad);
@@ -257,12 +257,12 @@ model_file valid_forecaster() {
 std::string make_error(model_file m) {
   auto r = make_forecaster(std::move(m), "f.safetensors");
   EXPECT_FALSE(r) << "accepted";
-  return r.error;
+  return r.error();
 }
 
 TEST(ModelArchitecture, AcceptsAValidFile) {
   auto r = make_forecaster(valid_forecaster(), "f");
-  ASSERT_TRUE(r) << r.error;
+  ASSERT_TRUE(r) << r.error();
   EXPECT_EQ(r.value->get()->info().window, 5);
   EXPECT_EQ(r.value->get()->info().horizon, 3);
 }
@@ -351,7 +351,7 @@ TEST(ModelArchitecture, RejectsPriorNotADistribution) {
   m.find("prior")->values = {0.5f, 0.5f, 0.5f};
   auto r = make_classifier(m, "c");
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error.find("tensor 'prior' does not sum to 1"), std::string::npos) << r.error;
+  EXPECT_NE(r.error().find("tensor 'prior' does not sum to 1"), std::string::npos) << r.error();
 }
 
 TEST(ModelArchitecture, RejectsKindMismatch) {

@@ -35,7 +35,7 @@ TEST(ForecastAlong, ConstantVelocityOnAParabola) {
   for (int t = 0; t < T; ++t)
     for (int j = 0; j < 3; ++j) x[t * 3 + j] = c[j] * t * t;
   auto f = make_forecaster(cv_file(W, P), "cv");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   trajectory_forecasts r;
   ASSERT_FALSE(forecast_along(**f.value, x, 1, stride, 0, r));
   ASSERT_EQ(r.starts, (std::vector<std::size_t>{0, 2, 4, 6, 8, 10, 12}));  // s + W + P <= 20
@@ -65,7 +65,7 @@ TEST(ForecastAlong, ExactOnALineAndAConstantChannelHasNoCorrelation) {
   std::vector<double> x(T * 3);
   for (int t = 0; t < T; ++t) x[t * 3] = 0.5 + 0.01 * t, x[t * 3 + 1] = -0.2 - 0.003 * t, x[t * 3 + 2] = 1.25;
   auto f = make_forecaster(cv_file(W, P), "cv");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   trajectory_forecasts r;
   ASSERT_FALSE(forecast_along(**f.value, x, 0, 1, 2, r));
   EXPECT_EQ(r.steps, 2);
@@ -81,7 +81,7 @@ TEST(ForecastAlong, ExactOnALineAndAConstantChannelHasNoCorrelation) {
 
 TEST(ForecastAlong, RefusesBadInput) {
   auto f = make_forecaster(cv_file(10, 5), "cv");
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   trajectory_forecasts r;
   std::vector<double> short_traj(14 * 3, 0.0);
   auto e = forecast_along(**f.value, short_traj, 0, 1, 0, r);
@@ -106,7 +106,7 @@ TEST(ClassifyAlong, CountsEverySlidingWindowAndThePrefix) {
   m.put("head.weight", {3, 8}, std::vector<float>(24, 0.0f));
   m.put("head.bias", {3}, {0.0f, 0.5f, 1.0f});
   auto c = make_classifier(m, "c");
-  ASSERT_TRUE(c) << c.error;
+  ASSERT_TRUE(c) << c.error();
   std::vector<double> x(57 * 3);
   for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::sin(0.1 * double(i));
   trajectory_classes r;
@@ -117,7 +117,7 @@ TEST(ClassifyAlong, CountsEverySlidingWindowAndThePrefix) {
   // Equal probabilities: the lowest index wins every window.
   m.put("head.bias", {3}, {0.25f, 0.25f, 0.25f});
   auto tie = make_classifier(m, "c");
-  ASSERT_TRUE(tie) << tie.error;
+  ASSERT_TRUE(tie) << tie.error();
   ASSERT_FALSE(classify_along(**tie.value, x, 5, r));
   EXPECT_EQ(r.votes, (std::vector<std::size_t>{57 - 5 + 1, 0, 0}));
   EXPECT_EQ(r.vote, 0);

@@ -89,7 +89,7 @@ const dataset& sample(const std::string& name) {
   auto it = cache.find(name);
   if (it == cache.end()) {
     auto d = load_dataset(sample_dir, name);
-    if (!d) throw std::runtime_error(d.error);
+    if (!d) throw std::runtime_error(d.error());
     it = cache.emplace(name, std::move(*d.value)).first;
   }
   return it->second;
@@ -127,7 +127,7 @@ TEST(shipped_models, forecasters_reach_their_accuracy) {
       continue;
     }
     auto f = load_forecaster(model_path(name));
-    ASSERT_TRUE(f) << f.error;
+    ASSERT_TRUE(f) << f.error();
     forecaster& model = **f.value;
     EXPECT_EQ(model.info().window, 100);
     EXPECT_EQ(model.info().horizon, 50);
@@ -179,7 +179,7 @@ TEST(shipped_models, classifiers_reach_their_accuracy) {
         continue;
       }
       auto m = load_classifier(model_path(name));
-      ASSERT_TRUE(m) << m.error;
+      ASSERT_TRUE(m) << m.error();
       classifier& model = **m.value;
       EXPECT_EQ(model.info().labels, c.classes) << "the classes are the level-0 labels";
       EXPECT_EQ(model.info().window, 10);
@@ -210,10 +210,10 @@ TEST(shipped_models, reaching_task_binds_them) {
   // The tables of tasks/reaching.task (the golden test keeps this file equal to what the compiler
   // writes); their predictor paths are relative to the source root.
   auto t = load_tables_file(fs::path(MAHERP_SOURCE_DIR) / "tests/lowering/tasks/reaching.tables.json");
-  ASSERT_TRUE(t.value) << t.problem->message();
+  ASSERT_TRUE(t.value) << t.problems.front().message();
   for (auto& p : t.value->predictors) p.path = (fs::path(MAHERP_SOURCE_DIR) / p.path).string();
   auto b = load_bound_predictors(*t.value);
-  ASSERT_TRUE(b) << b.error;
+  ASSERT_TRUE(b) << b.error();
   ASSERT_EQ(b.value->forecasters.size(), 1u);
   ASSERT_EQ(b.value->classifiers.size(), classifier_cases.size());
   EXPECT_EQ(b.value->forecasters[0].bindings.size(), movement_labels.size());

@@ -52,7 +52,7 @@ TEST(Dataset, WriterAndReaderAgree) {
   ASSERT_FALSE(write_dataset(dir, s.arm, s.gen, s.result, wo));
   EXPECT_FALSE(runtime::verify_dataset(dir));
   auto m = runtime::read_dataset_manifest(dir);
-  ASSERT_TRUE(m) << m.error;
+  ASSERT_TRUE(m) << m.error();
   EXPECT_EQ(m.value->samples, 251u);
   EXPECT_DOUBLE_EQ(m.value->dt, 0.004);
   EXPECT_EQ(m.value->labels, (std::vector<std::string>{"I_to_C", "C_to_A"}));
@@ -62,7 +62,7 @@ TEST(Dataset, WriterAndReaderAgree) {
   EXPECT_EQ(names, (std::vector<std::string>{"D-0", "D-10", "D-30", "D-50", "D-0-10-30"}));
 
   auto d0 = runtime::load_dataset(dir, "D-0");
-  ASSERT_TRUE(d0) << d0.error;
+  ASSERT_TRUE(d0) << d0.error();
   const auto* ic = d0.value->find("I_to_C");
   ASSERT_TRUE(ic);
   ASSERT_EQ(ic->count, 10u);
@@ -72,7 +72,7 @@ TEST(Dataset, WriterAndReaderAgree) {
   EXPECT_EQ(ic->target[3 * 4 + 1], rec.target[1]);
 
   auto pooled = runtime::load_dataset(dir, "D-0-10-30");
-  ASSERT_TRUE(pooled) << pooled.error;
+  ASSERT_TRUE(pooled) << pooled.error();
   const auto* pc = pooled.value->find("C_to_A");
   ASSERT_EQ(pc->count, 30u);
   EXPECT_EQ(pc->noise[0], 0);
@@ -89,7 +89,7 @@ TEST(Dataset, WriterAndReaderAgree) {
   EXPECT_EQ(tests, 1);
   auto missing = runtime::load_dataset(dir, "D-70");
   EXPECT_FALSE(missing);
-  EXPECT_NE(missing.error.find("no data set 'D-70'"), std::string::npos);
+  EXPECT_NE(missing.error().find("no data set 'D-70'"), std::string::npos);
 
   // CSV: the layout of the interfaces spec, one row per sample.
   std::ifstream csv(dir / "csv" / "D-0-10-30" / "C_to_A.csv");
@@ -112,7 +112,7 @@ TEST(Dataset, NoiseAmplitudeIsWhatTheManifestSays) {
   EXPECT_NE(manifest.find("\"amplitude\": \"half_width\""), std::string::npos);
   for (int p : {10, 30, 50}) {
     auto noisy = runtime::load_dataset(dir, "D-" + std::to_string(p));
-    ASSERT_TRUE(noisy) << noisy.error;
+    ASSERT_TRUE(noisy) << noisy.error();
     for (std::size_t li = 0; li < 2; ++li) {
       const auto& c = clean.value->labels[li];
       const auto& n = noisy.value->labels[li];
@@ -197,7 +197,7 @@ class CorruptDataset : public ::testing::Test {
     spit(dir / "manifest.json", text);
     auto r = runtime::load_dataset(dir, "D-0");
     EXPECT_FALSE(r);
-    return r.error;
+    return r.error();
   }
   std::string replace(std::string from, std::string to) {
     std::string m = manifest;
@@ -229,8 +229,8 @@ TEST_F(CorruptDataset, RejectsBrokenManifests) {
   fs::remove(dir / "manifest.json");
   auto r = runtime::load_dataset(dir, "D-0");
   EXPECT_FALSE(r);
-  EXPECT_NE(r.error.find("cannot read '" + (dir / "manifest.json").string() + "'"), std::string::npos)
-      << r.error;
+  EXPECT_NE(r.error().find("cannot read '" + (dir / "manifest.json").string() + "'"), std::string::npos)
+      << r.error();
 }
 
 TEST_F(CorruptDataset, ReportsEveryManifestProblemAtItsPointer) {
@@ -256,17 +256,17 @@ TEST_F(CorruptDataset, RejectsTruncatedAndAlteredArrays) {
   spit(q, bytes.substr(0, bytes.size() - 8));
   auto r = runtime::load_dataset(dir, "D-0");
   EXPECT_FALSE(r);
-  EXPECT_NE(r.error.find("bytes"), std::string::npos) << r.error;
+  EXPECT_NE(r.error().find("bytes"), std::string::npos) << r.error();
   std::string altered = bytes;
   altered[1000] = static_cast<char>(altered[1000] ^ 0x01);
   spit(q, altered);
   r = runtime::load_dataset(dir, "D-0");
   EXPECT_FALSE(r);
-  EXPECT_NE(r.error.find("checksum"), std::string::npos) << r.error;
+  EXPECT_NE(r.error().find("checksum"), std::string::npos) << r.error();
   fs::remove(q);
   r = runtime::load_dataset(dir, "D-0");
   EXPECT_FALSE(r);
-  EXPECT_NE(r.error.find("cannot read"), std::string::npos) << r.error;
+  EXPECT_NE(r.error().find("cannot read"), std::string::npos) << r.error();
   EXPECT_TRUE(runtime::verify_dataset(dir));
 }
 
@@ -277,7 +277,7 @@ TEST_F(CorruptDataset, SurvivesArbitraryByteDamageToTheManifest) {
     m[i] = static_cast<char>(m[i] ^ 0x5a);
     spit(dir / "manifest.json", m);
     auto r = runtime::load_dataset(dir, "D-0");
-    if (!r) EXPECT_FALSE(r.error.empty());
+    if (!r) EXPECT_FALSE(r.error().empty());
   }
 }
 
@@ -289,7 +289,7 @@ TEST_F(CorruptDataset, SurvivesArbitraryByteDamageToTheManifest) {
 TEST(Dataset, FrozenHandWrittenSetReadsAsDocumented) {
   const fs::path dir = fs::path(MAHERP_SOURCE_DIR) / "tests/unit/sim/frozen";
   const auto m = runtime::read_dataset_manifest(dir);
-  ASSERT_TRUE(m) << m.error;
+  ASSERT_TRUE(m) << m.error();
   EXPECT_EQ(m.value->version, 1);
   EXPECT_EQ(m.value->dt, 0.004);
   EXPECT_EQ(m.value->samples, 3u);
@@ -316,7 +316,7 @@ TEST(Dataset, FrozenHandWrittenSetReadsAsDocumented) {
   for (const int noise : {0, 10}) {
     SCOPED_TRACE(noise);
     const auto d = runtime::load_dataset(dir, noise == 0 ? "D-0" : "D-10");
-    ASSERT_TRUE(d) << d.error;
+    ASSERT_TRUE(d) << d.error();
     EXPECT_EQ(d.value->samples, 3u);
     const auto* l = d.value->find("I_to_A");
     ASSERT_NE(l, nullptr);

@@ -27,7 +27,7 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 // of both, one soft rule, two channels (one without unit), one predictor without horizon.
 TEST(frozen_tables, hand_written_json_reads_as_documented) {
   const auto r = runtime::load_tables(slurp(frozen_dir / "frozen.tables.json"));
-  ASSERT_TRUE(r.value) << r.problem->message();
+  ASSERT_TRUE(r.value) << r.problems.front().message();
   const runtime::tables& t = *r.value;
   EXPECT_EQ(t.task, "frozen");
   EXPECT_EQ(t.dt, 0.1);
@@ -247,7 +247,7 @@ TEST(frozen_tables, frozen_binary_file_has_the_documented_layout) {
   const auto json = runtime::load_tables(slurp(frozen_dir / "frozen.tables.json"));
   ASSERT_TRUE(json.value);
   const auto bin = runtime::load_tables_binary(bytes);
-  ASSERT_TRUE(bin.value) << bin.problem->message();
+  ASSERT_TRUE(bin.value) << bin.problems.front().message();
   EXPECT_TRUE(*bin.value == *json.value);
   EXPECT_TRUE(runtime::write_tables_binary(*json.value) == bytes);
 }

@@ -57,7 +57,7 @@ TEST(golden, every_task_compiles_to_its_expected_tables) {
     const std::string text = runtime::write_tables(*c.tables);
     // Whatever the golden says, the tables must load back to themselves.
     auto back = runtime::load_tables(text);
-    ASSERT_TRUE(back.value) << back.problem->message();
+    ASSERT_TRUE(back.value) << back.problems.front().message();
     EXPECT_TRUE(*back.value == *c.tables);
     if (update) {
       fs::create_directories(expected.parent_path());
@@ -77,7 +77,7 @@ TEST(golden, every_task_compiles_to_its_expected_tables) {
 // golden is read back and its fields compared with closed forms and with the tasks' own numbers.
 runtime::tables golden(const std::string& path) {
   auto r = runtime::load_tables(slurp(fs::path(MAHERP_SOURCE_DIR) / path));
-  EXPECT_TRUE(r.value) << path << ": " << (r.problem ? r.problem->message() : "");
+  EXPECT_TRUE(r.value) << path << ": " << r.error();
   return r.value ? *r.value : runtime::tables{};
 }
 

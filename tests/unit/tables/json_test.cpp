@@ -16,7 +16,7 @@ TEST(tables_json, round_trip_gives_equal_tables_and_the_same_bytes) {
   auto t = tables_of(handover_task);
   const std::string text = runtime::write_tables(t);
   auto back = runtime::load_tables(text);
-  ASSERT_TRUE(back.value) << back.problem->message();
+  ASSERT_TRUE(back.value) << back.problems.front().message();
   EXPECT_TRUE(*back.value == t);
   EXPECT_EQ(runtime::write_tables(*back.value), text);
   // Compiling again gives the same bytes.
@@ -61,9 +61,9 @@ TEST_P(tables_loader, rejects_with_field_and_reason) {
   p.mutate(doc);
   auto r = runtime::load_tables(doc.dump());
   ASSERT_FALSE(r.value) << p.name;
-  ASSERT_TRUE(r.problem);
-  EXPECT_EQ(r.problem->location, p.location) << r.problem->message();
-  EXPECT_NE(r.problem->reason.find(p.reason), std::string::npos) << r.problem->message();
+  ASSERT_FALSE(r.problems.empty());
+  EXPECT_EQ(r.problems.front().location, p.location) << r.problems.front().message();
+  EXPECT_NE(r.problems.front().reason.find(p.reason), std::string::npos) << r.problems.front().message();
 }
 
 // Labels of the handover tables: 0 reach, 1 transport, 2 release, 3 grasp, 4 hold, 5 give.
@@ -193,12 +193,12 @@ TEST(tables_json, rejects_text_that_is_not_json) {
   for (std::size_t cut : {std::size_t{0}, std::size_t{1}, text.size() / 3, text.size() - 3}) {
     auto r = runtime::load_tables(std::string_view(text).substr(0, cut));
     ASSERT_FALSE(r.value);
-    EXPECT_EQ(r.problem->location, "");
-    EXPECT_NE(r.problem->reason.find("not valid JSON"), std::string::npos) << r.problem->reason;
+    EXPECT_EQ(r.problems.front().location, "");
+    EXPECT_NE(r.problems.front().reason.find("not valid JSON"), std::string::npos) << r.problems.front().reason;
   }
   auto nan = runtime::load_tables(R"({"format": "maherp.tables", "version": 1, "dt": NaN})");
   ASSERT_FALSE(nan.value);
-  EXPECT_NE(nan.problem->reason.find("not valid JSON"), std::string::npos);
+  EXPECT_NE(nan.problems.front().reason.find("not valid JSON"), std::string::npos);
 }
 
 TEST(tables_json, reports_every_structural_problem_at_once) {
@@ -210,7 +210,6 @@ TEST(tables_json, reports_every_structural_problem_at_once) {
   auto r = runtime::load_tables(doc.dump());
   ASSERT_FALSE(r.value);
   ASSERT_EQ(r.problems.size(), 3u);
-  EXPECT_EQ(*r.problem, r.problems[0]);
   EXPECT_EQ(r.problems[0].location, "/dt");
   EXPECT_EQ(r.problems[1].location, "/labels/1/level");
   EXPECT_EQ(r.problems[2].location, "/streams/0/transitions/1");
@@ -222,8 +221,8 @@ TEST(tables_json, an_unreadable_label_name_is_reported_once) {
   doc["labels"][1]["name"] = 7;  // "transport", named again by its stream and composites
   auto r = runtime::load_tables(doc.dump());
   ASSERT_EQ(r.problems.size(), 1u) << r.problems.back().message();
-  EXPECT_EQ(r.problem->location, "/labels/1/name");
-  EXPECT_NE(r.problem->reason.find("must be a string, not an integer"), std::string::npos);
+  EXPECT_EQ(r.problems.front().location, "/labels/1/name");
+  EXPECT_NE(r.problems.front().reason.find("must be a string, not an integer"), std::string::npos);
 }
 
 TEST(tables_json, rejects_duplicate_keys_and_locates_syntax_errors) {
@@ -235,20 +234,20 @@ TEST(tables_json, rejects_duplicate_keys_and_locates_syntax_errors) {
   twice.insert(pos, "\"min\": 2, ");
   auto dup = runtime::load_tables(twice);
   ASSERT_FALSE(dup.value);
-  EXPECT_EQ(dup.problem->location, "/labels/0/duration/min") << dup.problem->message();
-  EXPECT_NE(dup.problem->reason.find("duplicate key 'min'"), std::string::npos);
+  EXPECT_EQ(dup.problems.front().location, "/labels/0/duration/min") << dup.problems.front().message();
+  EXPECT_NE(dup.problems.front().reason.find("duplicate key 'min'"), std::string::npos);
 
   auto broken = runtime::load_tables("{\n  \"format\": \"maherp.tables\",\n  \"version\" 1\n}");
   ASSERT_FALSE(broken.value);
-  EXPECT_NE(broken.problem->reason.find("line 3, column 13"), std::string::npos)
-      << broken.problem->reason;
+  EXPECT_NE(broken.problems.front().reason.find("line 3, column 13"), std::string::npos)
+      << broken.problems.front().reason;
 }
 
 TEST(tables_json, missing_file_is_an_io_error) {
   auto r = runtime::load_tables_file("/nonexistent/tables.json");
   EXPECT_TRUE(r.io_error);
-  ASSERT_TRUE(r.problem);
-  EXPECT_NE(r.problem->reason.find("cannot read '/nonexistent/tables.json'"), std::string::npos);
+  ASSERT_FALSE(r.problems.empty());
+  EXPECT_NE(r.problems.front().reason.find("cannot read '/nonexistent/tables.json'"), std::string::npos);
   EXPECT_FALSE(r.value);
 }
 

@@ -472,15 +472,15 @@ TEST(sampler, same_seed_same_bytes_and_seeds_differ) {
 }
 
 TEST(sampler, parse_duration) {
-  std::string err;
-  EXPECT_EQ(runtime::parse_sample_duration("30s", 0.02, err), 1500);
-  EXPECT_EQ(runtime::parse_sample_duration("30 s", 0.02, err), 1500);
-  EXPECT_EQ(runtime::parse_sample_duration("500ms", 0.02, err), 25);
-  EXPECT_EQ(runtime::parse_sample_duration("100samples", 0.02, err), 100);
-  EXPECT_EQ(runtime::parse_sample_duration("1.5s", 0.01, err), 150);
+  EXPECT_EQ(*runtime::parse_sample_duration("30s", 0.02), 1500);
+  EXPECT_EQ(*runtime::parse_sample_duration("30 s", 0.02), 1500);
+  EXPECT_EQ(*runtime::parse_sample_duration("500ms", 0.02), 25);
+  EXPECT_EQ(*runtime::parse_sample_duration("100samples", 0.02), 100);
+  EXPECT_EQ(*runtime::parse_sample_duration("1.5s", 0.01), 150);
   for (const char* bad : {"30", "s", "", "-1s", "1.5samples", "10 min", "0ms", "1e99s", "abc"}) {
-    EXPECT_FALSE(runtime::parse_sample_duration(bad, 0.02, err)) << bad;
-    EXPECT_FALSE(err.empty());
+    const auto r = runtime::parse_sample_duration(bad, 0.02);
+    EXPECT_FALSE(r) << bad;
+    EXPECT_FALSE(r.error().empty()) << bad;
   }
 }
 

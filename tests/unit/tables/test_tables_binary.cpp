@@ -72,11 +72,11 @@ void fix_header(std::string& bytes) {
   put<std::uint64_t>(bytes, 24, runtime::tables_binary_checksum(payload));
 }
 
-runtime::tables_problem problem_of(const std::string& bytes) {
+runtime::problem problem_of(const std::string& bytes) {
   auto r = load_tables_binary(bytes);
   EXPECT_FALSE(r.value.has_value());
-  if (!r.problem) return {"(none)", "(accepted)"};
-  return *r.problem;
+  if (r.problems.empty()) return {"(none)", "(accepted)"};
+  return r.problems.front();
 }
 
 // The documented checksum, word by word, written from docs/tables.md without the four-lane
@@ -114,8 +114,8 @@ TEST(tables_binary, every_bundled_task_round_trips_to_equal_tables_and_bytes) {
     ASSERT_TRUE(c.tables) << c.codes();
     const std::string bytes = write_tables_binary(*c.tables);
     auto back = load_tables_binary(bytes);
-    ASSERT_TRUE(back.value) << back.problem->message();
-    EXPECT_FALSE(back.problem);
+    ASSERT_TRUE(back.value) << back.problems.front().message();
+    EXPECT_TRUE(back.problems.empty());
     EXPECT_TRUE(*back.value == *c.tables);
     // Canonical: what was read writes back to the same bytes, and JSON gives equal tables too.
     EXPECT_EQ(write_tables_binary(*back.value), bytes);
@@ -132,7 +132,7 @@ TEST(tables_binary, the_synthetic_task_round_trips) {
   ASSERT_EQ(t.labels.size(), 240u);
   const std::string bytes = write_tables_binary(t);
   auto back = load_tables_binary(bytes);
-  ASSERT_TRUE(back.value) << back.problem->message();
+  ASSERT_TRUE(back.value) << back.problems.front().message();
   EXPECT_TRUE(*back.value == t);
   // Far smaller than the JSON text, which spells every number out.
   EXPECT_LT(bytes.size(), runtime::write_tables(t).size());
@@ -209,17 +209,17 @@ TEST(tables_binary, every_truncation_is_a_problem) {
     const std::string cut = bytes.substr(0, n);
     auto r = load_tables_binary(cut);
     ASSERT_FALSE(r.value);
-    ASSERT_TRUE(r.problem);
-    EXPECT_FALSE(r.problem->reason.empty());
+    ASSERT_FALSE(r.problems.empty());
+    EXPECT_FALSE(r.problems.front().reason.empty());
     // The same cut with a header that agrees with it: the reader finds the field it ends in.
     if (n >= runtime::tables_binary_header_size) {
       std::string fixed = cut;
       fix_header(fixed);
       auto f = load_tables_binary(fixed);
       ASSERT_FALSE(f.value);
-      EXPECT_NE(f.problem->reason.find("file ends inside"), std::string::npos)
-          << f.problem->message();
-      EXPECT_FALSE(f.problem->location.empty());
+      EXPECT_NE(f.problems.front().reason.find("file ends inside"), std::string::npos)
+          << f.problems.front().message();
+      EXPECT_FALSE(f.problems.front().location.empty());
     }
   }
   // A cut inside the header proper, and one inside the payload with the header as written.
@@ -432,7 +432,7 @@ TEST(tables_binary, log_arrays_must_agree_with_their_probabilities) {
     runtime::derive_duration(d);
     ASSERT_EQ(d.log_pmf[0], std::log(tiny));
     auto loaded = load_tables_binary(write_tables_binary(u));
-    EXPECT_TRUE(loaded.value) << loaded.problem->message();
+    EXPECT_TRUE(loaded.value) << loaded.problems.front().message();
     d.log_pmf[0] += 0.15;
     EXPECT_EQ(problem_of(write_tables_binary(u)).location, "/labels/0/duration/log_pmf/0");
     d.log_pmf[0] -= 0.3;
@@ -479,13 +479,13 @@ TEST(tables_binary, load_tables_file_reads_either_encoding) {
   auto bad = runtime::load_tables_file(dir / "bad.bin");
   auto missing = runtime::load_tables_file(dir / "missing.bin");
   fs::remove_all(dir);
-  ASSERT_TRUE(b.value) << b.problem->message();
-  ASSERT_TRUE(j.value) << j.problem->message();
+  ASSERT_TRUE(b.value) << b.problems.front().message();
+  ASSERT_TRUE(j.value) << j.problems.front().message();
   EXPECT_TRUE(*b.value == t);
   EXPECT_TRUE(*j.value == t);
-  ASSERT_TRUE(bad.problem);
+  ASSERT_FALSE(bad.problems.empty());
   EXPECT_FALSE(bad.io_error);
-  EXPECT_EQ(bad.problem->reason, "checksum mismatch: the file is corrupted");
+  EXPECT_EQ(bad.problems.front().reason, "checksum mismatch: the file is corrupted");
   EXPECT_TRUE(missing.io_error);
 }
 

@@ -12,8 +12,8 @@ namespace {
 TEST(frozen_intervals, hand_written_file_reads_as_documented) {
   const auto r =
       read_intervals_file(std::string(MAHERP_SOURCE_DIR) + "/tests/unit/timeline/frozen/frozen.intervals.json");
-  ASSERT_TRUE(r.file) << (r.problems.empty() ? "" : r.problems[0].location + ": " + r.problems[0].reason);
-  const intervals_file& f = *r.file;
+  ASSERT_TRUE(r.value) << (r.problems.empty() ? "" : r.problems[0].location + ": " + r.problems[0].reason);
+  const intervals_file& f = *r.value;
   EXPECT_EQ(f.task, "frozen");
   EXPECT_EQ(f.dt, 0.04);
   ASSERT_TRUE(f.labels);
@@ -58,8 +58,8 @@ TEST(frozen_intervals, hand_written_file_reads_as_documented) {
   EXPECT_NE(text.find("\"beliefs\": ["), std::string::npos) << text;
   EXPECT_EQ(text.back(), '\n');
   const auto back = parse_intervals(text);
-  ASSERT_TRUE(back.file);
-  EXPECT_EQ(*back.file, f);
+  ASSERT_TRUE(back.value);
+  EXPECT_EQ(*back.value, f);
 }
 
 }  // namespace

@@ -37,7 +37,7 @@ std::string replaced(std::string text, const std::string& what, const std::strin
 void expect_problem(const std::string& text, const std::string& location,
                     const std::string& reason_part) {
   auto r = parse_intervals(text);
-  EXPECT_FALSE(r.file.has_value());
+  EXPECT_FALSE(r.value.has_value());
   EXPECT_FALSE(r.io_error);
   bool found = false;
   std::string all;
@@ -50,8 +50,8 @@ void expect_problem(const std::string& text, const std::string& location,
 
 TEST(intervals_reader, accepts_the_valid_file_with_its_values) {
   auto r = parse_intervals(valid_text());
-  ASSERT_TRUE(r.file) << (r.problems.empty() ? "" : r.problems[0].reason);
-  const auto& f = *r.file;
+  ASSERT_TRUE(r.value) << (r.problems.empty() ? "" : r.problems[0].reason);
+  const auto& f = *r.value;
   EXPECT_EQ(f.task, "handover");
   EXPECT_DOUBLE_EQ(f.dt, 0.02);
   ASSERT_EQ(f.tracks.size(), 2u);
@@ -101,7 +101,7 @@ TEST(intervals_reader, rejects_unknown_fields_but_ignores_x_extensions) {
   expect_problem(replaced(valid_text(), "\"task\":", "\"colour\": 3, \"task\":"), "/colour",
                  "unknown field");
   auto r = parse_intervals(replaced(valid_text(), "\"task\":", "\"x-seed\": 7, \"task\":"));
-  EXPECT_TRUE(r.file) << (r.problems.empty() ? "" : r.problems[0].reason);
+  EXPECT_TRUE(r.value) << (r.problems.empty() ? "" : r.problems[0].reason);
 }
 
 TEST(intervals_reader, reports_rule_violations_beside_unknown_fields) {
@@ -188,11 +188,11 @@ TEST(intervals_reader, accepts_an_empty_track_and_no_tracks) {
                "\"start\": 0, \"end\": 40, \"confidence\": 0.5 },\n                     { "
                "\"label\": \"give\", \"level\": 1, \"start\": 0, \"end\": 60 } ]",
                "\"intervals\": []"));
-  ASSERT_TRUE(r.file) << (r.problems.empty() ? "" : r.problems[0].reason);
-  EXPECT_TRUE(r.file->tracks[1].intervals.empty());
+  ASSERT_TRUE(r.value) << (r.problems.empty() ? "" : r.problems[0].reason);
+  EXPECT_TRUE(r.value->tracks[1].intervals.empty());
   auto none = parse_intervals(
       R"({"format": "maherp.intervals", "version": 1, "task": "t", "dt": 0.1, "tracks": []})");
-  EXPECT_TRUE(none.file);
+  EXPECT_TRUE(none.value);
 }
 
 TEST(intervals_reader, rejects_beliefs_of_an_unknown_track) {
@@ -204,7 +204,7 @@ TEST(intervals_reader, rejects_rows_that_do_not_sum_to_one) {
   expect_problem(replaced(valid_text(), "[0.8, 0.2]", "[0.8, 0.3]"), "/beliefs/values/1",
                  "sums to 1.1");
   // Within the tolerance: accepted.
-  EXPECT_TRUE(parse_intervals(replaced(valid_text(), "[0.8, 0.2]", "[0.8, 0.2004]")).file);
+  EXPECT_TRUE(parse_intervals(replaced(valid_text(), "[0.8, 0.2]", "[0.8, 0.2004]")).value);
 }
 
 TEST(intervals_reader, rejects_belief_values_outside_unit_interval) {
@@ -241,8 +241,8 @@ TEST(intervals_reader, labels_list_must_cover_every_label) {
   std::string with_labels = replaced(
       valid_text(), "\"tracks\":", "\"labels\": [\"reach\", \"grasp\", \"give\"], \"tracks\":");
   auto ok = parse_intervals(with_labels);
-  ASSERT_TRUE(ok.file);
-  EXPECT_EQ(label_order(*ok.file), (std::vector<std::string>{"reach", "grasp", "give"}));
+  ASSERT_TRUE(ok.value);
+  EXPECT_EQ(label_order(*ok.value), (std::vector<std::string>{"reach", "grasp", "give"}));
   expect_problem(replaced(with_labels, "\"grasp\", \"give\"]", "\"give\"]"),
                  "/tracks/0/intervals/1/label", "not in the file's \"labels\" list");
   expect_problem(replaced(with_labels, "\"grasp\", \"give\"]", "\"grasp\", \"grasp\", \"give\"]"),
@@ -257,10 +257,10 @@ TEST(intervals_reader, reads_an_array_of_belief_sets_per_stream) {
       "\"start\": 0, \"values\": [[1]] }, { \"track\": \"inferred\", \"stream\": \"right_hand\",");
   text = replaced(text, "[0.333, 0.667]] } }", "[0.333, 0.667]] } ] }");
   auto r = parse_intervals(text);
-  ASSERT_TRUE(r.file) << (r.problems.empty() ? ""
+  ASSERT_TRUE(r.value) << (r.problems.empty() ? ""
                                              : r.problems[0].location + " " + r.problems[0].reason);
-  ASSERT_EQ(r.file->belief_sets.size(), 2u);
-  EXPECT_EQ(r.file->belief_sets[0].stream, std::optional<std::string>("left_hand"));
+  ASSERT_EQ(r.value->belief_sets.size(), 2u);
+  EXPECT_EQ(r.value->belief_sets[0].stream, std::optional<std::string>("left_hand"));
   // Two sets for the same (track, stream) are one too many.
   expect_problem(replaced(text, "\"stream\": \"left_hand\"", "\"stream\": \"right_hand\""),
                  "/beliefs/1", "a second beliefs entry");
@@ -282,15 +282,15 @@ TEST(intervals_reader, stops_after_the_problem_cap) {
 TEST(intervals_reader, missing_file_is_an_io_error) {
   auto r = read_intervals_file("/nonexistent/dir/file.json");
   EXPECT_TRUE(r.io_error);
-  EXPECT_FALSE(r.file);
+  EXPECT_FALSE(r.value);
   ASSERT_EQ(r.problems.size(), 1u);
 }
 
 TEST(intervals_reader, never_throws_on_mutated_or_deep_input) {
   // Deep nesting, truncations and random byte flips of a valid file: problems, never a crash.
-  EXPECT_FALSE(parse_intervals(std::string(100000, '[') + std::string(100000, ']')).file);
-  EXPECT_FALSE(parse_intervals("").file);
-  EXPECT_FALSE(parse_intervals("{\"dt\": 1e999}").file);
+  EXPECT_FALSE(parse_intervals(std::string(100000, '[') + std::string(100000, ']')).value);
+  EXPECT_FALSE(parse_intervals("").value);
+  EXPECT_FALSE(parse_intervals("{\"dt\": 1e999}").value);
   const std::string base = valid_text();
   std::mt19937 rng(1);
   std::uniform_int_distribution<std::size_t> pos(0, base.size() - 1);
@@ -300,18 +300,18 @@ TEST(intervals_reader, never_throws_on_mutated_or_deep_input) {
     for (int k = 0; k < 3; ++k) t[pos(rng)] = static_cast<char>(byte(rng));
     if (i % 7 == 0) t.resize(pos(rng));
     auto r = parse_intervals(t);
-    EXPECT_EQ(r.file.has_value(), r.problems.empty());
+    EXPECT_EQ(r.value.has_value(), r.problems.empty());
   }
 }
 
 TEST(intervals_writer, round_trips_and_is_deterministic) {
   auto r = parse_intervals(valid_text());
-  ASSERT_TRUE(r.file);
-  std::string once = write_intervals(*r.file);
+  ASSERT_TRUE(r.value);
+  std::string once = write_intervals(*r.value);
   auto back = parse_intervals(once);
-  ASSERT_TRUE(back.file) << (back.problems.empty() ? "" : back.problems[0].reason);
-  EXPECT_EQ(*back.file, *r.file);
-  EXPECT_EQ(write_intervals(*back.file), once);
+  ASSERT_TRUE(back.value) << (back.problems.empty() ? "" : back.problems[0].reason);
+  EXPECT_EQ(*back.value, *r.value);
+  EXPECT_EQ(write_intervals(*back.value), once);
   EXPECT_EQ(once.back(), '\n');
 }
 
@@ -366,8 +366,8 @@ TEST(intervals_writer, round_trips_several_belief_sets_and_labels) {
   f.belief_sets = {l, r};
   ASSERT_TRUE(validate_intervals(f).empty());
   auto back = parse_intervals(write_intervals(f));
-  ASSERT_TRUE(back.file) << (back.problems.empty() ? "" : back.problems[0].reason);
-  EXPECT_EQ(*back.file, f);
+  ASSERT_TRUE(back.value) << (back.problems.empty() ? "" : back.problems[0].reason);
+  EXPECT_EQ(*back.value, f);
 }
 
 TEST(intervals_validate, finds_problems_in_a_file_built_in_memory) {
@@ -383,8 +383,8 @@ TEST(intervals_validate, finds_problems_in_a_file_built_in_memory) {
 
 TEST(label_order, is_first_appearance_without_a_labels_list) {
   auto r = parse_intervals(valid_text());
-  ASSERT_TRUE(r.file);
-  EXPECT_EQ(label_order(*r.file), (std::vector<std::string>{"reach", "grasp", "give"}));
+  ASSERT_TRUE(r.value);
+  EXPECT_EQ(label_order(*r.value), (std::vector<std::string>{"reach", "grasp", "give"}));
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ line_plot accuracy_plot() {
 
 TEST(line_plot, layout_maps_data_to_pixels) {
   auto layout = compute_line_plot_layout(accuracy_plot());
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   EXPECT_DOUBLE_EQ(layout->y_min, 0.0);
   EXPECT_DOUBLE_EQ(layout->y_max, 1.0);
   EXPECT_LE(layout->x_min, 0.0);
@@ -58,7 +58,7 @@ TEST(line_plot, lines_are_drawn_in_series_colours) {
   const auto p = accuracy_plot();
   auto layout = compute_line_plot_layout(p);
   auto png = render_line_plot(p);
-  ASSERT_TRUE(png) << png.error;
+  ASSERT_TRUE(png) << png.error();
   testing::keep_image("plot-accuracy.png", *png);
   cv::Mat img = decode(*png);
   ASSERT_EQ(img.cols, 900);
@@ -91,12 +91,12 @@ TEST(line_plot, stacked_panels_in_given_colours) {
   o.width = 600;
   o.height = 250;
   auto png = render_line_plots(panels, o);
-  ASSERT_TRUE(png) << png.error;
+  ASSERT_TRUE(png) << png.error();
   cv::Mat img = decode(*png);
   ASSERT_EQ(img.cols, 600);
   ASSERT_EQ(img.rows, 500);
   auto layout = compute_line_plot_layout(panels[0], o);
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   const int x = static_cast<int>(layout->x_of(2.5));
   const int y = static_cast<int>(std::floor(layout->y_of(0.5)));
   for (int i = 0; i < 2; ++i) {
@@ -117,7 +117,7 @@ TEST(line_plot, stacked_panels_in_given_colours) {
 TEST(line_plot, bad_input_is_an_error) {
   auto p = accuracy_plot();
   p.lines[0].y.pop_back();
-  EXPECT_NE(render_line_plot(p).error.find("21 x values and 20 y values"), std::string::npos);
+  EXPECT_NE(render_line_plot(p).error().find("21 x values and 20 y values"), std::string::npos);
   p = accuracy_plot();
   p.y_min = 1;
   p.y_max = 1;
@@ -127,16 +127,16 @@ TEST(line_plot, bad_input_is_an_error) {
   // No data and non-finite points: drawn, not crashed. An empty plot is an image of the default
   // size; a NaN point leaves the rest of its series and the other series drawn.
   auto empty = render_line_plot(line_plot{});
-  ASSERT_TRUE(empty) << empty.error;
+  ASSERT_TRUE(empty) << empty.error();
   const cv::Mat blank = decode(*empty);
   EXPECT_EQ(blank.cols, 900);
   EXPECT_GT(blank.rows, 100);
   p = accuracy_plot();
   p.lines[1].y[3] = std::nan("");
   auto with_nan = render_line_plot(p);
-  ASSERT_TRUE(with_nan) << with_nan.error;
+  ASSERT_TRUE(with_nan) << with_nan.error();
   const auto layout = compute_line_plot_layout(p);
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   const cv::Mat img = decode(*with_nan);
   const int x = static_cast<int>(layout->x_of(52.5));
   const auto drawn_near = [&](double yv, std::size_t colour) {
@@ -161,7 +161,7 @@ confusion_matrix three_classes() {
 
 TEST(confusion, scores_match_hand_computed_values) {
   auto s = score(three_classes());
-  ASSERT_TRUE(s) << s.error;
+  ASSERT_TRUE(s) << s.error();
   EXPECT_EQ(s->total, 30);
   EXPECT_DOUBLE_EQ(s->accuracy, 23.0 / 30.0);
   // reach: TP 8, predicted 9, support 10.
@@ -191,7 +191,7 @@ TEST(confusion, cells_are_coloured_by_row_share) {
   const auto m = three_classes();
   auto layout = compute_confusion_layout(m);
   auto png = render_confusion_matrix(m);
-  ASSERT_TRUE(png) << png.error;
+  ASSERT_TRUE(png) << png.error();
   testing::keep_image("confusion.png", *png);
   cv::Mat img = decode(*png);
   ASSERT_EQ(img.cols, layout->width);
@@ -210,13 +210,13 @@ TEST(confusion, cells_are_coloured_by_row_share) {
 
 TEST(confusion, bad_matrices_are_errors) {
   EXPECT_FALSE(render_confusion_matrix({"", {"a", "b"}, {1, 2, 3}}));
-  EXPECT_NE(render_confusion_matrix({"", {"a", "b"}, {1, -2, 3, 4}}).error.find("negative"),
+  EXPECT_NE(render_confusion_matrix({"", {"a", "b"}, {1, -2, 3, 4}}).error().find("negative"),
             std::string::npos);
   EXPECT_FALSE(render_confusion_matrix({"", {}, {}}));
   confusion_matrix many{"", {}, {}};
   for (int i = 0; i < 300; ++i) many.labels.push_back("l" + std::to_string(i));
   many.counts.assign(300 * 300, 1);
-  EXPECT_NE(render_confusion_matrix(many).error.find("do not fit"), std::string::npos);
+  EXPECT_NE(render_confusion_matrix(many).error().find("do not fit"), std::string::npos);
 }
 
 }  // namespace

@@ -42,14 +42,14 @@ TEST(Png, RoundTripsEveryPixel) {
       const cv::Mat img = big(cv::Rect(5, 2, cols, rows));
       ASSERT_FALSE(img.isContinuous() && rows > 1);
       const auto png = encode_png(img.data, img.cols, img.rows, img.step[0], c.format);
-      ASSERT_TRUE(png.ok()) << png.error;
-      ASSERT_EQ(png.bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
-      const cv::Mat back = decode_unchanged(png.bytes);
+      ASSERT_TRUE(png.ok()) << png.error();
+      ASSERT_EQ(png.value->substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+      const cv::Mat back = decode_unchanged(*png.value);
       ASSERT_EQ(back.type(), c.type);
       ASSERT_EQ(back.size(), img.size());
       EXPECT_EQ(cv::norm(back, img, cv::NORM_INF), 0.0) << rows << "x" << cols;
       // deterministic
-      EXPECT_EQ(encode_png(img.data, img.cols, img.rows, img.step[0], c.format).bytes, png.bytes);
+      EXPECT_EQ(encode_png(img.data, img.cols, img.rows, img.step[0], c.format).value, png.value);
     }
 }
 
@@ -61,8 +61,8 @@ TEST(Png, RejectsBadLayouts) {
   EXPECT_FALSE(encode_png(nullptr, 10, 3, 30, pixel_format::bgr).ok());
   const auto ok = encode_png(pixels.data(), 10, 3, 30, pixel_format::bgr);
   EXPECT_TRUE(ok.ok());
-  EXPECT_TRUE(ok.error.empty());
-  EXPECT_FALSE(ok.bytes.empty());
+  EXPECT_TRUE(ok.error().empty());
+  EXPECT_FALSE(ok.value->empty());
 }
 
 }  // namespace

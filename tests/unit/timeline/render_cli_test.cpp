@@ -73,8 +73,8 @@ TEST_F(render_cli, writes_the_same_bytes_as_the_library) {
   std::ifstream in(path("out.png"), std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto file = runtime::read_intervals_file(example);
-  ASSERT_TRUE(file.file);
-  auto png = render_timeline(*file.file, {.width = 1200});
+  ASSERT_TRUE(file.value);
+  auto png = render_timeline(*file.value, {.width = 1200});
   ASSERT_TRUE(png);
   EXPECT_EQ(bytes, *png);
   // No temporary file is left beside it.
@@ -89,7 +89,7 @@ TEST_F(render_cli, bad_intervals_exit_1_with_locations_and_leave_no_file) {
              {"name": "a", "intervals": [{"label": "x", "level": 0, "start": 5, "end": 3}]}]})");
   auto r = run_render("'" + path("bad.json") + "' -o '" + path("out.png") + "'");
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("bad.json:/tracks/0/intervals/0/end: error: end (3) must be greater"),
+  EXPECT_NE(r.err.find("bad.json: at /tracks/0/intervals/0/end: end (3) must be greater"),
             std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(path("out.png")));
@@ -141,9 +141,9 @@ TEST_F(render_cli, from_and_to_set_the_time_axis) {
   ASSERT_FALSE(whole.empty());
 
   auto file = runtime::read_intervals_file(example);
-  ASSERT_TRUE(file.file);
+  ASSERT_TRUE(file.value);
   // Only the geometry is taken from the layout: the plot rectangle and the axis row.
-  const auto layout = compute_layout(*file.file, {.width = 1200, .from = 0.5, .to = 2.5});
+  const auto layout = compute_layout(*file.value, {.width = 1200, .from = 0.5, .to = 2.5});
   ASSERT_TRUE(layout);
   ASSERT_EQ(layout->rows.size(), 1u);
   const row_layout& row = layout->rows[0];
@@ -156,7 +156,7 @@ TEST_F(render_cli, from_and_to_set_the_time_axis) {
   // halfway between ticks (the step divides 1 s, at most 0.5 s here) there is no tick
   EXPECT_TRUE(testing::same_colour(testing::pixel(crop, column(2.0) + 3, y), background));
 
-  const auto whole_layout = compute_layout(*file.file, {.width = 1200});
+  const auto whole_layout = compute_layout(*file.value, {.width = 1200});
   ASSERT_TRUE(whole_layout);
   const row_layout& first = whole_layout->rows[0];
   ASSERT_LT(first.t0, 0.5);

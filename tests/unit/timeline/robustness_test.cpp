@@ -72,9 +72,9 @@ TEST(timeline_robustness, random_files_and_options_render_or_fail_cleanly) {
     if (unit(rng) < 0.2) o.wrap = false;
     auto layout = compute_layout(f, o);
     auto png = render_timeline(f, o);
-    ASSERT_EQ(layout.value.has_value(), png.value.has_value()) << layout.error << png.error;
+    ASSERT_EQ(layout.value.has_value(), png.value.has_value()) << layout.error() << png.error();
     if (!png) {
-      EXPECT_FALSE(png.error.empty());
+      EXPECT_FALSE(png.error().empty());
       continue;
     }
     ++drawn;

@@ -42,7 +42,7 @@ rgb lane_pixel(const cv::Mat& img, const row_layout& row, const rect& sub, doubl
 
 TEST(timeline_layout, maps_time_to_columns_linearly) {
   auto layout = compute_layout(simple_file(), {.width = 1000});
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   ASSERT_EQ(layout->rows.size(), 1u);
   const row_layout& row = layout->rows[0];
   EXPECT_DOUBLE_EQ(layout->from, 0.0);
@@ -60,7 +60,7 @@ TEST(timeline_render, interval_columns_have_the_label_colour_and_gaps_the_backgr
   const auto file = simple_file();
   auto layout = compute_layout(file, {.width = 1000});
   auto png = render_timeline(file, {.width = 1000});
-  ASSERT_TRUE(png) << png.error;
+  ASSERT_TRUE(png) << png.error();
   cv::Mat img = decode(*png);
   ASSERT_EQ(img.cols, layout->width);
   ASSERT_EQ(img.rows, layout->height);
@@ -135,7 +135,7 @@ TEST(timeline_render, same_input_gives_identical_bytes) {
   f.belief_sets = {{"inferred", "s", {"a", "b", "c"}, 0, std::vector<double>(150, 1.0 / 3)}};
   auto one = render_timeline(f, {});
   auto two = render_timeline(f, {});
-  ASSERT_TRUE(one) << one.error;
+  ASSERT_TRUE(one) << one.error();
   ASSERT_TRUE(two);
   EXPECT_EQ(*one, *two);
   testing::keep_image("timeline-deterministic.png", *one);
@@ -163,7 +163,7 @@ TEST(timeline_render, lanes_group_by_level_with_level_zero_at_the_bottom) {
                 {"h", 1, "left", 0, 10, 1.0},
                 {"t", 2, std::nullopt, 0, 10, 1.0}}}};
   auto layout = compute_layout(f, {.width = 1000});
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   const auto& lanes = layout->rows[0].lanes;
   ASSERT_EQ(lanes.size(), 5u);
   const std::vector<std::pair<int, std::optional<std::string>>> expected = {
@@ -189,7 +189,7 @@ TEST(timeline_render, paired_tracks_and_mismatch_marker) {
   f.tracks = {{"truth", {{"a", 0, "s", 0, 20, 1.0}}},
               {"inferred", {{"a", 0, "s", 0, 15, 1.0}, {"b", 0, "s", 15, 20, 1.0}}}};
   auto layout = compute_layout(f, {.width = 1000});
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   const row_layout& row = layout->rows[0];
   const lane_layout& lane = row.lanes[0];
   ASSERT_EQ(lane.tracks.size(), 2u);
@@ -217,7 +217,7 @@ TEST(timeline_render, belief_strip_stacks_label_colours) {
   }
   f.belief_sets = {b};
   auto layout = compute_layout(f, {.width = 1000});
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   const row_layout& row = layout->rows[0];
   ASSERT_EQ(row.beliefs.size(), 1u);
   const rect box = row.beliefs[0].box;
@@ -283,7 +283,7 @@ TEST(timeline_render, wrapping_puts_intervals_in_their_rows) {
   o.width = 1000;
   o.row_seconds = 10.0;
   auto layout = compute_layout(f, o);
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   ASSERT_EQ(layout->rows.size(), 10u);
   cv::Mat img = decode(*render_timeline(f, o));
   auto at = [&](std::size_t r, double t) {
@@ -315,7 +315,7 @@ TEST(timeline_render, automatic_wrapping_keeps_long_recordings_legible) {
   f.dt = 0.01;
   f.tracks = {{"truth", {{"a", 0, "s", 0, 60000, 1.0}}}};  // 10 minutes
   auto layout = compute_layout(f, {});
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   EXPECT_GT(layout->rows.size(), 1u);
   const double px_per_s = layout->rows[0].plot.width / layout->row_seconds;
   EXPECT_GE(px_per_s, auto_wrap_min_pixels_per_second);
@@ -335,7 +335,7 @@ TEST(timeline_render, cropping_shows_only_the_range) {
   o.from = 20.0;
   o.to = 30.0;
   auto layout = compute_layout(f, o);
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   ASSERT_EQ(layout->rows.size(), 1u);
   const row_layout& row = layout->rows[0];
   EXPECT_DOUBLE_EQ(row.t0, 20.0);
@@ -373,12 +373,12 @@ TEST(timeline_render, track_selection_and_order) {
   render_options o;
   o.tracks = {"inferred", "truth"};
   auto layout = compute_layout(f, o);
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   EXPECT_EQ(layout->tracks, (std::vector<std::size_t>{1, 0}));
   o.tracks = {"inferred"};
   EXPECT_EQ(compute_layout(f, o)->rows[0].lanes[0].tracks.size(), 1u);
   o.tracks = {"nope"};
-  EXPECT_NE(compute_layout(f, o).error.find("no track named 'nope'"), std::string::npos);
+  EXPECT_NE(compute_layout(f, o).error().find("no track named 'nope'"), std::string::npos);
 }
 
 TEST(timeline_render, bad_requests_are_errors) {
@@ -393,7 +393,7 @@ TEST(timeline_render, bad_requests_are_errors) {
   o.row_seconds = 0.001;  // 5000 rows
   auto tall = render_timeline(f, o);
   ASSERT_FALSE(tall);
-  EXPECT_NE(tall.error.find("above the limit of 20000"), std::string::npos) << tall.error;
+  EXPECT_NE(tall.error().find("above the limit of 20000"), std::string::npos) << tall.error();
   o = {};
   o.row_seconds = -1;
   EXPECT_FALSE(render_timeline(f, o));
@@ -410,7 +410,7 @@ TEST(timeline_render, bad_requests_are_errors) {
   }
   auto lanes = render_timeline(many, {});
   ASSERT_FALSE(lanes);
-  EXPECT_NE(lanes.error.find("above the limit"), std::string::npos) << lanes.error;
+  EXPECT_NE(lanes.error().find("above the limit"), std::string::npos) << lanes.error();
 }
 
 TEST(timeline_render, huge_spans_fail_cleanly_or_fit_in_one_row) {
@@ -421,18 +421,18 @@ TEST(timeline_render, huge_spans_fail_cleanly_or_fit_in_one_row) {
       {"truth", {{"a", 0, "s", 0, 5, 1.0}, {"b", 0, "s", 5, runtime::intervals_max_sample, 0.5}}}};
   auto wrapped = render_timeline(f, {});
   EXPECT_FALSE(wrapped);
-  EXPECT_NE(wrapped.error.find("crop"), std::string::npos);
+  EXPECT_NE(wrapped.error().find("crop"), std::string::npos);
   render_options one_row;
   one_row.wrap = false;
   auto png = render_timeline(f, one_row);
-  ASSERT_TRUE(png) << png.error;
+  ASSERT_TRUE(png) << png.error();
   const cv::Mat img = decode(*png);
   ASSERT_FALSE(img.empty());
   // One row over the whole span: b (label colour 1 at confidence 0.5: opacity 0.6) fills the plot
   // beyond its first few columns (a quarter of the way, away from its name in the middle); the
   // image has the layout's size.
   const auto layout = compute_layout(f, one_row);
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   EXPECT_EQ(img.cols, layout->width);
   EXPECT_EQ(img.rows, layout->height);
   ASSERT_EQ(layout->rows.size(), 1u);
@@ -448,12 +448,12 @@ TEST(timeline_render, empty_file_draws_an_empty_chart) {
   f.task = "empty";
   f.dt = 0.1;
   auto png = render_timeline(f, {});
-  ASSERT_TRUE(png) << png.error;
+  ASSERT_TRUE(png) << png.error();
   const cv::Mat img = decode(*png);
   ASSERT_FALSE(img.empty());
   // The chart has its axis: the line and tick 0 in the axis colour where the layout puts them.
   const auto layout = compute_layout(f, {});
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   EXPECT_EQ(img.cols, 1600);
   ASSERT_FALSE(layout->rows.empty());
   const row_layout& row = layout->rows[0];
@@ -463,7 +463,7 @@ TEST(timeline_render, empty_file_draws_an_empty_chart) {
   EXPECT_TRUE(same_colour(pixel(img, row.plot.x, row.axis_y + 2), axis_colour));
   f.tracks = {{"truth", {}}};
   auto again = render_timeline(f, {});
-  ASSERT_TRUE(again) << again.error;
+  ASSERT_TRUE(again) << again.error();
   EXPECT_EQ(decode(*again).cols, 1600);
 }
 
@@ -482,9 +482,9 @@ TEST(timeline_render, overlapping_intervals_of_one_lane_share_it_in_sub_rows) {
                {{"p", 1, std::nullopt, 0, 20, 1.0}, {"q", 1, std::nullopt, 10, 30, 1.0},
                 {"r", 1, std::nullopt, 35, 50, 1.0}}}};
   auto layout = compute_layout(f, {.width = 1000});
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   auto png = render_timeline(f, {.width = 1000});
-  ASSERT_TRUE(png) << png.error;
+  ASSERT_TRUE(png) << png.error();
   cv::Mat img = decode(*png);
   const row_layout& row = layout->rows[0];
   ASSERT_EQ(row.lanes.size(), 1u);

@@ -27,7 +27,7 @@ witness_scenario give() {
 
 TEST(witness, one_lane_per_slot_and_a_relation_box_between_consecutive_slots) {
   auto layout = compute_witness_layout(give());
-  ASSERT_TRUE(layout) << layout.error;
+  ASSERT_TRUE(layout) << layout.error();
   ASSERT_EQ(layout->lanes.size(), 4u);
   ASSERT_EQ(layout->relations.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
@@ -42,7 +42,7 @@ TEST(witness, slot_boxes_cover_their_samples) {
   const auto w = give();
   auto layout = compute_witness_layout(w);
   auto png = render_witness(w);
-  ASSERT_TRUE(png) << png.error;
+  ASSERT_TRUE(png) << png.error();
   testing::keep_image("witness-give.png", *png);
   cv::Mat img = decode(*png);
   ASSERT_EQ(img.cols, layout->width);
@@ -79,7 +79,7 @@ TEST(witness, deterministic) {
 TEST(witness, bad_scenarios_are_errors) {
   auto w = give();
   w.relations.pop_back();
-  EXPECT_NE(render_witness(w).error.find("2 relations for 4 slots: expected 3"), std::string::npos);
+  EXPECT_NE(render_witness(w).error().find("2 relations for 4 slots: expected 3"), std::string::npos);
   w = give();
   w.slots[1].end = w.slots[1].start;
   EXPECT_FALSE(render_witness(w));

@@ -40,7 +40,7 @@ TEST(Parity, ForecasterEigenAndTorchAgreeOverFiftySteps) {
       m.metadata["normalisation_label_delta_std"] = json_number_list({0.01, 0.002, 0.005, 0.004, 0.02, 0.001, 0.01, 0.02, 0.0005});
     }
     auto f = make_forecaster(m, "f");
-    ASSERT_TRUE(f) << f.error;
+    ASSERT_TRUE(f) << f.error();
     for (int label = 0; label < 3; ++label) {
       auto h = reach_like(100, 3, 0.3 * label);
       std::vector<float> eigen(150);
@@ -58,7 +58,7 @@ TEST(Parity, ClassifierEigenAndTorchAgreeOnWindowsAndPrefixes) {
   auto m = test::transformer_meta(transformer_classifier_name, 3, 32, 4, 2, 64, 10, 251);
   test::fill_random(m, 4, 0.2f);
   auto c = make_classifier(m, "c");
-  ASSERT_TRUE(c) << c.error;
+  ASSERT_TRUE(c) << c.error();
   for (int n : {10, 57, 251}) {
     auto w = reach_like(n, 3, 0.1 * n);
     std::vector<float> eigen(3);
@@ -124,7 +124,7 @@ class TinyTraining : public ::testing::Test {
     const auto e = training::train(o, r, sink);
     EXPECT_FALSE(e) << *e;
     auto f = read_model_file(o.output);
-    EXPECT_TRUE(f) << f.error;
+    EXPECT_TRUE(f) << f.error();
     return f ? std::move(*f.value) : model_file{};
   }
   static std::string bytes(const fs::path& p) {
@@ -158,7 +158,7 @@ TEST_F(TinyTraining, ForecasterLowersTheLossAndWritesALoadableFile) {
     for (double v : t.rmse) EXPECT_TRUE(std::isfinite(v) && v > 0);
   }
   auto f = load_forecaster(o.output);
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   const auto& info = (*f.value)->info();
   EXPECT_EQ(info.labels, (std::vector<std::string>{"I_to_A", "I_to_C"}));
   EXPECT_EQ(info.channels, (std::vector<std::string>{"q1", "q2", "q3"}));
@@ -202,7 +202,7 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   ASSERT_TRUE(scale && global);
   ASSERT_EQ(scale->size(), 2u * 3u);
   auto d = load_dataset(dir / "data", "D-0");
-  ASSERT_TRUE(d) << d.error;
+  ASSERT_TRUE(d) << d.error();
   const std::size_t T = d.value->samples;
   std::vector<double> label_sq(6, 0.0), all_sq(3, 0.0);
   std::vector<double> label_n(2, 0.0);
@@ -265,7 +265,7 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   training::train_report rg;
   ASSERT_FALSE(training::train(og, rg, sink));
   auto fg = read_model_file(og.output);
-  ASSERT_TRUE(fg) << fg.error;
+  ASSERT_TRUE(fg) << fg.error();
   EXPECT_EQ(fg.value->metadata.at("loss_weighting"), "global");
   EXPECT_EQ(fg.value->metadata.count("loss_delta_scale"), 0u);
   EXPECT_NE(bytes(o.output), bytes(og.output));
@@ -350,7 +350,7 @@ std::string fnv1a64_of_file(const fs::path& p) {
 
 std::vector<float> forecast_of(const fs::path& model, int label) {
   auto f = load_forecaster(model);
-  EXPECT_TRUE(f) << f.error;
+  EXPECT_TRUE(f) << f.error();
   if (!f) return {};
   auto h = reach_like(40, 3, 0.2 + 0.1 * label);
   std::vector<float> out(10 * 3);
@@ -555,7 +555,7 @@ TEST_F(TinyTraining, SecondDifferenceTargetStartsAtConstantVelocityAndLearns) {
   auto e = training::train(o, r, sink);
   ASSERT_FALSE(e) << *e;
   auto f = load_forecaster(o.output);
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   auto h = reach_like(40, 3, 0.2);
   std::vector<float> out(10 * 3);
   ASSERT_FALSE((*f.value)->forecast(h, 0, out));
@@ -567,7 +567,7 @@ TEST_F(TinyTraining, SecondDifferenceTargetStartsAtConstantVelocityAndLearns) {
   ASSERT_GE(rl.epochs.size(), 2u);
   EXPECT_LT(rl.epochs.back().train_loss, rl.epochs.front().train_loss);
   auto file = read_model_file(learned.output);
-  ASSERT_TRUE(file) << file.error;
+  ASSERT_TRUE(file) << file.error();
   EXPECT_EQ(file.value->metadata.at("target"), "second_difference");
   EXPECT_EQ(file.value->metadata.at("lr_schedule"), "constant");
 }
@@ -618,7 +618,7 @@ TEST_F(TinyTraining, ClassifierLowersTheLossAndWritesALoadableFile) {
   ASSERT_FALSE(e) << *e;
   EXPECT_LT(r.epochs.back().train_loss, r.epochs.front().train_loss);
   auto c = load_classifier(o.output);
-  ASSERT_TRUE(c) << c.error;
+  ASSERT_TRUE(c) << c.error();
   EXPECT_EQ((*c.value)->info().labels, (std::vector<std::string>{"reach_a", "reach_c"}));
   EXPECT_EQ((*c.value)->info().max_length, 251);
   EXPECT_NEAR((*c.value)->prior()[0] + (*c.value)->prior()[1], 1.0, 1e-6);
@@ -634,9 +634,9 @@ TEST_F(TinyTraining, RidgeBaselineFitsItsTrainingWindowsBetterThanHoldingTheLast
   auto e = training::train(o, r, sink);
   ASSERT_FALSE(e) << *e;
   auto f = load_forecaster(o.output);
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   auto d = load_dataset(dir / "data", "D-0");
-  ASSERT_TRUE(d) << d.error;
+  ASSERT_TRUE(d) << d.error();
   double ridge = 0, hold = 0;
   for (int li = 0; li < 2; ++li) {
     const auto& l = d.value->labels[std::size_t(li)];
@@ -667,7 +667,7 @@ TEST_F(TinyTraining, ConstantVelocityBaselineGetsItsResidualCovariance) {
   std::ostringstream sink;
   ASSERT_FALSE(training::train(o, r, sink));
   auto f = load_forecaster(o.output);
-  ASSERT_TRUE(f) << f.error;
+  ASSERT_TRUE(f) << f.error();
   auto s = (*f.value)->residual_covariance(0);
   EXPECT_GT(s[0], 0.0f);
   EXPECT_LT(s[0], 1e-4f);  // one-step residuals of smooth reaches sampled at 4 ms are tiny

@@ -99,8 +99,7 @@ intervals_file to_intervals_file(const tables& t, const sample_result& r,
                                  std::string track = "sampled");
 
 // Reads a duration with a unit ("30s", "30 s", "500ms", "1.5 s", "100samples") as whole samples
-// (seconds rounded to the nearest sample). nullopt and a message when malformed or out of range.
-std::optional<std::int64_t> parse_sample_duration(std::string_view text, double dt,
-                                                  std::string& error);
+// (seconds rounded to the nearest sample). A problem saying why when malformed or out of range.
+result<std::int64_t> parse_sample_duration(std::string_view text, double dt);
 
 }  // namespace maherp::runtime

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <string>
 
+#include "maherp/runtime/result.hpp"
+
 namespace maherp::runtime {
 
 enum class pixel_format : std::uint8_t {
@@ -15,17 +17,11 @@ enum class pixel_format : std::uint8_t {
   bgra,  // 4 bytes per pixel
 };
 
-struct png_encoded {
-  std::string bytes;  // the PNG file; empty on failure
-  std::string error;  // empty on success
-  bool ok() const { return error.empty(); }
-};
-
 // Encodes `height` rows of `width` pixels; row r starts at pixels + r * row_bytes. Fails (with a
 // message, never by exception) for an empty image, a row_bytes smaller than a row, sizes libpng
 // refuses (above 1,000,000 pixels per side), or when memory runs out. Deterministic: the same
-// pixels give the same bytes.
-png_encoded encode_png(const std::uint8_t* pixels, int width, int height, std::size_t row_bytes,
-                       pixel_format format);
+// pixels give the same bytes. The value is the PNG file.
+result<std::string> encode_png(const std::uint8_t* pixels, int width, int height,
+                               std::size_t row_bytes, pixel_format format);
 
 }  // namespace maherp::runtime

@@ -15,6 +15,8 @@
 #include <string_view>
 #include <vector>
 
+#include "maherp/runtime/result.hpp"
+
 namespace maherp::runtime {
 
 struct model_tensor {
@@ -33,13 +35,10 @@ struct model_file {
   model_tensor& put(std::string name, std::vector<std::int64_t> shape, std::vector<float> values);
 };
 
-// A value or a message naming the file and what is wrong in it (never an exception for bad input).
-template <class T>
-struct model_result {
-  std::optional<T> value;
-  std::string error;
-  explicit operator bool() const { return value.has_value(); }
-};
+// The readers of model files return a result (result.hpp) whose problems each name the file and
+// what is wrong in it ("FILE: tensor 'w': ..."), never an exception for bad input: a model is
+// read by a path, a data set or a tables file names, so the message carries it. error() gives
+// them one per line.
 
 // Encodes a model file's bytes (tensors in the order given, 8-byte aligned data as safetensors
 // writes it); the metadata keys are sorted.
@@ -49,9 +48,9 @@ std::string encode_model_file(const model_file& m);
 // integers and offsets inside the data, of the shape's size and overlapping no other tensor, every
 // value finite; metadata values strings. `source` names the file in messages; each problem of the
 // header is one line naming the tensor (or metadata key) and its JSON pointer in the header.
-model_result<model_file> decode_model_file(std::string_view bytes, std::string_view source);
+result<model_file> decode_model_file(std::string_view bytes, std::string_view source);
 // Reads and decodes a file.
-model_result<model_file> read_model_file(const std::filesystem::path& path);
+result<model_file> read_model_file(const std::filesystem::path& path);
 // Writes atomically (temporary file and rename): an interrupted write leaves nothing at `path`.
 std::optional<std::string> write_model_file(const std::filesystem::path& path, const model_file& m);
 

@@ -32,6 +32,6 @@ struct bound_predictors {
 
 // Loads every predictor of `t.predictors` (paths as resolved by the compiler) and checks it; the
 // first problem is reported as a message naming the file and the label, channel or size.
-model_result<bound_predictors> load_bound_predictors(const tables& t);
+result<bound_predictors> load_bound_predictors(const tables& t);
 
 }  // namespace maherp::runtime

@@ -77,17 +77,17 @@ const architecture_info* find_architecture(std::string_view name);
 
 // The tensors (name and shape) the file's architecture and metadata require, in canonical order,
 // or an error naming the metadata key that is missing or invalid.
-model_result<std::vector<std::pair<std::string, std::vector<std::int64_t>>>> expected_tensors(
+result<std::vector<std::pair<std::string, std::vector<std::int64_t>>>> expected_tensors(
     const model_file& m, std::string_view source);
 
 // Builds a predictor from a decoded model file: checks the metadata, every tensor's presence and
 // shape against the architecture, extra tensors, and value constraints (covariances positive
 // definite, priors a distribution). `source` names the file in messages.
-model_result<std::unique_ptr<forecaster>> make_forecaster(model_file m, std::string_view source);
-model_result<std::unique_ptr<classifier>> make_classifier(model_file m, std::string_view source);
+result<std::unique_ptr<forecaster>> make_forecaster(model_file m, std::string_view source);
+result<std::unique_ptr<classifier>> make_classifier(model_file m, std::string_view source);
 // Reads, decodes and builds in one go.
-model_result<std::unique_ptr<forecaster>> load_forecaster(const std::filesystem::path& path);
-model_result<std::unique_ptr<classifier>> load_classifier(const std::filesystem::path& path);
+result<std::unique_ptr<forecaster>> load_forecaster(const std::filesystem::path& path);
+result<std::unique_ptr<classifier>> load_classifier(const std::filesystem::path& path);
 
 // Architecture names.
 inline constexpr std::string_view transformer_forecaster_name = "transformer_forecaster";

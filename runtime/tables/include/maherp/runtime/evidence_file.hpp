@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "maherp/runtime/evidence_source.hpp"
+#include "maherp/runtime/result.hpp"
 #include "maherp/runtime/tables.hpp"
 
 namespace maherp::runtime {
@@ -45,30 +46,12 @@ struct evidence_table {
   friend bool operator==(const evidence_table&, const evidence_table&) = default;
 };
 
-// One problem: 1-based line and column (bytes), 0 for the whole file; and why, in a sentence.
-struct evidence_problem {
-  int line = 0;
-  int column = 0;
-  std::string reason;
-
-  friend bool operator==(const evidence_problem&, const evidence_problem&) = default;
-};
-
-// `evidence` is set exactly when `problems` is empty; `io_error` when the file could not be read.
-struct evidence_read_result {
-  std::optional<evidence_table> evidence;
-  std::vector<evidence_problem> problems;
-  bool io_error = false;
-};
-
 // Parses CSV text against the tables' labels. Never throws on bad input; collects every problem
-// (up to evidence_max_problems) with its line and column. Accepts "\n" and "\r\n" line ends, an
+// (up to evidence_max_problems) with its 1-based line and byte column (0 for the whole file or
+// line; format_problem prints "PATH:LINE:COLUMN: reason"). Accepts "\n" and "\r\n" line ends, an
 // optional UTF-8 byte-order mark and an optional final newline.
-evidence_read_result parse_evidence(std::string_view csv, const tables& t);
-evidence_read_result read_evidence_file(const std::filesystem::path& path, const tables& t);
-
-// "PATH:LINE:COLUMN: reason" (the line and column left out when 0).
-std::string format_evidence_problem(std::string_view path, const evidence_problem& p);
+result<evidence_table> parse_evidence(std::string_view csv, const tables& t);
+result<evidence_table> read_evidence_file(const std::filesystem::path& path, const tables& t);
 
 // Deterministic CSV: header `t` then the level-0 labels in table index order, one row per
 // sample, numbers in their shortest round-trip form, `-inf` for impossible, "\n" line ends.
@@ -97,6 +80,6 @@ struct evidence_noise {
 };
 
 // Reads "margin=M,sd=S" (either key may be left out; defaults above); M and S finite, >= 0.
-std::optional<evidence_noise> parse_evidence_noise(std::string_view spec, std::string& error);
+result<evidence_noise> parse_evidence_noise(std::string_view spec);
 
 }  // namespace maherp::runtime

@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "maherp/runtime/result.hpp"
+
 namespace maherp::runtime {
 
 inline constexpr std::string_view intervals_format_name = "maherp.intervals";
@@ -88,36 +90,20 @@ struct intervals_file {
   friend bool operator==(const intervals_file&, const intervals_file&) = default;
 };
 
-// One problem found in a file: where (a JSON pointer such as "/tracks/0/intervals/3/end"; empty
-// for the whole document) and why, in a sentence.
-struct intervals_problem {
-  std::string location;
-  std::string reason;
-
-  friend bool operator==(const intervals_problem&, const intervals_problem&) = default;
-};
-
-// Reader output: `file` is set exactly when `problems` is empty. `io_error` is set when the file
-// could not be read at all (then `problems` holds one entry saying why).
-struct intervals_read_result {
-  std::optional<intervals_file> file;
-  std::vector<intervals_problem> problems;
-  bool io_error = false;
-};
-
 // The reader stops collecting after this many problems (and says so in one last problem).
 inline constexpr std::size_t intervals_max_problems = 50;
 
 // Parses and validates JSON text. Never throws on bad input and reports every problem it finds
-// (up to intervals_max_problems), each with its location.
-intervals_read_result parse_intervals(std::string_view json_text);
+// (up to intervals_max_problems), each located by a JSON pointer such as
+// "/tracks/0/intervals/3/end" (empty for the whole document).
+result<intervals_file> parse_intervals(std::string_view json_text);
 
 // Reads a file and parses it; an unreadable file gives io_error.
-intervals_read_result read_intervals_file(const std::filesystem::path& path);
+result<intervals_file> read_intervals_file(const std::filesystem::path& path);
 
 // The semantic rules alone (end > start, confidence in [0,1], unique track names, beliefs sizes,
 // row sums and labels, ...) for a file built in memory, e.g. by the sampler before writing it.
-std::vector<intervals_problem> validate_intervals(const intervals_file& file);
+std::vector<problem> validate_intervals(const intervals_file& file);
 
 // Deterministic JSON text: fixed key order, one interval and one beliefs row per line, numbers
 // in their shortest round-trip form, "\n" line ends and a final newline. parse_intervals of the

@@ -27,7 +27,7 @@ std::string write_tables_binary(const tables& t);
 // Decodes, then checks the semantic rules (validate_tables) and the log arrays; stops at the
 // first problem. Never throws on bad input and never allocates more than a small multiple of the
 // input's size.
-tables_load_result load_tables_binary(std::string_view bytes);
+result<tables> load_tables_binary(std::string_view bytes);
 
 // Whether the bytes begin with tables_binary_magic (what load_tables_file sniffs).
 bool is_tables_binary(std::string_view bytes);

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "maherp/runtime/result.hpp"
 #include "maherp/runtime/tables.hpp"
 
 namespace maherp::runtime {
@@ -28,35 +29,20 @@ inline constexpr std::size_t tables_max_slots = 64;
 // equal tables.
 std::string write_tables(const tables& t);
 
-// What was wrong: where (a JSON pointer such as "/labels/3/duration/pmf/0"; empty for the whole
-// document) and why, in a sentence.
-struct tables_problem {
-  std::string location;
-  std::string reason;
-
-  std::string message() const;  // "at /labels/3/duration/pmf/0: probability -0.1 is negative"
-  friend bool operator==(const tables_problem&, const tables_problem&) = default;
-};
-
-struct tables_load_result {
-  std::optional<tables> value;  // set exactly when problem is not
-  std::optional<tables_problem> problem;  // the first of `problems`
-  // Every problem found: the JSON loader reports each structural problem (a missing field, a
-  // wrong type, a size, an unknown name or key, a duplicate key), up to tables_max_problems; the
-  // rules of validate_tables run only on sound structure and give the first rule broken.
-  std::vector<tables_problem> problems;
-  bool io_error = false;  // the file could not be read at all
-};
-
 // The JSON loader stops collecting after this many problems (and says so in one last problem).
 inline constexpr std::size_t tables_max_problems = 50;
 
-// Parses and validates. Never throws on bad input.
-tables_load_result load_tables(std::string_view json_text);
-tables_load_result load_tables_file(const std::filesystem::path& path);
+// Parses and validates. Never throws on bad input. Each problem is located by a JSON pointer
+// ("at /labels/3/duration/pmf/0: probability -0.1 is negative"; empty for the whole document).
+// The JSON loader reports every structural problem (a missing field, a wrong type, a size, an
+// unknown name or key, a duplicate key), up to tables_max_problems; the rules of validate_tables
+// run only on sound structure and give the first rule broken. load_tables_file reads JSON or the
+// binary encoding (tables_binary.hpp); io_error when the file could not be read at all.
+result<tables> load_tables(std::string_view json_text);
+result<tables> load_tables_file(const std::filesystem::path& path);
 
 // The semantic rules alone, for tables built in memory (e.g. by lowering, before writing):
 // sizes, indices, probabilities, hazards, converse symmetry. nullopt when they hold.
-std::optional<tables_problem> validate_tables(const tables& t);
+std::optional<problem> validate_tables(const tables& t);
 
 }  // namespace maherp::runtime

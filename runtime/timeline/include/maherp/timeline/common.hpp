@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include "maherp/runtime/result.hpp"
+
 namespace maherp::timeline {
 
 // No chart is drawn larger than this many pixels on either side; a request above it is an error.
@@ -32,18 +34,9 @@ struct rect {
   friend bool operator==(const rect&, const rect&) = default;
 };
 
-// A value or the sentence saying why there is none (bad request: too large, empty, ...).
-template <class T>
-struct result {
-  std::optional<T> value;
-  std::string error;
-
-  static result ok(T v) { return result{std::move(v), {}}; }
-  static result fail(std::string why) { return result{std::nullopt, std::move(why)}; }
-  explicit operator bool() const { return value.has_value(); }
-  const T& operator*() const { return *value; }
-  const T* operator->() const { return &*value; }
-};
+// A value or the sentence saying why there is none (bad request: too large, empty, ...): the
+// runtime's one result type.
+using runtime::result;
 
 // A tick on an axis: its value (seconds, samples or data units), its pixel position along the
 // axis and its text.

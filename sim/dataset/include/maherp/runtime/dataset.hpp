@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "maherp/runtime/hash.hpp"
+#include "maherp/runtime/result.hpp"
 
 namespace maherp::runtime {
 
@@ -79,18 +80,14 @@ struct dataset {
   const dataset_label* find(std::string_view label) const;
 };
 
-// A value or a message saying what is wrong (never an exception for bad input).
-template <class T>
-struct dataset_result {
-  std::optional<T> value;
-  std::string error;
-  explicit operator bool() const { return value.has_value(); }
-};
+// The readers return a result (result.hpp), never an exception for bad input; each problem names
+// the file it is about ("'DIR/manifest.json': /labels/0: ..."), and error() gives them one per
+// line.
 
 // Reads and validates DIR/manifest.json (not the arrays).
-dataset_result<dataset_manifest> read_dataset_manifest(const std::filesystem::path& dir);
+result<dataset_manifest> read_dataset_manifest(const std::filesystem::path& dir);
 // Loads one data set ("D-0", "D-10", "D-0-10-30", ...) with every array size and checksum checked.
-dataset_result<dataset> load_dataset(const std::filesystem::path& dir, std::string_view name);
+result<dataset> load_dataset(const std::filesystem::path& dir, std::string_view name);
 // Checks every array named by the manifest (sizes, checksums, finite values).
 std::optional<std::string> verify_dataset(const std::filesystem::path& dir);
 

@@ -27,6 +27,8 @@
 #include <string_view>
 #include <vector>
 
+#include "maherp/runtime/result.hpp"
+
 namespace maherp::runtime::detail {
 
 using json = nlohmann::json;
@@ -44,12 +46,8 @@ std::string pointer_child(std::string_view at, std::size_t index);
 // ---------------------------------------------------------------------------------------------
 // Problems
 
-struct json_problem {
-  std::string location;  // a JSON pointer; empty for the whole document or the file
-  std::string reason;    // one sentence, no location in it
-
-  friend bool operator==(const json_problem&, const json_problem&) = default;
-};
+// Problems are runtime::problem with a JSON pointer as location (empty for the whole document or
+// the file) and a reason of one sentence with no location in it.
 
 // How many problems a reader reports before it stops (then one last problem says so).
 inline constexpr std::size_t json_max_problems = 50;
@@ -70,12 +68,12 @@ class problem_sink {
   bool full() const { return truncated_; }
   // No problem so far other than soft ones: every value was read with its type.
   bool values_sound() const { return problems_.size() == soft_ && !truncated_; }
-  const std::vector<json_problem>& problems() const { return problems_; }
-  std::vector<json_problem> take() { return std::move(problems_); }
+  const std::vector<problem>& problems() const { return problems_; }
+  std::vector<problem> take() { return std::move(problems_); }
 
  private:
   std::size_t max_;
-  std::vector<json_problem> problems_;
+  std::vector<problem> problems_;
   std::size_t soft_ = 0;
   bool truncated_ = false;
 };
