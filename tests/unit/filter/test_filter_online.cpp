@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "brute_force.hpp"
 #include "maherp/runtime/filter.hpp"
@@ -150,6 +151,10 @@ int label_at(const std::vector<bf_segment>& segs, int stream, std::int64_t u) {
 
 TEST(FilterFixedLag, IncrementalLabelsEqualTheBruteForceMapOfEachPrefix) {
   std::mt19937_64 rng(95);
+  // How many of the checked samples the brute-force MAP of their prefix leaves to `ended` (read
+  // from the brute force, which shares no code with the filter): both answers of
+  // fixed_lag_labels are compared, and a change of the generated case shows here.
+  const std::map<int, int> want_ended{{1, 4}, {3, 4}};
   for (int lag : {1, 3}) {
     stream_spec sp;
     sp.labels = 3;
@@ -182,6 +187,9 @@ TEST(FilterFixedLag, IncrementalLabelsEqualTheBruteForceMapOfEachPrefix) {
       if (want < 0) ++ended;
     }
     EXPECT_EQ(checked, static_cast<int>(ev.size()) - lag);
+    EXPECT_EQ(ended, want_ended.at(lag)) << "lag " << lag;
+    EXPECT_GT(ended, 0);
+    EXPECT_LT(ended, checked);
   }
 }
 
