@@ -238,10 +238,28 @@ TEST(FilterForward, ContradictingEvidenceRestartsWithoutNaN) {
         EXPECT_NEAR(sum, 1.0, 1e-12);
       }
       EXPECT_FALSE(std::isnan(f.log_evidence()));
+      // After the restart at sample 5 every stream is in its first sample of a new segment: all
+      // of its mass is at run length 1 (one sample later at 1 or 2), and since the evidence at 5
+      // has no mass under any state it is ignored, so the labels are the initial distribution.
+      if (k == 5 || k == 6) {
+        for (int s = 0; s < 2; ++s) {
+          SCOPED_TRACE(testing::Message() << "sample " << k << " stream " << s);
+          EXPECT_EQ(f.stream_ended_probability(s), 0.0);  // these streams never end
+          const auto rl = f.run_length_posterior(s);
+          double young = 0;
+          for (std::size_t r = 0; r < rl.size() && r < k - 4; ++r) young += rl[r];
+          EXPECT_NEAR(young, 1.0, 1e-12);
+          if (k == 5) {
+            const auto lp = f.label_posterior(s);
+            const auto& initial = t.streams[static_cast<std::size_t>(s)].initial;
+            ASSERT_EQ(lp.size(), initial.size());
+            for (std::size_t i = 0; i < lp.size(); ++i) EXPECT_NEAR(lp[i], initial[i], 1e-12);
+          }
+        }
+      }
     }
     ASSERT_EQ(f.contradictions().size(), 1u);
     EXPECT_EQ(f.contradictions()[0], 5);
-    // After the restart at sample 5 every stream is in its first sample of a new segment.
   }
 }
 
