@@ -1,5 +1,6 @@
 // Recognition and prediction: Viterbi against the brute-force argmax, prediction against Monte
-// Carlo rollouts, composite beliefs against posterior sample frequencies.
+// Carlo rollouts, composite beliefs against the brute-force posterior (exactly for a single
+// slot, within the reported standard errors for the Monte Carlo of several slots).
 #include <gtest/gtest.h>
 
 #include "brute_force.hpp"
@@ -358,7 +359,7 @@ TEST(FilterPrediction, MatchesMonteCarloRolloutsFromTheFilteredState) {
   }
 }
 
-TEST(FilterComposites, SingleSlotBeliefMatchesPosteriorSampleFrequencies) {
+TEST(FilterComposites, SingleSlotBeliefAndStartEqualTheBruteForcePosterior) {
   std::mt19937_64 rng(74);
   stream_spec sp;
   sp.labels = 3;
@@ -400,34 +401,27 @@ TEST(FilterComposites, SingleSlotBeliefMatchesPosteriorSampleFrequencies) {
   for (const auto& row : ev) f.step(row);
   const double belief = f.composite_active(1)[0];
   EXPECT_EQ(f.composite_active_error(1)[0], 0.0);
-  // Posterior samples: is sample T - 1 inside the hull of an instance the search finds?
-  std::vector<double> w;
-  for (const auto& p : bf.paths) w.push_back(p.second);
-  std::discrete_distribution<std::size_t> pick(w.begin(), w.end());
-  const int N = 20000;
-  int hits = 0;
-  std::map<std::int64_t, int> starts;
-  for (int k = 0; k < N; ++k) {
-    const auto& segs = bf.paths[pick(rng)].first;
+  // Exactly, over every path of the brute-force posterior: the probability that sample T - 1 lies
+  // in the hull of an instance the search finds, and the most probable start of that instance.
+  const std::int64_t now = static_cast<std::int64_t>(ev.size()) - 1;
+  EXPECT_NEAR(belief, bf_in_instance(t, bf, 0, now), 1e-9);
+  std::map<std::int64_t, double> starts;  // start -> posterior weight of the instance holding T - 1
+  for (const auto& [segs, w] : bf.paths) {
     sample_result r;
     for (const auto& sg : segs)
       r.intervals.push_back({sg.label, 0, sg.stream, sg.start, sg.end, {}});
     find_composite_instances(t, r, 20000);
     for (const auto& x : r.intervals)
-      if (x.level == 1 && x.start <= 8 && 8 < x.end) {
-        ++hits;
-        ++starts[x.start];
+      if (x.level == 1 && x.start <= now && now < x.end) {
+        starts[x.start] += w;
         break;
       }
   }
-  const double p = static_cast<double>(hits) / N;
-  const double se = std::sqrt(std::max(belief * (1 - belief), 1.0 / N) / N);
-  EXPECT_NEAR(p, belief, 4 * se);
-  if (!starts.empty()) {
-    auto best = std::max_element(starts.begin(), starts.end(),
-                                 [](auto& a, auto& b) { return a.second < b.second; });
-    EXPECT_EQ(f.composite_start(0), best->first);
-  }
+  EXPECT_GT(belief, 0.01);       // the case is not trivial
+  ASSERT_GE(starts.size(), 2u);  // nor is its start
+  const auto best = std::max_element(starts.begin(), starts.end(),
+                                     [](auto& a, auto& b) { return a.second < b.second; });
+  EXPECT_EQ(f.composite_start(0), best->first);
 }
 
 TEST(FilterComposites, MultiSlotBeliefsByBackwardSamplingMatchThePosterior) {
