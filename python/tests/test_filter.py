@@ -165,18 +165,40 @@ def test_the_gil_is_released_while_running(reaching):
 
 
 def test_a_second_thread_cannot_step_a_running_filter(reaching):
-    _, ev = reaching.sample_with_evidence(1, samples=20000, margin=1, sd=1)
-    f = maherp.Filter(reaching, composite_samples=0, history=len(ev))
-    errors = []
-    t = threading.Thread(target=lambda: f.run(ev))
-    t.start()
-    time.sleep(0.01)
-    while t.is_alive():
-        try:
-            f.step(ev[0])
-        except RuntimeError as e:
-            errors.append(str(e))
+    # While `run` works with the GIL released, a `step` from another thread is refused with
+    # RuntimeError and steps nothing; the run goes on undisturbed. Steps that get in are those
+    # before the run takes the filter (none can after the first refusal: the loop stops there).
+    # On a fast machine the run may end before the first step meets it: then again, on evidence
+    # twice as long.
+    samples = 20000
+    for attempt in range(5):
+        _, ev = reaching.sample_with_evidence(1, samples=samples, margin=1, sd=1)
+        f = maherp.Filter(reaching, composite_samples=0, history=len(ev))
+        results, errors, accepted = [], [], 0
+        t = threading.Thread(target=lambda: results.append(f.run(ev)))
+        t.start()
+        time.sleep(0.01)
+        while t.is_alive():
+            try:
+                f.step(ev[0])
+            except RuntimeError as e:
+                errors.append(str(e))
+                break
+            accepted += 1
+        t.join()
+        if errors:
             break
-    t.join()
-    if errors:  # the run may finish before the second call on a fast machine
-        assert "another thread" in errors[0]
+        samples *= 2
+    assert errors, f"no step met the running filter in {attempt + 1} runs (last {len(ev)} samples)"
+    assert "in use by another thread" in errors[0]
+    assert len(results) == 1
+    # The refused step stepped nothing: the filter saw the accepted steps and the run's samples.
+    assert f.samples_seen == accepted + len(ev)
+    # The run's beliefs are those of a filter stepped as often first and then run alone.
+    ref = maherp.Filter(reaching, composite_samples=0, history=len(ev))
+    for _ in range(accepted):
+        ref.step(ev[0])
+    expected = ref.run(ev)
+    np.testing.assert_array_equal(results[0]["log_evidence"], expected["log_evidence"])
+    for ours, theirs in zip(results[0]["streams"], expected["streams"]):
+        np.testing.assert_array_equal(ours, theirs)
