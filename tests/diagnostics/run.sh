@@ -21,8 +21,14 @@
 #
 # With MAHERP_UPDATE_EXPECTED=1 the expected files are rewritten from the actual output instead
 # (X.json.expected only when it exists: create it empty to start one); review the diff. The marks
-# are still checked.
+# are still checked. Under CI (CI=true) the switch is refused: set at all, every run fails.
 set -u
+
+if [ "${CI:-}" = true ] && [ -n "${MAHERP_UPDATE_EXPECTED+set}" ]; then
+  echo "FAIL: MAHERP_UPDATE_EXPECTED is set while CI=true: CI compares with the expected files," \
+    "it never rewrites them; unset MAHERP_UPDATE_EXPECTED" >&2
+  exit 1
+fi
 
 if [ $# -lt 1 ]; then
   echo "usage: $0 MAHERP [FILE.task...]" >&2

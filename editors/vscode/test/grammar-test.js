@@ -3,16 +3,20 @@
 //  1. per-word invariants from an independent scan of the text: every keyword, relation name,
 //     number, unit after a number and comment gets the scope the language gives it;
 //  2. the full token/scope listing equals the reviewed file test/expected/<dir>/<name>.scopes
-//     (rewrite them with --update and review the diff).
+//     (rewrite them with --update and review the diff; under CI, CI=true, --update is refused).
 // usage: node test/grammar-test.js SOURCE_DIR [--update]
 'use strict';
+const update = process.argv.includes('--update');
+if (update && process.env.CI === 'true') {
+  console.error('grammar test: --update while CI=true: CI compares with the expected listings, it never rewrites them');
+  process.exit(1);
+}
 const fs = require('fs');
 const path = require('path');
 const vsctm = require('vscode-textmate');
 const oniguruma = require('vscode-oniguruma');
 
 const sourceDir = path.resolve(process.argv[2] || path.join(__dirname, '..', '..', '..'));
-const update = process.argv.includes('--update');
 const here = path.join(__dirname, '..');
 
 async function registry() {

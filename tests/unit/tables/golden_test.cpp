@@ -1,5 +1,6 @@
 // Golden tables: every bundled task (tasks/*.task) and every fixture in tests/lowering/ compiles to
-// exactly its expected JSON. MAHERP_UPDATE_GOLDEN=1 rewrites the expected files (review the diff).
+// exactly its expected JSON. MAHERP_UPDATE_GOLDEN=1 rewrites the expected files (review the diff);
+// under CI (CI=true) the switch, set at all, fails the test instead.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -40,8 +41,12 @@ std::vector<std::pair<fs::path, fs::path>> golden_cases() {
 
 TEST(golden, every_task_compiles_to_its_expected_tables) {
   const fs::path root = MAHERP_SOURCE_DIR;
-  const bool update = std::getenv("MAHERP_UPDATE_GOLDEN") &&
-                      std::string(std::getenv("MAHERP_UPDATE_GOLDEN")) == "1";
+  const char* update_switch = std::getenv("MAHERP_UPDATE_GOLDEN");
+  const char* ci = std::getenv("CI");
+  if (update_switch && ci && std::string(ci) == "true")
+    FAIL() << "MAHERP_UPDATE_GOLDEN is set while CI=true: CI compares with the golden tables, it "
+              "never rewrites them; unset MAHERP_UPDATE_GOLDEN";
+  const bool update = update_switch && std::string(update_switch) == "1";
   // Paths in the tables (the source file, predictor paths) are relative to the source root.
   struct restore_cwd {
     fs::path saved = fs::current_path();
