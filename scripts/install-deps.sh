@@ -11,6 +11,7 @@ packages=(
   python3-pil  # scripts/make-doc-images.sh draws the editor figure from a real server session
   # the Python module (python/): headers, pybind11, NumPy, its tests and its offline pip build
   python3-dev pybind11-dev python3-numpy python3-pytest python3-setuptools python3-pip python3-wheel
+  clang-format-14  # scripts/check-format.sh (.ci/run): the format of the lines changed
 )
 # The VS Code extension's grammar test runs on Node (its packages come from the npm registry);
 # a Node already installed (any source) is used as it is.
