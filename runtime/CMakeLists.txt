@@ -1,5 +1,5 @@
 # The runtime, one library per concern, each depending only on those before it:
-#   support     files, atomic writes, hashing, the JSON reader (internal)
+#   support     files, atomic writes, hashing, descriptive statistics, the JSON reader (internal)
 #   tables      runtime tables (JSON, binary, validation), intervals, the evidence file format:
 #               all that the compiler and the language server link
 #   filter      the sampler, the recursive filter (chains, forward kernels, Viterbi, smoothing,
@@ -13,6 +13,7 @@
 maherp_library(NAME support DIR ${CMAKE_CURRENT_SOURCE_DIR}/support
   INTERNAL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/support/internal
   SOURCES support/src/atomic_file.cpp support/src/read_file.cpp support/src/json_reader.cpp
+    support/src/statistics.cpp
   PRIVATE_DEPS nlohmann_json::nlohmann_json fmt::fmt)
 
 file(GLOB tables_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tables/src/*.cpp)
