@@ -18,46 +18,6 @@
 
 namespace maherp::eval {
 
-std::optional<double> pearson_if_defined(std::span<const double> x, std::span<const double> y,
-                                         double min_sd) {
-  const std::size_t n = std::min(x.size(), y.size());
-  if (n < 2) return std::nullopt;
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < n; ++i) mx += x[i], my += y[i];
-  mx /= double(n), my /= double(n);
-  double sxx = 0, syy = 0, sxy = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    sxx += (x[i] - mx) * (x[i] - mx);
-    syy += (y[i] - my) * (y[i] - my);
-    sxy += (x[i] - mx) * (y[i] - my);
-  }
-  const double sdx = std::sqrt(sxx / double(n)), sdy = std::sqrt(syy / double(n));
-  if (!(sdx >= min_sd) || !(sdy >= min_sd) || sdx == 0 || sdy == 0) return std::nullopt;
-  return std::clamp(sxy / std::sqrt(sxx * syy), -1.0, 1.0);
-}
-
-interval95 wilson_interval(std::size_t correct, std::size_t n) {
-  if (n == 0) return {0, 1};
-  // (p + z²/2n ± z sqrt(p(1-p)/n + z²/4n²)) / (1 + z²/n)
-  const double z = 1.96, nn = double(n), p = double(correct) / nn;
-  const double centre = p + z * z / (2 * nn);
-  const double half = z * std::sqrt(p * (1 - p) / nn + z * z / (4 * nn * nn));
-  const double d = 1 + z * z / nn;
-  return {std::max(0.0, (centre - half) / d), std::min(1.0, (centre + half) / d)};
-}
-
-mean_sd mean_and_sd(std::span<const double> v) {
-  mean_sd r;
-  r.count = v.size();
-  if (v.empty()) return r;
-  for (double x : v) r.mean += x;
-  r.mean /= double(v.size());
-  double s = 0;
-  for (double x : v) s += (x - r.mean) * (x - r.mean);
-  r.sd = std::sqrt(s / double(v.size()));
-  return r;
-}
-
 int majority_vote(std::span<const int> votes, std::span<const double> probability_sums,
                   std::size_t classes) {
   std::vector<std::size_t> count(classes, 0);
@@ -129,8 +89,6 @@ double cpu_seconds(bool timing) {
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
-
-json mean_sd_json(const mean_sd& m) { return json{{"mean", m.mean}, {"std", m.sd}}; }
 
 std::vector<std::string> datasets_of(const reaching_eval_options& o,
                                      const runtime::dataset_manifest& m) {

@@ -4,6 +4,7 @@
 #include <array>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "maherp/eval/reaching.hpp"
 #include "maherp/runtime/dataset.hpp"
 #include "maherp/runtime/predictors.hpp"
+#include "maherp/runtime/statistics.hpp"
 
 namespace maherp::eval::detail {
 
@@ -52,7 +54,10 @@ std::vector<std::string> datasets_of(const reaching_eval_options& o,
 // A thread CPU-time stopwatch (seconds), or a stopped clock when timing is off.
 double cpu_seconds(bool timing);
 
-json mean_sd_json(const mean_sd& m);
+// The mean and population sd of v as the report prints them: {0, 0} for no values.
+inline runtime::mean_sd mean_and_sd_or_zero(std::span<const double> v) {
+  return runtime::mean_and_population_sd(v).value_or(runtime::mean_sd{});
+}
 
 // Forecasting on one data set: json under forecast.<set>; figures into o.output.
 json forecast_dataset(const reaching_eval_options& o, const runtime::dataset& data,

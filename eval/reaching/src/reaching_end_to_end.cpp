@@ -269,8 +269,10 @@ json summary(const std::vector<reach_outcome>& r, bool filter) {
       ttd.push_back(double(*d));
     }
   }
-  auto ci = wilson_interval(correct, r.size());
-  auto m = mean_and_sd(ttd);
+  // No movements: the whole of [0, 1].
+  const auto ci =
+      runtime::wilson_interval(correct, r.size()).value_or(runtime::proportion_interval{});
+  auto m = mean_and_sd_or_zero(ttd);
   return json{{"movements", r.size()},
               {"correct", correct},
               {"accuracy", r.empty() ? 0.0 : double(correct) / double(r.size())},

@@ -17,7 +17,7 @@ namespace {
 std::vector<double> per_joint_mean_sd(const std::vector<std::vector<double>>& v, bool sd) {
   std::vector<double> out;
   for (const auto& j : v) {
-    auto m = mean_and_sd(j);
+    auto m = mean_and_sd_or_zero(j);
     out.push_back(sd ? m.sd : m.mean);
   }
   return out;
@@ -60,6 +60,8 @@ json forecast_dataset(const reaching_eval_options& o, const runtime::dataset& da
       auto& model = *models.forecasters.at(kind.stem);
       const int li = model.info().label_index(label.name);
       if (li < 0) continue;  // checked at load: every forecaster knows the nine labels
+      // Per joint, one value per window: the report gives their mean and sd (per-window RMSEs,
+      // not an RMSE pooled over the samples of all windows).
       std::vector<std::vector<double>> rmse(3), pcc(3);
       std::vector<double> times;
       std::array<std::size_t, 3> undefined{0, 0, 0};
@@ -72,14 +74,12 @@ json forecast_dataset(const reaching_eval_options& o, const runtime::dataset& da
           if (auto e = model.forecast(history, li, forecast)) throw std::runtime_error(*e);
           times.push_back(cpu_seconds(o.timing) - t0);
           for (std::size_t j = 0; j < 3; ++j) {
-            double se = 0;
             for (std::size_t k = 0; k < P; ++k) {
               f[k] = forecast[k * 3 + j];
               truth[k] = clean_label->angle(src, s + W + k, j, T);
-              se += (f[k] - truth[k]) * (f[k] - truth[k]);
             }
-            rmse[j].push_back(std::sqrt(se / double(P)));
-            if (auto r = pearson_if_defined(truth, f, o.pcc_min_sd))
+            rmse[j].push_back(*runtime::rmse(f, truth));  // this window's; P >= 1
+            if (auto r = runtime::pearson_correlation(truth, f, o.pcc_min_sd))
               pcc[j].push_back(*r);
             else
               ++undefined[j];
@@ -97,7 +97,7 @@ json forecast_dataset(const reaching_eval_options& o, const runtime::dataset& da
       row["rmse_std"] = per_joint_mean_sd(rmse, true);
       row["pcc_mean"] = per_joint_mean_sd(pcc, false);
       row["pcc_std"] = per_joint_mean_sd(pcc, true);
-      auto tm = mean_and_sd(times);
+      auto tm = mean_and_sd_or_zero(times);
       row["time_mean_s"] = tm.mean;
       row["time_std_s"] = tm.sd;
       row["windows"] = times.size();
@@ -313,7 +313,7 @@ json classify_dataset(const reaching_eval_options& o, const runtime::dataset& da
     add("sliding_window", sliding);
     add("prefix", full_prefix);
     add("filter", fused);
-    auto tm = mean_and_sd(times);
+    auto tm = mean_and_sd_or_zero(times);
     entry["sliding_window"]["time_mean_s"] = tm.mean;
     entry["sliding_window"]["time_std_s"] = tm.sd;
     std::vector<double> acc;
@@ -328,7 +328,7 @@ json classify_dataset(const reaching_eval_options& o, const runtime::dataset& da
     entry["prefix"]["best_prefix_samples"] = prefixes[std::size_t(best - acc.begin())];
     entry["prefix"]["best_accuracy"] = *best;
     auto ttd = [&](const std::vector<double>& v, std::size_t decided) {
-      auto m = mean_and_sd(v);
+      auto m = mean_and_sd_or_zero(v);
       return json{{"mean_samples", m.mean}, {"std_samples", m.sd},
                   {"decided", truth.empty() ? 0.0 : double(decided) / double(truth.size())}};
     };

@@ -180,9 +180,12 @@ std::string markdown_report(const json& r, const reaching_eval_options& o) {
                     o.class_window, o.class_stride, o.prefix_step, o.reaches, o.seed, o.loop_stride,
                     o.dynamics, o.timing ? "" : " Timing off: every time is 0.");
   if (r.contains("forecast")) {
-    md += "\n## Movement prediction (paper Table 1 and the forecast-time table)\n\n"
-          "Per joint (q1, q2, q3). Our Transformer row carries the paper's value after the slash; "
-          "the baselines have no paper value.\n";
+    md +=
+        "\n## Movement prediction (paper Table 1 and the forecast-time table)\n\n"
+        "Per joint (q1, q2, q3), the mean and standard deviation over the windows of each "
+        "window's PCC and RMSE (a mean of per-window RMSEs, not an RMSE pooled over all "
+        "samples). Our Transformer row carries the paper's value after the slash; "
+        "the baselines have no paper value.\n";
     forecast_section(md, r["forecast"], true);
   }
   if (r.contains("classify")) {

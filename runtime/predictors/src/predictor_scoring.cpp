@@ -3,24 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+
+#include "maherp/runtime/statistics.hpp"
 
 namespace maherp::runtime {
-
-double pearson(std::span<const double> a, std::span<const double> b) {
-  const std::size_t n = std::min(a.size(), b.size());
-  if (n == 0) return std::numeric_limits<double>::quiet_NaN();
-  double ma = 0, mb = 0;
-  for (std::size_t i = 0; i < n; ++i) ma += a[i], mb += b[i];
-  ma /= double(n), mb /= double(n);
-  double sab = 0, saa = 0, sbb = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    sab += (a[i] - ma) * (b[i] - mb);
-    saa += (a[i] - ma) * (a[i] - ma);
-    sbb += (b[i] - mb) * (b[i] - mb);
-  }
-  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : std::numeric_limits<double>::quiet_NaN();
-}
 
 namespace {
 
@@ -54,7 +40,8 @@ std::optional<std::string> forecast_along(forecaster& model, std::span<const dou
   for (std::size_t s = 0; s + W + P <= T; s += std::size_t(stride)) r.starts.push_back(s);
   r.predictions.assign(r.starts.size() * P * C, 0.0f);
   std::vector<float> history(W * C);
-  std::vector<double> se(C, 0.0), pcc_sum(C, 0.0), pred(P), truth(P);
+  std::vector<pooled_rmse> se(C);
+  std::vector<double> pcc_sum(C, 0.0), pred(P), truth(P);
   r.pcc_count.assign(C, 0);
   for (std::size_t i = 0; i < r.starts.size(); ++i) {
     const std::size_t s = r.starts[i];
@@ -65,15 +52,13 @@ std::optional<std::string> forecast_along(forecaster& model, std::span<const dou
       for (std::size_t t = 0; t < P; ++t) {
         pred[t] = out[t * C + j];
         truth[t] = trajectory[(s + W + t) * C + j];
-        se[j] += (pred[t] - truth[t]) * (pred[t] - truth[t]);
+        se[j].add(pred[t], truth[t]);
       }
-      const double c = pearson(pred, truth);
-      if (std::isfinite(c)) pcc_sum[j] += c, ++r.pcc_count[j];
+      if (const auto c = pearson_correlation(pred, truth)) pcc_sum[j] += *c, ++r.pcc_count[j];
     }
   }
-  const double n = double(r.starts.size() * P);
   for (std::size_t j = 0; j < C; ++j) {
-    r.rmse.push_back(std::sqrt(se[j] / n));
+    r.rmse.push_back(*se[j].value());  // T >= W + P: at least one forecast of P >= 1 samples
     r.pcc.push_back(r.pcc_count[j] ? pcc_sum[j] / double(r.pcc_count[j]) : 0.0);
   }
   return std::nullopt;

@@ -26,20 +26,6 @@ namespace ev = maherp::eval;
 namespace rt = maherp::runtime;
 namespace sim = maherp::sim;
 
-TEST(reaching_metrics, pearson_if_defined) {
-  // x = 1..4, y = 2, 4, 5, 9: Sxy = 11, Sxx = 5, Syy = 26 -> r = 11 / sqrt(130)
-  std::vector<double> x{1, 2, 3, 4}, y{2, 4, 5, 9};
-  ASSERT_TRUE(ev::pearson_if_defined(x, y, 1e-6));
-  EXPECT_NEAR(*ev::pearson_if_defined(x, y, 1e-6), 11.0 / std::sqrt(130.0), 1e-12);
-  std::vector<double> neg{4, 3, 2, 1};
-  EXPECT_NEAR(*ev::pearson_if_defined(x, neg, 1e-6), -1.0, 1e-12);
-  // A joint that barely moves: population sd of {1, 1, 1, 1.0001} is 4.33e-5 < 1e-4.
-  std::vector<double> still{1, 1, 1, 1.0001};
-  EXPECT_FALSE(ev::pearson_if_defined(still, x, 1e-4));
-  EXPECT_TRUE(ev::pearson_if_defined(still, x, 1e-5));
-  EXPECT_FALSE(ev::pearson_if_defined(std::vector<double>{1}, std::vector<double>{2}, 0));
-}
-
 // The end-to-end filter's documented defaults: the paper's loop at every sample, ridge dynamics
 // evidence (docs/evaluation.md).
 TEST(reaching_options, end_to_end_defaults_are_the_documented_ones) {
@@ -49,23 +35,7 @@ TEST(reaching_options, end_to_end_defaults_are_the_documented_ones) {
   EXPECT_EQ(o.reaches, 1000);
 }
 
-TEST(reaching_metrics, wilson_interval) {
-  // 8 of 10, z = 1.96: (0.8 + 0.19208 ± 1.96 sqrt(0.016 + 0.009604)) / 1.38416
-  const double half = 1.96 * std::sqrt(0.016 + 0.009604);
-  auto ci = ev::wilson_interval(8, 10);
-  EXPECT_NEAR(ci.low, (0.8 + 0.19208 - half) / 1.38416, 1e-12);
-  EXPECT_NEAR(ci.high, (0.8 + 0.19208 + half) / 1.38416, 1e-12);
-  EXPECT_NEAR(ci.low, 0.4902, 1e-4);  // the published value for 8/10
-  EXPECT_NEAR(ci.high, 0.9433, 1e-4);
-  auto all = ev::wilson_interval(15, 15);
-  EXPECT_DOUBLE_EQ(all.high, 1.0);
-  EXPECT_NEAR(all.low, 0.7961, 1e-4);
-}
-
-TEST(reaching_metrics, mean_sd_vote_and_decision) {
-  auto m = ev::mean_and_sd(std::vector<double>{2, 4, 4, 4, 5, 5, 7, 9});
-  EXPECT_DOUBLE_EQ(m.mean, 5.0);
-  EXPECT_DOUBLE_EQ(m.sd, 2.0);
+TEST(reaching_metrics, vote_and_decision) {
   // Votes 0,1,1,2,0: a tie of 0 and 1 goes to the larger probability sum.
   std::vector<int> votes{0, 1, 1, 2, 0};
   EXPECT_EQ(ev::majority_vote(votes, std::vector<double>{1.0, 2.0, 0.5}, 3), 1);

@@ -110,12 +110,3 @@ TEST(classification_scores, confusion_precision_recall_f1) {
   // A class never true nor predicted does not count in the macro mean.
   EXPECT_NEAR(ev::macro_f1(ev::confusion(y, p, 5)), 0.7, 1e-15);
 }
-
-TEST(classification_scores, pearson_and_rmse) {
-  const std::vector<double> x{1, 2, 3, 4}, y{2, 4, 5, 9};
-  // sxy 11, sxx 5, syy 26 -> 11 / sqrt(130).
-  EXPECT_NEAR(ev::pearson_correlation(x, y), 11.0 / std::sqrt(130.0), 1e-15);
-  EXPECT_EQ(ev::pearson_correlation(x, std::vector<double>{3, 3, 3, 3}), 0.0);
-  // Differences 1, 2, 2, 5 -> sqrt(34 / 4).
-  EXPECT_NEAR(ev::rmse(x, y), std::sqrt(8.5), 1e-15);
-}

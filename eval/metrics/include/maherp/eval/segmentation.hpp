@@ -101,9 +101,6 @@ std::vector<class_scores> per_class(const confusion_matrix& m);
 // Mean of the per-class F1 over the classes with support or predictions.
 double macro_f1(const confusion_matrix& m);
 
-// Pearson's correlation coefficient; 0 when either side has no variance or fewer than 2 values.
-double pearson_correlation(std::span<const double> x, std::span<const double> y);
-// Root mean square error; 0 for no values.
-double rmse(std::span<const double> x, std::span<const double> y);
+// Pearson's correlation and the RMSE are maherp/runtime/statistics.hpp's.
 
 }  // namespace maherp::eval

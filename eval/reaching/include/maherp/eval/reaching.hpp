@@ -18,23 +18,8 @@ namespace maherp::eval {
 
 // ---- Small metrics -----------------------------------------------------------------------------
 
-// Pearson's correlation of x and y, or nullopt when it is undefined: fewer than 2 values, or the
-// standard deviation of either side below `min_sd` (a joint that barely moves over the window).
-std::optional<double> pearson_if_defined(std::span<const double> x, std::span<const double> y,
-                                         double min_sd);
-
-// Wilson score interval of a binomial proportion (correct of n) at z = 1.96; {0, 1} for n = 0.
-struct interval95 {
-  double low = 0, high = 1;
-};
-interval95 wilson_interval(std::size_t correct, std::size_t n);
-
-// Mean and (population) standard deviation; {0, 0} for no values.
-struct mean_sd {
-  double mean = 0, sd = 0;
-  std::size_t count = 0;
-};
-mean_sd mean_and_sd(std::span<const double> v);
+// The statistics (Pearson's correlation, RMSE, mean and population standard deviation, Wilson
+// interval) are maherp/runtime/statistics.hpp's.
 
 // The majority vote of per-window classes over `classes` classes: the most frequent class; a tie
 // goes to the tied class with the largest summed probability (`probability_sums`), then to the

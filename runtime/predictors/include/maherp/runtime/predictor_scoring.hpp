@@ -20,9 +20,10 @@ struct trajectory_forecasts {
   std::vector<std::size_t> starts;  // the first history sample of each forecast
   // starts.size() x steps x C, row-major: forecast i predicts samples starts[i] + W + s.
   std::vector<float> predictions;
-  // Per channel: the RMSE over every forecast sample, and the mean over the forecasts of the
-  // Pearson correlation of forecast and truth over their `steps` samples (forecasts where either
-  // side is constant do not count; 0 when none counts).
+  // Per channel: the RMSE pooled over every forecast sample of every forecast (not a mean of
+  // per-forecast RMSEs), and the mean over the forecasts of the Pearson correlation of forecast and
+  // truth over their `steps` samples (forecasts where it is undefined, runtime/statistics.hpp, do
+  // not count; 0 when none counts).
   std::vector<double> rmse, pcc;
   std::vector<std::size_t> pcc_count;  // per channel, the forecasts the mean is over
 };
@@ -32,9 +33,6 @@ struct trajectory_forecasts {
 // steps 0 means the model's horizon P.
 std::optional<std::string> forecast_along(forecaster& model, std::span<const double> trajectory, int label,
                                           int stride, int steps, trajectory_forecasts& result);
-
-// Pearson's correlation of a and b (same length); NaN when either has no variance.
-double pearson(std::span<const double> a, std::span<const double> b);
 
 // The classes a classifier gives one trajectory (indices into info().labels).
 struct trajectory_classes {
