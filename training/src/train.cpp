@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "maherp/runtime/predictor_scoring.hpp"
 #include "maherp/runtime/predictors.hpp"
 #include "maherp/training/training.hpp"
 #include "torch_backend.hpp"
@@ -239,52 +240,42 @@ std::optional<std::string> set_residual_covariance(model_file& m, const detail::
   return std::nullopt;
 }
 
-double pearson(const std::vector<double>& a, const std::vector<double>& b) {
-  const double n = double(a.size());
-  double ma = 0, mb = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i] / n, mb += b[i] / n;
-  double sab = 0, saa = 0, sbb = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    sab += (a[i] - ma) * (b[i] - mb);
-    saa += (a[i] - ma) * (a[i] - ma);
-    sbb += (b[i] - mb) * (b[i] - mb);
-  }
-  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : std::numeric_limits<double>::quiet_NaN();
-}
-
-// The test split, read only now that the model is fixed, through the deployed Eigen predictor.
-// `trajectories(li)` gives the trajectories of label li that are scored (the test split, or the
-// validation part of the training split).
+// The figures of the deployed Eigen forecaster on the trajectories `trajectories(li)` of each label
+// (the test split, or the validation part of the training split), read only now that the model is
+// fixed: runtime::forecast_along scores each trajectory; per label and channel the RMSE is pooled
+// over every forecast sample of all its trajectories, and the PCC is the mean over all their
+// forecasts of the per-forecast correlation (forecasts where it is undefined do not count).
 template <class which>
-std::vector<test_figures> evaluate_forecaster(const runtime::dataset& d, const std::vector<std::string>& labels,
-                                              const model_file& m, const train_options& o, which&& trajectories) {
-  std::vector<test_figures> figures;
+std::optional<std::string> evaluate_forecaster(const runtime::dataset& d,
+                                               const std::vector<std::string>& labels,
+                                               const model_file& m, const train_options& o,
+                                               which&& trajectories,
+                                               std::vector<test_figures>& figures) {
+  figures.clear();
   auto f = runtime::make_forecaster(m, "model");
-  const std::size_t T = d.samples, C = d.joints.size(), W = std::size_t(o.window), P = std::size_t(o.horizon);
-  std::vector<float> h(W * C), out(P * C);
+  if (!f) return f.error;
+  const std::size_t T = d.samples, C = d.joints.size();
+  std::vector<double> trajectory(T * C);
+  runtime::trajectory_forecasts r;
   for (std::size_t li = 0; li < labels.size(); ++li) {
     const auto* l = d.find(labels[li]);
     test_figures tf;
     tf.label = labels[li];
+    // Per channel: sums of squared errors and of PCCs, and the counts they are over.
     std::vector<double> se(C, 0.0), pcc_sum(C, 0.0);
     std::vector<std::size_t> n_se(C, 0), n_pcc(C, 0);
     for (std::size_t k : trajectories(li)) {
       ++tf.trajectories;
-      for (std::size_t s = 0; s + W + P <= T; s += std::size_t(o.stride)) {
-        for (std::size_t t = 0; t < W; ++t)
-          for (std::size_t j = 0; j < C; ++j) h[t * C + j] = float(l->angle(k, s + t, j, T));
-        (*f.value)->forecast(h, int(li), out);
-        for (std::size_t j = 0; j < C; ++j) {
-          std::vector<double> pred(P), truth(P);
-          for (std::size_t t = 0; t < P; ++t) {
-            pred[t] = out[t * C + j];
-            truth[t] = l->angle(k, s + W + t, j, T);
-            se[j] += (pred[t] - truth[t]) * (pred[t] - truth[t]);
-            ++n_se[j];
-          }
-          const double r = pearson(pred, truth);
-          if (std::isfinite(r)) pcc_sum[j] += r, ++n_pcc[j];
-        }
+      for (std::size_t t = 0; t < T; ++t)
+        for (std::size_t j = 0; j < C; ++j) trajectory[t * C + j] = l->angle(k, t, j, T);
+      if (auto e = runtime::forecast_along(**f.value, trajectory, int(li), o.stride, o.horizon, r))
+        return "scoring label " + labels[li] + ", trajectory " + std::to_string(k) + ": " + *e;
+      const std::size_t samples = r.starts.size() * std::size_t(r.steps);
+      for (std::size_t j = 0; j < C; ++j) {
+        se[j] += r.rmse[j] * r.rmse[j] * double(samples);
+        n_se[j] += samples;
+        pcc_sum[j] += r.pcc[j] * double(r.pcc_count[j]);
+        n_pcc[j] += r.pcc_count[j];
       }
     }
     for (std::size_t j = 0; j < C; ++j) {
@@ -293,7 +284,7 @@ std::vector<test_figures> evaluate_forecaster(const runtime::dataset& d, const s
     }
     figures.push_back(std::move(tf));
   }
-  return figures;
+  return std::nullopt;
 }
 
 void evaluate_classifier(const runtime::dataset& d, const std::vector<std::string>& labels, const model_file& m,
@@ -519,14 +510,19 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
   if (is_classifier) {
     evaluate_classifier(*d.value, labels, m, o, report);
   } else {
-    report.validation = evaluate_forecaster(*d.value, labels, m, o, [&](std::size_t li) { return s[li].validation; });
-    report.test = evaluate_forecaster(*d.value, labels, m, o, [&](std::size_t li) {
+    const auto validation = [&](std::size_t li) { return s[li].validation; };
+    const auto test = [&](std::size_t li) {
       const auto* l = d.value->find(labels[li]);
       std::vector<std::size_t> k;
       for (std::size_t i = 0; i < l->count; ++i)
         if (l->test[i]) k.push_back(i);
       return k;
-    });
+    };
+    // The model is written by now: a scoring failure says so.
+    if (auto e = evaluate_forecaster(*d.value, labels, m, o, validation, report.validation))
+      return o.output.string() + " is written, but scoring it failed: " + *e;
+    if (auto e = evaluate_forecaster(*d.value, labels, m, o, test, report.test))
+      return o.output.string() + " is written, but scoring it failed: " + *e;
   }
   return std::nullopt;
 }

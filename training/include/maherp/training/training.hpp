@@ -65,7 +65,8 @@ struct epoch_record {
 };
 
 // Test-split figures of a trained model (computed after training, which never reads the test
-// split). Forecasters: per label and channel, RMSE over every forecast sample and the mean
+// split). Forecasters: per label and channel, the RMSE pooled over every forecast sample of the
+// label's trajectories (runtime::forecast_along on each) and the mean
 // Pearson correlation of forecast and truth over the P steps of each window (windows every
 // `stride` samples); classifiers: per class, the accuracy of the majority vote of the sliding
 // windows and of the whole-trajectory prefix.
