@@ -81,14 +81,10 @@ int run_filter(std::span<const std::string_view> argv, io& io) {
   if (!output || output->empty()) throw usage_error{"filter needs an output file: -o OUT.json"};
   runtime::filter_options opts;
   if (auto m = a.value("mode")) {
-    if (*m == "exact")
-      opts.mode = runtime::filter_mode::exact;
-    else if (*m == "factorised" || *m == "factorized")
-      opts.mode = runtime::filter_mode::factorised;
-    else if (*m == "auto" || *m == "automatic")
-      opts.mode = runtime::filter_mode::automatic;
-    else
-      throw usage_error{fmt::format("--mode '{}': use exact, factorised or auto", *m)};
+    const auto mode = runtime::parse_filter_mode(*m);
+    if (!mode)
+      throw usage_error{fmt::format("--mode '{}': use {}", *m, runtime::filter_mode_choices)};
+    opts.mode = *mode;
   }
   opts.lag = static_cast<int>(a.integer("lag", 0, 1'000'000'000).value_or(0));
   opts.composite_samples = static_cast<int>(

@@ -37,10 +37,8 @@ struct busy_guard {
 };
 
 runtime::filter_mode parse_mode(const std::string& m) {
-  if (m == "exact") return runtime::filter_mode::exact;
-  if (m == "factorised" || m == "factorized") return runtime::filter_mode::factorised;
-  if (m == "auto" || m == "automatic") return runtime::filter_mode::automatic;
-  throw py::value_error(fmt::format("mode '{}': use 'exact', 'factorised' or 'auto'", m));
+  if (auto mode = runtime::parse_filter_mode(m)) return *mode;
+  throw py::value_error(fmt::format("mode '{}': use {}", m, runtime::filter_mode_choices));
 }
 
 int stream_index(const tables& t, py::handle s) {

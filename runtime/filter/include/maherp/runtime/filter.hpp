@@ -8,8 +8,10 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "maherp/runtime/evidence_source.hpp"
@@ -21,6 +23,18 @@ enum class filter_mode { automatic, exact, factorised };
 
 // "automatic", "exact" or "factorised".
 std::string_view filter_mode_name(filter_mode m);
+
+// The mode a user names: "exact", "factorised" (or "factorized"), "auto" (or "automatic");
+// empty for any other name. Every front end (the CLI's --mode, Python's mode=) parses with it.
+inline std::optional<filter_mode> parse_filter_mode(std::string_view name) {
+  if (name == "exact") return filter_mode::exact;
+  if (name == "factorised" || name == "factorized") return filter_mode::factorised;
+  if (name == "auto" || name == "automatic") return filter_mode::automatic;
+  return std::nullopt;
+}
+
+// The names parse_filter_mode accepts, as a message lists them (the spelling variants aside).
+inline constexpr std::string_view filter_mode_choices = "exact, factorised or auto";
 
 struct filter_options {
   filter_mode mode = filter_mode::automatic;
