@@ -2,6 +2,8 @@
 #include "maherp/lsp/server.hpp"
 
 #include <exception>
+#include <string_view>
+#include <vector>
 
 #include "maherp/lsp/features.hpp"
 #include "maherp/lsp/transport.hpp"
@@ -47,6 +49,103 @@ int hex(char c) {
   if (c >= 'a' && c <= 'f') return c - 'a' + 10;
   if (c >= 'A' && c <= 'F') return c - 'A' + 10;
   return -1;
+}
+
+// The requests on one open document: each method's name, its handler, and what it adds to the
+// capabilities `initialize` announces. Dispatch and the announced capabilities both come from this
+// table, so that a method is named once.
+struct document_request {
+  const json& params;
+  const document_analysis& analysis;  // the fast analysis of the current version
+  const document_analysis* full;      // the consistency analysis, when it is of that version
+  std::uint32_t offset = 0;           // where `position` points (methods at a position only)
+};
+
+struct document_method {
+  std::string_view name;
+  bool at_position;  // reads params.position (a position outside the document: a null result)
+  json (*handle)(const document_request&);
+  json (*capability)();  // merged into the capabilities
+};
+
+const std::vector<document_method>& document_methods() {
+  static const std::vector<document_method> table = {
+      {"textDocument/hover", true,
+       [](const document_request& r) { return hover(r.analysis, r.full, r.offset); },
+       [] {
+         return json{{"hoverProvider", true}};
+       }},
+      {"textDocument/definition", true,
+       [](const document_request& r) { return definition(r.analysis, r.offset); },
+       [] {
+         return json{{"definitionProvider", true}};
+       }},
+      {"textDocument/references", true,
+       [](const document_request& r) {
+         bool decl = true;
+         if (r.params.contains("context") && r.params["context"].is_object() &&
+             r.params["context"].contains("includeDeclaration"))
+           decl = r.params["context"]["includeDeclaration"].get<bool>();
+         return references(r.analysis, r.offset, decl);
+       },
+       [] {
+         return json{{"referencesProvider", true}};
+       }},
+      {"textDocument/prepareRename", true,
+       [](const document_request& r) { return prepare_rename(r.analysis, r.offset); },
+       [] {
+         return json{{"renameProvider", {{"prepareProvider", true}}}};
+       }},
+      {"textDocument/rename", true,
+       [](const document_request& r) {
+         return rename(r.analysis, r.offset, need_string(r.params, "newName"));
+       },
+       [] {
+         return json{{"renameProvider", json::object()}};
+       }},
+      {"textDocument/documentSymbol", false,
+       [](const document_request& r) { return document_symbols(r.analysis); },
+       [] {
+         return json{{"documentSymbolProvider", true}};
+       }},
+      {"textDocument/foldingRange", false,
+       [](const document_request& r) { return folding_ranges(r.analysis); },
+       [] {
+         return json{{"foldingRangeProvider", true}};
+       }},
+      {"textDocument/completion", true,
+       [](const document_request& r) { return completion(r.analysis, r.offset); },
+       [] {
+         return json{{"completionProvider", {{"triggerCharacters", {":", "|", ">"}}}}};
+       }},
+      {"textDocument/formatting", false,
+       [](const document_request& r) { return formatting(r.analysis); },
+       [] {
+         return json{{"documentFormattingProvider", true}};
+       }},
+      {"textDocument/semanticTokens/full", false,
+       [](const document_request& r) { return semantic_tokens(r.analysis); },
+       [] {
+         return json{
+             {"semanticTokensProvider", {{"legend", semantic_tokens_legend()}, {"full", true}}}};
+       }},
+  };
+  return table;
+}
+
+const document_method* find_document_method(std::string_view name) {
+  for (const auto& m : document_methods())
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+// What `initialize` announces: the encoding and full-document sync (didOpen, didChange, didClose
+// below), and each document method's contribution.
+json capabilities() {
+  json c = {{"positionEncoding", "utf-16"},
+            {"textDocumentSync", {{"openClose", true}, {"change", 1}}}};
+  for (const auto& m : document_methods()) c.merge_patch(m.capability());
+  return c;
 }
 
 }  // namespace
@@ -255,18 +354,7 @@ json server::dispatch(const std::string& method, const json& params, bool& respo
   }
   if (method == "initialize") {
     initialized_ = true;
-    return {{"capabilities",
-             {{"positionEncoding", "utf-16"},
-              {"textDocumentSync", {{"openClose", true}, {"change", 1}}},
-              {"hoverProvider", true},
-              {"definitionProvider", true},
-              {"referencesProvider", true},
-              {"renameProvider", {{"prepareProvider", true}}},
-              {"documentSymbolProvider", true},
-              {"foldingRangeProvider", true},
-              {"completionProvider", {{"triggerCharacters", {":", "|", ">"}}}},
-              {"documentFormattingProvider", true},
-              {"semanticTokensProvider", {{"legend", semantic_tokens_legend()}, {"full", true}}}}},
+    return {{"capabilities", capabilities()},
             {"serverInfo", {{"name", "maherp"}, {"version", std::string(maherp::version)}}}};
   }
   if (!initialized_) {
@@ -338,15 +426,8 @@ json server::dispatch(const std::string& method, const json& params, bool& respo
   }
 
   // Requests on one document.
-  static const char* const known[] = {
-      "textDocument/hover",         "textDocument/definition",
-      "textDocument/references",    "textDocument/rename",
-      "textDocument/prepareRename", "textDocument/documentSymbol",
-      "textDocument/foldingRange",  "textDocument/completion",
-      "textDocument/formatting",    "textDocument/semanticTokens/full"};
-  bool found = false;
-  for (const char* k : known) found = found || method == k;
-  if (!found) {
+  const document_method* m = find_document_method(method);
+  if (!m) {
     if (!is_request) return nullptr;
     throw request_error(method_not_found, "unknown method '" + method + "'");
   }
@@ -361,26 +442,14 @@ json server::dispatch(const std::string& method, const json& params, bool& respo
     a = it->second.fast;
     if (it->second.full && it->second.full->version == it->second.version) full = it->second.full;
   }
-  if (method == "textDocument/documentSymbol") return document_symbols(*a);
-  if (method == "textDocument/foldingRange") return folding_ranges(*a);
-  if (method == "textDocument/formatting") return formatting(*a);
-  if (method == "textDocument/semanticTokens/full") return semantic_tokens(*a);
-
-  const json& pos = need(params, "position");
-  auto offset = a->lines.to_offset(need_integer(pos, "line"), need_integer(pos, "character"));
-  if (!offset) return nullptr;  // a position outside the document names nothing
-  if (method == "textDocument/hover") return hover(*a, full.get(), *offset);
-  if (method == "textDocument/definition") return definition(*a, *offset);
-  if (method == "textDocument/references") {
-    bool decl = true;
-    if (params.contains("context") && params["context"].is_object() &&
-        params["context"].contains("includeDeclaration"))
-      decl = params["context"]["includeDeclaration"].get<bool>();
-    return references(*a, *offset, decl);
+  document_request r{params, *a, full.get()};
+  if (m->at_position) {
+    const json& pos = need(params, "position");
+    auto offset = a->lines.to_offset(need_integer(pos, "line"), need_integer(pos, "character"));
+    if (!offset) return nullptr;  // a position outside the document names nothing
+    r.offset = *offset;
   }
-  if (method == "textDocument/prepareRename") return prepare_rename(*a, *offset);
-  if (method == "textDocument/rename") return rename(*a, *offset, need_string(params, "newName"));
-  return completion(*a, *offset);
+  return m->handle(r);
 }
 
 int run_stdio(std::istream& in, std::ostream& out, const server_options& opts) {
