@@ -253,7 +253,7 @@ std::optional<std::string> evaluate_forecaster(const runtime::dataset& d,
                                                std::vector<test_figures>& figures) {
   figures.clear();
   auto f = runtime::make_forecaster(m, "model");
-  if (!f) return f.error;
+  if (!f) return f.error();
   const std::size_t T = d.samples, C = d.joints.size();
   std::vector<double> trajectory(T * C);
   runtime::trajectory_forecasts r;
