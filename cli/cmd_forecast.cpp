@@ -56,9 +56,10 @@ std::string joined(const std::vector<std::string>& xs) {
 #ifdef MAHERP_HAVE_timeline
 // One panel per joint: the truth over the whole trajectory, then every forecast as a red run
 // (non-finite points separate the runs).
-rt::result<std::string> plot_forecasts(const rt::trajectory_forecasts& f, const std::vector<double>& traj,
-                                             const std::vector<std::string>& joints, double dt, const std::string& what,
-                                             int width) {
+rt::result<std::string> plot_forecasts(const rt::trajectory_forecasts& f,
+                                       const std::vector<double>& traj,
+                                       const std::vector<std::string>& joints, double dt,
+                                       const std::string& what, int width) {
   namespace tl = maherp::timeline;
   const std::size_t C = joints.size(), T = traj.size() / C, P = std::size_t(f.steps), W = std::size_t(f.window);
   std::vector<tl::line_plot> panels;

@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
   auto loaded = maherp::runtime::load_tables_file(argv[1]);
   if (!loaded.value) {
     for (const auto& p : loaded.problems)
-      std::fprintf(stderr, "load_tables: %s\n", maherp::runtime::format_problem(argv[1], p).c_str());
+      std::fprintf(stderr, "load_tables: %s\n",
+                   maherp::runtime::format_problem(argv[1], p).c_str());
     return loaded.io_error ? 2 : 1;
   }
   const maherp::runtime::tables& t = *loaded.value;

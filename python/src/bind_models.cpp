@@ -25,7 +25,9 @@ std::unique_ptr<T> loaded_or_raise(runtime::result<std::unique_ptr<T>> r, const 
     throw py::error_already_set();
   }
   raise_with(exceptions().format_error, r.error(),
-             {{"source", py::str(path)}, {"location", py::str("")}, {"reason", py::str(r.error())},
+             {{"source", py::str(path)},
+              {"location", py::str("")},
+              {"reason", py::str(r.error())},
               {"problems", py::list()}});
 }
 
@@ -184,7 +186,9 @@ void bind_models(py::module_& m) {
             throw py::error_already_set();
           }
           raise_with(exceptions().format_error, r.error(),
-                     {{"source", py::str(d)}, {"location", py::str("")}, {"reason", py::str(r.error())},
+                     {{"source", py::str(d)},
+                      {"location", py::str("")},
+                      {"reason", py::str(r.error())},
                       {"problems", py::list()}});
         }
         auto ds = std::make_shared<runtime::dataset>(std::move(*r.value));

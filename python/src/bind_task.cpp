@@ -95,7 +95,8 @@ task_source read_task(py::handle source, const std::optional<std::string>& name)
     const std::string path = py::str(os.attr("fspath")(source)).cast<std::string>();
     auto file = runtime::read_file(path);
     if (!file) raise_io_error(file.error());
-    task_source t{name.value_or(path), std::move(*file.value), std::filesystem::path(path).parent_path()};
+    task_source t{name.value_or(path), std::move(*file.value),
+                  std::filesystem::path(path).parent_path()};
     if (t.dir.empty()) t.dir = ".";
     return t;
   }

@@ -161,7 +161,8 @@ std::optional<std::string> check_init(const model_file& init, const model_file& 
       return path + ": the --init model has " + key + " " + (have ? *have : std::string("(none)")) + " where this training has " +
              (want ? *want : std::string("(none)")) + " (it needs the same architecture, sizes, W, P, channels, labels, target and difference scaling)";
   }
-  if (auto f = runtime::make_forecaster(init, path); !f) return f.error();  // every tensor's shape and value
+  if (auto f = runtime::make_forecaster(init, path); !f)
+    return f.error();  // every tensor's shape and value
   return std::nullopt;
 }
 

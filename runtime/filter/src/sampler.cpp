@@ -493,17 +493,17 @@ result<std::int64_t> parse_sample_duration(std::string_view text, double dt) {
     samples = value;
   } else {
     return fail(unit.empty()
-                ? fmt::format("the duration '{}' needs a unit: s, ms or samples (e.g. {}s)", text,
-                              number)
-                : fmt::format("unknown unit '{}' in '{}'; use s, ms or samples", unit, text));
+                    ? fmt::format("the duration '{}' needs a unit: s, ms or samples (e.g. {}s)",
+                                  text, number)
+                    : fmt::format("unknown unit '{}' in '{}'; use s, ms or samples", unit, text));
   }
   const double rounded = std::round(samples);
   if (!(rounded >= 1)) {
     return fail(fmt::format("the duration '{}' is shorter than one sample (dt = {} s)", text, dt));
   }
   if (rounded > static_cast<double>(max_sample_duration)) {
-    return fail(fmt::format("the duration '{}' is {} samples; at most {} are supported", text, rounded,
-                        max_sample_duration));
+    return fail(fmt::format("the duration '{}' is {} samples; at most {} are supported", text,
+                            rounded, max_sample_duration));
   }
   return result<std::int64_t>::ok(static_cast<std::int64_t>(rounded));
 }

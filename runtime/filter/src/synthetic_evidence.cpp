@@ -12,9 +12,8 @@ double standard_normal(random_source& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
-evidence_table synthetic_evidence(const tables& t, const sample_result& truth,
-                                  std::int64_t samples, const evidence_noise& noise,
-                                  std::uint64_t seed) {
+evidence_table synthetic_evidence(const tables& t, const sample_result& truth, std::int64_t samples,
+                                  const evidence_noise& noise, std::uint64_t seed) {
   evidence_table e;
   e.label_count = t.labels.size();
   e.values.assign(static_cast<std::size_t>(std::max<std::int64_t>(samples, 0)) * e.label_count,

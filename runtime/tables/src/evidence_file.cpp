@@ -129,7 +129,8 @@ result<evidence_table> parse_evidence(std::string_view csv, const tables& t) {
   problem_sink sink;
   if (csv.starts_with("\xEF\xBB\xBF")) csv.remove_prefix(3);
   if (csv.empty())
-    return result<evidence_table>::fail("the file is empty; expected the header t,<level-0 labels>");
+    return result<evidence_table>::fail(
+        "the file is empty; expected the header t,<level-0 labels>");
   // Lines, each without its "\n" or "\r\n"; a final newline ends the last line.
   std::vector<std::string_view> lines;
   for (std::size_t begin = 0; begin < csv.size();) {

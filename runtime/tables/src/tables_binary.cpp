@@ -519,13 +519,13 @@ result<tables> load_tables_binary(std::string_view bytes) {
   }
   if (file_size < tables_binary_header_size) {
     return fail("", fmt::format("file ends inside the header ({} of its {} bytes)", file_size,
-                                   tables_binary_header_size));
+                                tables_binary_header_size));
   }
   const auto version = header_field<std::uint32_t>(bytes, 8);
   if (version != tables_binary_version) {
     return fail("", fmt::format("binary encoding version {} is not supported (this build "
-                                   "reads {})",
-                                   version, tables_binary_version));
+                                "reads {})",
+                                version, tables_binary_version));
   }
   const auto flags = header_field<std::uint32_t>(bytes, 12);
   if (flags != 0) {
@@ -536,12 +536,12 @@ result<tables> load_tables_binary(std::string_view bytes) {
   const std::size_t present = file_size - tables_binary_header_size;
   if (size > present) {
     return fail("", fmt::format("file ends inside the payload (byte {} of the {} that the "
-                                   "header announces)",
-                                   file_size, size + tables_binary_header_size));
+                                "header announces)",
+                                file_size, size + tables_binary_header_size));
   }
   if (size < present) {
     return fail("", fmt::format("{} trailing bytes after the payload (which ends at byte {})",
-                                   present - size, size + tables_binary_header_size));
+                                present - size, size + tables_binary_header_size));
   }
   const std::string_view payload = bytes.substr(tables_binary_header_size);
   if (tables_binary_checksum(payload) != header_field<std::uint64_t>(bytes, 24))
@@ -553,8 +553,8 @@ result<tables> load_tables_binary(std::string_view bytes) {
     fields(in, t);
     if (in.position() != payload.size()) {
       return fail("", fmt::format("{} trailing bytes after the last field (byte {} of {})",
-                                     payload.size() - in.position(),
-                                     tables_binary_header_size + in.position(), file_size));
+                                  payload.size() - in.position(),
+                                  tables_binary_header_size + in.position(), file_size));
     }
     if (auto p = validate_tables(t)) return result<tables>::fail(std::move(*p));
     check_binary_only(t);

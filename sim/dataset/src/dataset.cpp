@@ -331,8 +331,8 @@ result<dataset> load_dataset(const std::filesystem::path& dir, std::string_view 
   if (!def) {
     std::vector<std::string> names;
     for (const auto& d : man.datasets) names.push_back(d.name);
-    return result<dataset>::fail(
-        fmt::format("'{}' holds no data set '{}' (it has {})", dir.string(), name, fmt::join(names, ", ")));
+    return result<dataset>::fail(fmt::format("'{}' holds no data set '{}' (it has {})",
+                                             dir.string(), name, fmt::join(names, ", ")));
   }
   try {
     dataset out;

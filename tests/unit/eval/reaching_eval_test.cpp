@@ -304,7 +304,9 @@ TEST_F(tiny_run, report_structure_finite_and_byte_identical) {
   // composite per true movement; the filter's on-line movement runs tiling the whole chain.
   {
     auto read = rt::read_intervals_file(o.output / "end-to-end-2-noise0.intervals.json");
-    ASSERT_TRUE(read.value) << (read.problems.empty() ? "" : read.problems[0].location + ": " + read.problems[0].reason);
+    ASSERT_TRUE(read.value) << (read.problems.empty()
+                                    ? ""
+                                    : read.problems[0].location + ": " + read.problems[0].reason);
     const auto& f = *read.value;
     ASSERT_EQ(f.tracks.size(), 3u);
     auto level = [](const rt::track& t, int l) {

@@ -229,7 +229,8 @@ TEST_F(CorruptDataset, RejectsBrokenManifests) {
   fs::remove(dir / "manifest.json");
   auto r = runtime::load_dataset(dir, "D-0");
   EXPECT_FALSE(r);
-  EXPECT_NE(r.error().find("cannot read '" + (dir / "manifest.json").string() + "'"), std::string::npos)
+  EXPECT_NE(r.error().find("cannot read '" + (dir / "manifest.json").string() + "'"),
+            std::string::npos)
       << r.error();
 }
 

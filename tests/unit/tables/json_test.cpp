@@ -63,7 +63,8 @@ TEST_P(tables_loader, rejects_with_field_and_reason) {
   ASSERT_FALSE(r.value) << p.name;
   ASSERT_FALSE(r.problems.empty());
   EXPECT_EQ(r.problems.front().location, p.location) << r.problems.front().message();
-  EXPECT_NE(r.problems.front().reason.find(p.reason), std::string::npos) << r.problems.front().message();
+  EXPECT_NE(r.problems.front().reason.find(p.reason), std::string::npos)
+      << r.problems.front().message();
 }
 
 // Labels of the handover tables: 0 reach, 1 transport, 2 release, 3 grasp, 4 hold, 5 give.
@@ -194,7 +195,8 @@ TEST(tables_json, rejects_text_that_is_not_json) {
     auto r = runtime::load_tables(std::string_view(text).substr(0, cut));
     ASSERT_FALSE(r.value);
     EXPECT_EQ(r.problems.front().location, "");
-    EXPECT_NE(r.problems.front().reason.find("not valid JSON"), std::string::npos) << r.problems.front().reason;
+    EXPECT_NE(r.problems.front().reason.find("not valid JSON"), std::string::npos)
+        << r.problems.front().reason;
   }
   auto nan = runtime::load_tables(R"({"format": "maherp.tables", "version": 1, "dt": NaN})");
   ASSERT_FALSE(nan.value);
@@ -234,7 +236,8 @@ TEST(tables_json, rejects_duplicate_keys_and_locates_syntax_errors) {
   twice.insert(pos, "\"min\": 2, ");
   auto dup = runtime::load_tables(twice);
   ASSERT_FALSE(dup.value);
-  EXPECT_EQ(dup.problems.front().location, "/labels/0/duration/min") << dup.problems.front().message();
+  EXPECT_EQ(dup.problems.front().location, "/labels/0/duration/min")
+      << dup.problems.front().message();
   EXPECT_NE(dup.problems.front().reason.find("duplicate key 'min'"), std::string::npos);
 
   auto broken = runtime::load_tables("{\n  \"format\": \"maherp.tables\",\n  \"version\" 1\n}");
@@ -247,7 +250,8 @@ TEST(tables_json, missing_file_is_an_io_error) {
   auto r = runtime::load_tables_file("/nonexistent/tables.json");
   EXPECT_TRUE(r.io_error);
   ASSERT_FALSE(r.problems.empty());
-  EXPECT_NE(r.problems.front().reason.find("cannot read '/nonexistent/tables.json'"), std::string::npos);
+  EXPECT_NE(r.problems.front().reason.find("cannot read '/nonexistent/tables.json'"),
+            std::string::npos);
   EXPECT_FALSE(r.value);
 }
 

@@ -12,7 +12,9 @@ namespace {
 TEST(frozen_intervals, hand_written_file_reads_as_documented) {
   const auto r =
       read_intervals_file(std::string(MAHERP_SOURCE_DIR) + "/tests/unit/timeline/frozen/frozen.intervals.json");
-  ASSERT_TRUE(r.value) << (r.problems.empty() ? "" : r.problems[0].location + ": " + r.problems[0].reason);
+  ASSERT_TRUE(r.value) << (r.problems.empty()
+                               ? ""
+                               : r.problems[0].location + ": " + r.problems[0].reason);
   const intervals_file& f = *r.value;
   EXPECT_EQ(f.task, "frozen");
   EXPECT_EQ(f.dt, 0.04);

@@ -257,8 +257,9 @@ TEST(intervals_reader, reads_an_array_of_belief_sets_per_stream) {
       "\"start\": 0, \"values\": [[1]] }, { \"track\": \"inferred\", \"stream\": \"right_hand\",");
   text = replaced(text, "[0.333, 0.667]] } }", "[0.333, 0.667]] } ] }");
   auto r = parse_intervals(text);
-  ASSERT_TRUE(r.value) << (r.problems.empty() ? ""
-                                             : r.problems[0].location + " " + r.problems[0].reason);
+  ASSERT_TRUE(r.value) << (r.problems.empty()
+                               ? ""
+                               : r.problems[0].location + " " + r.problems[0].reason);
   ASSERT_EQ(r.value->belief_sets.size(), 2u);
   EXPECT_EQ(r.value->belief_sets[0].stream, std::optional<std::string>("left_hand"));
   // Two sets for the same (track, stream) are one too many.

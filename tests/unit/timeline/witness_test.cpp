@@ -79,7 +79,8 @@ TEST(witness, deterministic) {
 TEST(witness, bad_scenarios_are_errors) {
   auto w = give();
   w.relations.pop_back();
-  EXPECT_NE(render_witness(w).error().find("2 relations for 4 slots: expected 3"), std::string::npos);
+  EXPECT_NE(render_witness(w).error().find("2 relations for 4 slots: expected 3"),
+            std::string::npos);
   w = give();
   w.slots[1].end = w.slots[1].start;
   EXPECT_FALSE(render_witness(w));

@@ -20,6 +20,6 @@ inline constexpr std::size_t read_file_max_bytes = std::size_t{256} << 20;
 //   "'x.json' is a directory, not a file", "cannot read 'x.json': No such file or directory",
 //   "'x.json' is too large (300 MiB; the limit is 256 MiB)".
 result<std::string> read_file(const std::filesystem::path& path,
-                            std::size_t max_bytes = read_file_max_bytes);
+                              std::size_t max_bytes = read_file_max_bytes);
 
 }  // namespace maherp::runtime

@@ -43,7 +43,9 @@ struct result {
   bool io_error = false;
 
   static result ok(T v) { return result{std::move(v), {}, false}; }
-  static result fail(problem p, bool io = false) { return result{std::nullopt, {std::move(p)}, io}; }
+  static result fail(problem p, bool io = false) {
+    return result{std::nullopt, {std::move(p)}, io};
+  }
   static result fail(std::string reason, bool io = false) {
     return fail(problem{{}, std::move(reason)}, io);
   }
