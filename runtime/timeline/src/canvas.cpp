@@ -15,6 +15,11 @@ double ui_scale(int width) {
   return std::clamp(width / 1600.0, 0.75, 2.5);
 }
 
+std::tuple<font, font, font> chart_fonts(double ui, double title_scale) {
+  const int thick = ui >= 1.6 ? 2 : 1;
+  return {font{0.45 * ui, thick}, font{0.4 * ui, thick}, font{title_scale * ui, ui >= 1.2 ? 2 : 1}};
+}
+
 int scaled(double pixels, double ui) {
   return std::max(1, static_cast<int>(std::lround(pixels * ui)));
 }

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <string_view>
+#include <tuple>
 
 #include "maherp/timeline/common.hpp"
 
@@ -18,6 +19,9 @@ struct font {
 
 // Sizes of the UI relative to a 1600 px wide chart, bounded so text stays readable.
 double ui_scale(int width);
+// The fonts of every chart at UI scale `ui`: body text, small print and the title (its size
+// relative to the UI scale given; strokes thicken on large charts).
+std::tuple<font, font, font> chart_fonts(double ui, double title_scale = 0.6);
 int scaled(double pixels, double ui);
 
 // Rounds and clamps a coordinate so that a huge or non-finite value never overflows an int.

@@ -26,10 +26,7 @@ plot_style make_style(int width, int height) {
   // Plots are smaller than timelines: size text for a 900 px wide plot.
   s.ui = detail::ui_scale(std::min(width * 1600 / 900, height * 1600 / 560));
   const double ui = s.ui;
-  const int thick = ui >= 1.6 ? 2 : 1;
-  s.text = {0.45 * ui, thick};
-  s.small = {0.4 * ui, thick};
-  s.title = {0.6 * ui, ui >= 1.2 ? 2 : 1};
+  std::tie(s.text, s.small, s.title) = detail::chart_fonts(ui);
   s.pad = detail::scaled(8, ui);
   s.swatch = detail::scaled(12, ui);
   s.tick_len = detail::scaled(5, ui);

@@ -36,10 +36,7 @@ style make_style(int width) {
   style s;
   s.ui = detail::ui_scale(width);
   const double ui = s.ui;
-  const int thick = ui >= 1.6 ? 2 : 1;
-  s.text = {0.45 * ui, thick};
-  s.small = {0.4 * ui, thick};
-  s.title = {0.62 * ui, ui >= 1.2 ? 2 : 1};
+  std::tie(s.text, s.small, s.title) = detail::chart_fonts(ui, 0.62);
   s.pad = detail::scaled(8, ui);
   s.sub_lane_h = detail::scaled(22, ui);
   s.sub_lane_gap = detail::scaled(2, ui);

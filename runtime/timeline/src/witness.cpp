@@ -25,10 +25,7 @@ witness_style make_style(int width) {
   // Witness charts are narrower than timelines: size the text for a 1000 px chart.
   s.ui = detail::ui_scale(width * 1600 / 1000);
   const double ui = s.ui;
-  const int thick = ui >= 1.6 ? 2 : 1;
-  s.text = {0.45 * ui, thick};
-  s.small = {0.4 * ui, thick};
-  s.title = {0.6 * ui, ui >= 1.2 ? 2 : 1};
+  std::tie(s.text, s.small, s.title) = detail::chart_fonts(ui);
   s.pad = detail::scaled(8, ui);
   s.lane_h = detail::scaled(26, ui);
   s.gap_h = detail::line_height(s.small) + s.pad;
