@@ -116,6 +116,14 @@ if(MAHERP_BUILD_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
+# The compiler and the language server need the tables alone: no filter, predictors or libpng.
+foreach(front_end maherp::compiler maherp::lsp)
+  if(TARGET ${front_end})
+    maherp_forbid_links(${front_end} maherp::filter maherp_filter maherp::predictors
+                        maherp_predictors maherp::png maherp_png PNG::PNG maherp::runtime)
+  endif()
+endforeach()
+
 # Package export: downstream projects do find_package(maherp [COMPONENTS ...]) and link the parts
 # they use (maherp::tables, maherp::filter, ... or the umbrella maherp::runtime).
 get_property(MAHERP_EXPORTED_PARTS GLOBAL PROPERTY MAHERP_EXPORTED_PARTS)
