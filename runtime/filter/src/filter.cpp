@@ -11,12 +11,15 @@
 #include <stdexcept>
 
 #include "filter_detail.hpp"
+#include "kernels.hpp"
 
 namespace maherp::runtime {
 
 using filter_detail::engine;
 using filter_detail::neg_inf;
+using filter_detail::psi;
 using filter_detail::stream_model;
+using filter_detail::kernels::continue_sum;
 
 std::string_view filter_mode_name(filter_mode m) {
   switch (m) {
@@ -99,7 +102,6 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
     e.s_f.resize(S);
     e.s_scale.assign(S, 1.0);
     e.s_label_mass.resize(S);
-    e.s_f_saved.resize(S);
     e.s_can_end.assign(S, 0);
     e.s_cont.resize(S);
     e.s_endw.resize(S);
@@ -118,7 +120,7 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
         for (std::size_t n = 0; n <= L; ++n) {
           const double p = m.transition[i * (L + 1) + n];
           e.s_psi_next[s][i * (L + 1) + n] =
-              n == L ? p : p * t.plausibility(m.labels[i], m.labels[n], 1);
+              n == L ? p : p * psi(t, m.labels[i], m.labels[n], allen::basic::meets);
         }
       // g = (1 - h) Xc / W and q = h Xe / W per local state, W = (1 - h) Xc + h Xe c_i.
       e.s_cont[s].assign(m.states, 0.0);
@@ -133,7 +135,6 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
       e.s_unit_g[s].assign(L, 0);
       e.s_f[s].assign(L, 0.0);
       e.s_label_mass[s].assign(L, 0.0);
-      e.s_f_saved[s].assign(L, 0.0);
       for (std::size_t i = 0; i < L; ++i) {
         double c = 0;
         for (std::size_t n = 0; n <= L; ++n) c += e.s_psi_next[s][i * (L + 1) + n];
@@ -169,19 +170,20 @@ void init_engine(engine& e, const tables& t, const filter_options& o) {
           for (std::size_t l = 0; l < Lo; ++l) {
             const int la = m.labels[a], lb = other.labels[l];
             cross_pair cp{};
-            cp.c_over = t.plausibility(lb, la, 2);
-            cp.c_starts = t.plausibility(lb, la, 3);
-            cp.c_during = t.plausibility(lb, la, 4);
-            cp.e_over = t.plausibility(la, lb, 2);
-            cp.e_starts = t.plausibility(la, lb, 3);
-            cp.e_during = t.plausibility(la, lb, 4);
-            cp.e_fby = t.plausibility(la, lb, 12);
-            cp.e_equals = t.plausibility(la, lb, 6);
-            cp.e_fin = t.plausibility(la, lb, 5);
-            cp.meets_new = t.plausibility(lb, la, 1);
+            cp.c_over = psi(t, lb, la, allen::basic::overlaps);
+            cp.c_starts = psi(t, lb, la, allen::basic::starts);
+            cp.c_during = psi(t, lb, la, allen::basic::during);
+            cp.e_over = psi(t, la, lb, allen::basic::overlaps);
+            cp.e_starts = psi(t, la, lb, allen::basic::starts);
+            cp.e_during = psi(t, la, lb, allen::basic::during);
+            cp.e_fby = psi(t, la, lb, allen::basic::finished_by);
+            cp.e_equals = psi(t, la, lb, allen::basic::equals);
+            cp.e_fin = psi(t, la, lb, allen::basic::finishes);
+            cp.meets_new = psi(t, lb, la, allen::basic::meets);
             double mm = other.transition[l * (Lo + 1) + Lo];
             for (std::size_t n = 0; n < Lo; ++n)
-              mm += other.transition[l * (Lo + 1) + n] * t.plausibility(la, other.labels[n], 1);
+              mm += other.transition[l * (Lo + 1) + n] *
+                    psi(t, la, other.labels[n], allen::basic::meets);
             cp.m = mm;
             cp.trivial = cp.c_over == 1 && cp.c_starts == 1 && cp.c_during == 1 && cp.e_over == 1 &&
                          cp.e_starts == 1 && cp.e_during == 1 && cp.e_fby == 1 &&
@@ -576,50 +578,6 @@ void fast_step(const stream_model& m, const std::vector<double>& psi_next, const
 // `scale` it is normalised) to the unnormalised posterior `out`, in one pass over (label, run
 // length). The mass ending from (i, r) is a q = a (1 - g) / c_i, since (1 - h) / W + h c_i / W = 1,
 // so only g is read: per element two multiplications and two additions. Returns the total.
-// Two doubles per operation (SSE2, the baseline of x86-64; GCC and Clang vector extension).
-using v2d = double __attribute__((vector_size(16)));
-
-inline v2d load2(const double* p) {
-  v2d v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store2(double* p, v2d v) {
-  std::memcpy(p, &v, sizeof v);
-}
-
-// x = a[k] g[k] (a[k] itself where g = 1: unit), out[k] = x c for k < n; returns the sum of x,
-// with four two-double accumulators (element k in accumulator (k mod 8) / 2).
-template <bool unit>
-inline double continue_sum(const double* __restrict a, const double* __restrict g, double c,
-                           double* __restrict out, std::size_t n) {
-  const v2d cv = {c, c};
-  v2d G0 = {0, 0}, G1 = {0, 0}, G2 = {0, 0}, G3 = {0, 0};
-  std::size_t k = 0;
-  for (; k + 8 <= n; k += 8) {
-    const v2d x0 = unit ? load2(a + k) : load2(a + k) * load2(g + k);
-    const v2d x1 = unit ? load2(a + k + 2) : load2(a + k + 2) * load2(g + k + 2);
-    const v2d x2 = unit ? load2(a + k + 4) : load2(a + k + 4) * load2(g + k + 4);
-    const v2d x3 = unit ? load2(a + k + 6) : load2(a + k + 6) * load2(g + k + 6);
-    store2(out + k, x0 * cv);
-    store2(out + k + 2, x1 * cv);
-    store2(out + k + 4, x2 * cv);
-    store2(out + k + 6, x3 * cv);
-    G0 += x0;
-    G1 += x1;
-    G2 += x2;
-    G3 += x3;
-  }
-  const v2d Gv = (G0 + G1) + (G2 + G3);
-  double G = Gv[0] + Gv[1];
-  for (; k < n; ++k) {
-    const double x = unit ? a[k] : a[k] * g[k];
-    out[k] = x * c;
-    G += x;
-  }
-  return G;
-}
-
 double fused_step(const stream_model& m, const std::vector<double>& psi_next, const double* g,
                   const char* unit_g, const double* inv_c, const double* f, double f_end,
                   double scale, const double* a, double* out, double* end_mass,

@@ -78,16 +78,22 @@ struct builder {
         const option& ou = options[u][static_cast<std::size_t>(chosen[u])];
         // Meets: the segment ending now and a segment starting now (this stream or another).
         if (ou.next >= 0)
-          w *= t.plausibility(label[s], c.streams[u]->labels[static_cast<std::size_t>(ou.next)], 1);
+          w *= filter_detail::psi(t, label[s],
+                                  c.streams[u]->labels[static_cast<std::size_t>(ou.next)],
+                                  allen::basic::meets);
         if (u == s || label[u] < 0) continue;
         if (ou.next == -2) {
           // s ends, u goes on: compare starts (a larger run started earlier).
-          const int k = run[s] > run[u] ? 2 : run[s] == run[u] ? 3 : 4;
-          w *= t.plausibility(label[s], label[u], k);
+          const allen::basic k = run[s] > run[u]    ? allen::basic::overlaps
+                                 : run[s] == run[u] ? allen::basic::starts
+                                                    : allen::basic::during;
+          w *= filter_detail::psi(t, label[s], label[u], k);
         } else if (u > s) {
           // Both end now (each unordered pair once): finished_by / equals / finishes.
-          const int k = run[s] > run[u] ? 12 : run[s] == run[u] ? 6 : 5;
-          w *= t.plausibility(label[s], label[u], k);
+          const allen::basic k = run[s] > run[u]    ? allen::basic::finished_by
+                                 : run[s] == run[u] ? allen::basic::equals
+                                                    : allen::basic::finishes;
+          w *= filter_detail::psi(t, label[s], label[u], k);
         }
       }
     }

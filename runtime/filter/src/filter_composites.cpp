@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "filter_detail.hpp"
+#include "kernels.hpp"
 #include "maherp/runtime/sampler.hpp"
 
 namespace maherp::runtime::filter_detail {
@@ -217,30 +218,13 @@ bool roll_segments(const engine& e, std::size_t s, random_source& rng, std::size
 // there, or with drop_open is left out.
 void append_segments(const product_chain& c, const std::vector<std::uint32_t>& path,
                      std::int64_t first, bool drop_open, sample_result& r) {
-  const std::size_t span = path.size();
-  const bool one = c.streams.size() == 1;  // local state = chain state (no divisions)
   for (std::size_t s = 0; s < c.streams.size(); ++s) {
-    const stream_model& m = *c.streams[s];
-    std::int64_t start = -1;
-    int label = -1;
-    for (std::size_t u = 0; u <= span; ++u) {
-      int li = -1, run = 0;
-      if (u < span) {
-        const std::size_t j = one ? path[u] : c.local(path[u], s);
-        li = m.state_label[j];
-        run = m.state_run[j];
-      }
-      const std::int64_t time = first + static_cast<std::int64_t>(u);
-      const bool boundary = u == span || li < 0 || run == 1;
-      if (boundary && label >= 0) {
-        if (!(drop_open && u == span)) r.intervals.push_back({label, 0, m.stream, start, time, {}});
-        label = -1;
-      }
-      if (u < span && li >= 0 && (boundary || label < 0)) {
-        label = m.labels[static_cast<std::size_t>(li)];
-        start = time - run + 1;
-      }
-    }
+    const int stream = c.streams[s]->stream;
+    path_segments(
+        c, s, path, first, [](std::size_t) { return false; },
+        [&](int label, std::int64_t start, std::int64_t end, bool open) {
+          if (!(drop_open && open)) r.intervals.push_back({label, 0, stream, start, end, {}});
+        });
   }
 }
 
@@ -449,95 +433,12 @@ void setup_composite_projection(engine& e) {
   }
 }
 
-namespace {
-double dot_range(const double* a, const double* b, std::size_t n) {
-  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-  std::size_t k = 0;
-  for (; k + 4 <= n; k += 4) {
-    s0 += a[k] * b[k];
-    s1 += a[k + 1] * b[k + 1];
-    s2 += a[k + 2] * b[k + 2];
-    s3 += a[k + 3] * b[k + 3];
-  }
-  for (; k < n; ++k) s0 += a[k] * b[k];
-  return (s0 + s1) + (s2 + s3);
-}
-
-// dot_range of C ranges (offset, length) of a and b at once, the same numbers: each keeps its
-// four sums (element k in sum k mod 4, here two lanes of two two-double vectors), and the
-// ranges' independent sums overlap in the pipeline instead of waiting on one another.
-using v2d = double __attribute__((vector_size(16)));
-inline v2d load2(const double* p) {
-  v2d v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-
-template <int C, bool unit>
-void dot_ranges(const double* a, const double* b, const std::pair<std::size_t, std::size_t>* ranges,
-                double* out) {
-  v2d lo[C], hi[C];  // (s0, s1) and (s2, s3) of each range
-  std::size_t common = ranges[0].second;
-  for (int j = 0; j < C; ++j) {
-    lo[j] = v2d{0, 0};
-    hi[j] = v2d{0, 0};
-    common = std::min(common, ranges[j].second);
-  }
-  common = common / 4 * 4;
-  for (std::size_t k = 0; k < common; k += 4)
-    for (int j = 0; j < C; ++j) {
-      const double* x = a + ranges[j].first + k;
-      const double* y = b + ranges[j].first + k;
-      lo[j] += unit ? load2(x) : load2(x) * load2(y);
-      hi[j] += unit ? load2(x + 2) : load2(x + 2) * load2(y + 2);
-    }
-  for (int j = 0; j < C; ++j) {
-    const double* x = a + ranges[j].first;
-    const double* y = b + ranges[j].first;
-    const std::size_t n = ranges[j].second;
-    std::size_t k = common;
-    for (; k + 4 <= n; k += 4) {
-      lo[j] += unit ? load2(x + k) : load2(x + k) * load2(y + k);
-      hi[j] += unit ? load2(x + k + 2) : load2(x + k + 2) * load2(y + k + 2);
-    }
-    double s0 = lo[j][0];
-    for (; k < n; ++k) s0 += unit ? x[k] : x[k] * y[k];
-    out[j] = (s0 + lo[j][1]) + (hi[j][0] + hi[j][1]);
-  }
-}
-
-// sum over the ranges, in their order, of dot_range(a + offset, b + offset, length); unit: b = 1
-// over every range.
-template <bool unit>
-double sum_of_dots(const double* a, const double* b,
-                   const std::vector<std::pair<std::size_t, std::size_t>>& ranges) {
-  double num = 0, d[4];
-  for (std::size_t r = 0; r < ranges.size(); r += 4) {
-    const std::size_t n = std::min<std::size_t>(4, ranges.size() - r);
-    switch (n) {
-      case 4:
-        dot_ranges<4, unit>(a, b, ranges.data() + r, d);
-        break;
-      case 3:
-        dot_ranges<3, unit>(a, b, ranges.data() + r, d);
-        break;
-      case 2:
-        dot_ranges<2, unit>(a, b, ranges.data() + r, d);
-        break;
-      default:
-        dot_ranges<1, unit>(a, b, ranges.data() + r, d);
-        break;
-    }
-    for (std::size_t j = 0; j < n; ++j) num += d[j];
-  }
-  return num;
-}
-}  // namespace
-
 // comp_projected from the current filtered belief: per stream sum_x alpha(x) v(x), divided by
 // sum_x alpha(x) u(x) where dead ends are possible; summed over the streams holding slot labels
 // (clipped to 1). NaN for the composites it does not cover.
 void composite_projection(engine& e) {
+  using kernels::dot_range;
+  using kernels::sum_of_dots;
   const tables& t = *e.t;
   for (std::size_t ci = 0; ci < t.composites.size(); ++ci) {
     const auto& comp = t.composites[ci];

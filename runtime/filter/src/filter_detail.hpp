@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "maherp/runtime/filter.hpp"
+#include "relations.hpp"
 
 namespace maherp::runtime::filter_detail {
 
@@ -49,6 +50,38 @@ struct product_chain {
     return (x / stride[s]) % streams[s]->states;
   }
 };
+
+// The level-0 segments of stream s of chain c along a state path whose first state is at sample
+// `first` (a segment whose run is r there started r - 1 samples before): emit(label, start, end,
+// open) for each, in order, open for the one still going at the path's end. A segment also ends
+// before path index u where cut(u) (a restart of the path).
+template <class Cut, class Emit>
+void path_segments(const product_chain& c, std::size_t s, const std::vector<std::uint32_t>& path,
+                   std::int64_t first, Cut cut, Emit emit) {
+  const stream_model& m = *c.streams[s];
+  const bool one = c.streams.size() == 1;  // local state = chain state (no divisions)
+  const std::size_t span = path.size();
+  std::int64_t start = -1;
+  int label = -1;
+  for (std::size_t u = 0; u <= span; ++u) {
+    int li = -1, run = 0;
+    if (u < span) {
+      const std::size_t j = one ? path[u] : c.local(path[u], s);
+      li = m.state_label[j];
+      run = m.state_run[j];
+    }
+    const std::int64_t time = first + static_cast<std::int64_t>(u);
+    const bool boundary = u == span || li < 0 || run == 1 || cut(u);
+    if (boundary && label >= 0) {
+      emit(label, start, time, u == span);
+      label = -1;
+    }
+    if (u < span && li >= 0 && (boundary || label < 0)) {
+      label = m.labels[static_cast<std::size_t>(li)];
+      start = time - run + 1;
+    }
+  }
+}
 
 // Product states of these streams, saturating at SIZE_MAX.
 std::size_t product_size(const std::vector<const stream_model*>& streams);
@@ -118,7 +151,7 @@ struct engine {
   std::vector<std::vector<double>> s_g, s_q;  // single-stream kernel: (1 - h) / W, h / W
   std::vector<std::vector<double>> s_inv_c;   // per label 1 / c_i (0 where c_i = 0)
   std::vector<std::vector<double>> s_f;       // per label evidence factor of the current step
-  std::vector<std::vector<double>> s_label_mass, s_f_saved;  // per label mass of s_alpha
+  std::vector<std::vector<double>> s_label_mass;  // per label mass of s_alpha
   std::vector<double> s_scale;                  // s_alpha[s] * s_scale[s] is the normalised belief
   std::vector<char> s_can_end;                  // the stream has a positive `end` transition
   std::vector<std::vector<double>> s_psi_next;  // per stream: labels × (labels+1): p(n|i) psi
@@ -168,7 +201,6 @@ struct engine {
   std::vector<contradiction> contradiction_log;  // where, per stream
   std::vector<double> history;  // recorded evidence, history_limit × label_count
   std::int64_t recorded = 0;
-  bool history_note = false;
   std::vector<double> scratch;  // label_count
   std::vector<double> neutral;  // label_count zeros: the evidence of a malformed row
   // Per-stream chains for recognition and prediction outside product mode (built on first use).

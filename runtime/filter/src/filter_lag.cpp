@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "filter_detail.hpp"
+#include "kernels.hpp"
 
 namespace maherp::runtime::filter_detail {
 
@@ -200,14 +201,12 @@ std::size_t chain_states(const engine& e, std::size_t k) {
 // Evidence factor of stream m over its local states at a sample: exp(lambda(l) - shift) for
 // label states, exp(-shift) for `ended` (capped against overflow), shift the largest label score.
 void local_factors(const stream_model& m, const double* ll, double* f) {
-  double shift = neg_inf;
-  for (int l : m.labels) shift = std::max(shift, ll[static_cast<std::size_t>(l)]);
-  if (shift == neg_inf) shift = 0;
+  const double shift = kernels::record_shift(m.labels, ll);
   for (std::size_t i = 0; i < m.label_count(); ++i) {
     const double v = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift);
     std::fill(f + m.offset[i], f + m.offset[i] + static_cast<std::size_t>(m.max_run[i]), v);
   }
-  f[m.ended()] = std::exp(std::min(-shift, 700.0));
+  f[m.ended()] = kernels::ended_factor(shift);
 }
 
 void normalise_by_max(std::vector<double>& v) {
@@ -332,12 +331,10 @@ void fixed_lag_smoothing(engine& e) {
         const stream_model& m = e.streams[k];
         const std::size_t L = m.label_count();
         double* f = e.fls_lf[k].data();
-        double shift = neg_inf;
-        for (int l : m.labels) shift = std::max(shift, ll[static_cast<std::size_t>(l)]);
-        if (shift == neg_inf) shift = 0;
+        const double shift = kernels::record_shift(m.labels, ll);
         for (std::size_t i = 0; i < L; ++i)
           f[i] = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift) * inv;
-        f[L] = std::exp(std::min(-shift, 700.0)) * inv;
+        f[L] = kernels::ended_factor(shift) * inv;
         const double* g = e.s_g[k].data();
         const double* q = e.s_q[k].data();
         const double* psi = e.s_psi_next[k].data();

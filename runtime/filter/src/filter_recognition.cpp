@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "filter_detail.hpp"
+#include "kernels.hpp"
 #include "maherp/runtime/sampler.hpp"
 
 namespace maherp::runtime {
@@ -13,7 +14,13 @@ namespace maherp::runtime {
 using filter_detail::engine;
 using filter_detail::neg_inf;
 using filter_detail::product_chain;
+using filter_detail::psi;
 using filter_detail::stream_model;
+using filter_detail::kernels::back_store_sum;
+using filter_detail::kernels::dot;
+using filter_detail::kernels::ended_factor;
+using filter_detail::kernels::record_shift;
+using filter_detail::kernels::scale_store_sum;
 
 namespace {
 
@@ -174,14 +181,12 @@ void factors_at(const engine& e, const product_chain& c, std::int64_t t, std::ve
   for (std::size_t s = 0; s < c.streams.size(); ++s) {
     const stream_model& m = *c.streams[s];
     // Shifted by the largest label score; `ended` (score 0) capped so that it cannot overflow.
-    double shift = neg_inf;
-    for (int l : m.labels) shift = std::max(shift, row[static_cast<std::size_t>(l)]);
-    if (shift == neg_inf) shift = 0;
+    const double shift = record_shift(m.labels, row);
     ll.assign(m.states, 0.0);
     for (std::size_t j = 0; j < m.states; ++j) {
       const int i = m.state_label[j];
       if (i < 0) {
-        ll[j] = std::exp(std::min(-shift, 700.0));
+        ll[j] = ended_factor(shift);
         continue;
       }
       const double v = row[static_cast<std::size_t>(m.labels[static_cast<std::size_t>(i)])];
@@ -300,89 +305,6 @@ void smoothed_rows(const engine& e, const product_chain& c, std::int64_t T,
   }
 }
 
-// Two doubles per operation with four independent accumulators (SSE2, the x86-64 baseline;
-// GCC and Clang vector extension): the compiler does not reorder floating-point sums itself.
-using v2d = double __attribute__((vector_size(16)));
-inline v2d load2(const double* p) {
-  v2d v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store2(double* p, v2d v) { std::memcpy(p, &v, sizeof v); }
-inline double hsum(v2d a, v2d b, v2d c, v2d d) {
-  const v2d s = (a + b) + (c + d);
-  return s[0] + s[1];
-}
-
-// out[k] = a[k] g[k] c for k < n; returns the sum of out. With unit (g = 1 throughout) g is not
-// read: a x 1 is a.
-template <bool unit = false>
-inline double scale_store_sum(const double* __restrict a, const double* __restrict g, double c,
-                              double* __restrict out, std::size_t n) {
-  const v2d cv = {c, c};
-  v2d s0 = {0, 0}, s1 = s0, s2 = s0, s3 = s0;
-  const auto ag = [a, g](std::size_t k) {
-    return unit ? load2(a + k) : load2(a + k) * load2(g + k);
-  };
-  std::size_t k = 0;
-  for (; k + 8 <= n; k += 8) {
-    const v2d x0 = ag(k) * cv, x1 = ag(k + 2) * cv;
-    const v2d x2 = ag(k + 4) * cv, x3 = ag(k + 6) * cv;
-    store2(out + k, x0);
-    store2(out + k + 2, x1);
-    store2(out + k + 4, x2);
-    store2(out + k + 6, x3);
-    s0 += x0;
-    s1 += x1;
-    s2 += x2;
-    s3 += x3;
-  }
-  double s = hsum(s0, s1, s2, s3);
-  for (; k < n; ++k) s += (out[k] = (unit ? a[k] : a[k] * g[k]) * c);
-  return s;
-}
-
-// sum_k a[k] b[k] for k < n.
-inline double dot(const double* __restrict a, const double* __restrict b, std::size_t n) {
-  v2d s0 = {0, 0}, s1 = s0, s2 = s0, s3 = s0;
-  std::size_t k = 0;
-  for (; k + 8 <= n; k += 8) {
-    s0 += load2(a + k) * load2(b + k);
-    s1 += load2(a + k + 2) * load2(b + k + 2);
-    s2 += load2(a + k + 4) * load2(b + k + 4);
-    s3 += load2(a + k + 6) * load2(b + k + 6);
-  }
-  double s = hsum(s0, s1, s2, s3);
-  for (; k < n; ++k) s += a[k] * b[k];
-  return s;
-}
-
-// out[k] = g[k] c b[k] + q[k] B for k < n; returns the sum of out.
-inline double back_store_sum(const double* __restrict g, const double* __restrict b,
-                             const double* __restrict q, double c, double B,
-                             double* __restrict out, std::size_t n) {
-  const v2d cv = {c, c}, Bv = {B, B};
-  v2d s0 = {0, 0}, s1 = s0, s2 = s0, s3 = s0;
-  std::size_t k = 0;
-  for (; k + 8 <= n; k += 8) {
-    const v2d x0 = load2(g + k) * cv * load2(b + k) + load2(q + k) * Bv;
-    const v2d x1 = load2(g + k + 2) * cv * load2(b + k + 2) + load2(q + k + 2) * Bv;
-    const v2d x2 = load2(g + k + 4) * cv * load2(b + k + 4) + load2(q + k + 4) * Bv;
-    const v2d x3 = load2(g + k + 6) * cv * load2(b + k + 6) + load2(q + k + 6) * Bv;
-    store2(out + k, x0);
-    store2(out + k + 2, x1);
-    store2(out + k + 4, x2);
-    store2(out + k + 6, x3);
-    s0 += x0;
-    s1 += x1;
-    s2 += x2;
-    s3 += x3;
-  }
-  double s = hsum(s0, s1, s2, s3);
-  for (; k < n; ++k) s += (out[k] = g[k] * c * b[k] + q[k] * B);
-  return s;
-}
-
 // The same forward-backward for one stream's own chain (per-stream mode), on the (label, run
 // length) structure instead of the sparse matrix: a step reads each label's run-length block
 // once (alpha'(l, r + 1) = alpha(l, r) g_l(r), the ending mass sum_r alpha q through the
@@ -421,12 +343,10 @@ struct stream_pass {
   // Evidence factors of recorded sample t, as factors_at computes them.
   void factors(const engine& e, std::int64_t t) {
     const double* row = e.history.data() + static_cast<std::size_t>(t) * e.t->label_count();
-    double shift = neg_inf;
-    for (int l : m.labels) shift = std::max(shift, row[static_cast<std::size_t>(l)]);
-    if (shift == neg_inf) shift = 0;
+    const double shift = record_shift(m.labels, row);
     for (std::size_t i = 0; i < m.label_count(); ++i)
       f[i] = std::exp(row[static_cast<std::size_t>(m.labels[i])] - shift);
-    f_end = std::exp(std::min(-shift, 700.0));
+    f_end = ended_factor(shift);
   }
   void unit_factors() {
     std::fill(f.begin(), f.end(), 1.0);
@@ -700,36 +620,17 @@ smoothed_marginals smooth(const filter& f) {
 
 namespace {
 
-std::vector<recognised_interval> segments_of_path(const engine& e, const product_chain& c,
+std::vector<recognised_interval> segments_of_path(const product_chain& c,
                                                   const std::vector<std::uint32_t>& path,
                                                   const std::vector<bool>& restarted,
                                                   const std::vector<int>& table_streams) {
   std::vector<recognised_interval> out;
-  const std::int64_t T = static_cast<std::int64_t>(path.size());
-  for (std::size_t s = 0; s < c.streams.size(); ++s) {
-    const stream_model& m = *c.streams[s];
-    std::int64_t start = -1;
-    int label = -1;
-    for (std::int64_t t = 0; t <= T; ++t) {
-      int li = -1;
-      int run = 0;
-      if (t < T) {
-        const std::size_t j = c.local(path[static_cast<std::size_t>(t)], s);
-        li = m.state_label[j];
-        run = m.state_run[j];
-      }
-      const bool boundary = t == T || li < 0 || run == 1 || restarted[static_cast<std::size_t>(t)];
-      if (boundary && label >= 0) {
-        out.push_back({label, 0, table_streams[s], start, t, 0.0});
-        label = -1;
-      }
-      if (t < T && li >= 0 && (boundary || label < 0)) {
-        label = m.labels[static_cast<std::size_t>(li)];
-        start = t;
-      }
-    }
-  }
-  (void)e;
+  for (std::size_t s = 0; s < c.streams.size(); ++s)
+    filter_detail::path_segments(
+        c, s, path, 0, [&](std::size_t t) { return bool(restarted[t]); },
+        [&](int label, std::int64_t start, std::int64_t end, bool) {
+          out.push_back({label, 0, table_streams[s], start, end, 0.0});
+        });
   return out;
 }
 
@@ -910,7 +811,7 @@ std::vector<recognised_interval> map_segmentation(const filter& f, bool confiden
       if (!fits) continue;
       std::vector<bool> restarted;
       const auto path = viterbi(e, c, e.recorded, restarted);
-      auto segs = segments_of_path(e, c, path, restarted, streams_of(e, k));
+      auto segs = segments_of_path(c, path, restarted, streams_of(e, k));
       level0.insert(level0.end(), segs.begin(), segs.end());
     } else {
       auto segs = segment_viterbi_all(e, k);
@@ -1101,7 +1002,7 @@ prediction predict(const filter& f, std::int64_t horizon) {
       double row = 0;
       for (std::size_t n = 0; n <= L; ++n) {
         double w = m.transition[nl * (L + 1) + n];
-        if (n < L) w *= t.plausibility(m.labels[nl], m.labels[n], 1);
+        if (n < L) w *= psi(t, m.labels[nl], m.labels[n], allen::basic::meets);
         row += w;
         if (w > best) {
           best = w;

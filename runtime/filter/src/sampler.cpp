@@ -8,7 +8,11 @@
 #include <cmath>
 #include <numeric>
 
+#include "relations.hpp"
+
 namespace maherp::runtime {
+
+using filter_detail::psi;
 
 std::uint64_t splitmix64(std::uint64_t& state) {
   std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
@@ -301,7 +305,7 @@ class joint_chain {
       if (j < n && w > 0) {
         for (std::size_t i = 0; i < candidates_.size() && w > 0; ++i)
           if (m >> i & 1)
-            w *= t_.plausibility(state_[candidates_[i]].label, st.labels[j], meets_relation);
+            w *= psi(t_, state_[candidates_[i]].label, st.labels[j], allen::basic::meets);
       }
       out[j] = w;
     }
@@ -323,8 +327,8 @@ class joint_chain {
         const bool b_ends = pos != candidates_.end() && (m >> (pos - candidates_.begin()) & 1);
         if (b_ends && u < candidates_[i]) continue;  // that pair is scored from u's side
         // An open segment ends after t: any end past t gives the same relation.
-        const int rel = basic_relation_between(a.start, t, b.start, b_ends ? t : t + 1);
-        w *= t_.plausibility(a.label, b.label, rel);
+        const allen::basic rel = allen::relation_between(a.start, t, b.start, b_ends ? t : t + 1);
+        w *= psi(t_, a.label, b.label, rel);
       }
     }
     // Each ending stream's next label (or `end`), summed over its choices.
@@ -338,7 +342,6 @@ class joint_chain {
     return w;
   }
 
-  static constexpr int meets_relation = 1;
   const tables& t_;
   std::vector<stream_state> state_;
   std::vector<std::size_t> candidates_, chosen_;
