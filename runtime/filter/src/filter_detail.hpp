@@ -90,6 +90,28 @@ std::size_t product_size(const std::vector<const stream_model*>& streams);
 bool build_product_chain(const tables& t, const std::vector<const stream_model*>& streams,
                          std::size_t max_entries, product_chain& chain);
 
+// The Viterbi recursion over a chain's states in log space and unshifted (docs/filter.md,
+// "Recognition"), one sample at a time: the off-line recognition runs it over the record, the
+// fixed-lag recognition of exact mode with every step of the filter, so both find the same
+// back-pointers and the same best state.
+struct chain_viterbi {
+  static constexpr std::uint32_t no_pointer = std::numeric_limits<std::uint32_t>::max();
+  const product_chain* chain = nullptr;
+  std::vector<double> delta, next;  // over states: delta_t after a step, scratch
+  std::vector<double> ll;           // over states: the log-likelihood of the last sample
+  std::vector<double> logp;         // per transition: log P(x -> y)
+  std::vector<double> restart;      // over states: the restart after a contradiction (log)
+
+  void setup(const product_chain& c);
+  // delta_t from delta_{t-1} (t > 0) and the evidence row at t (one score per table label); bp
+  // (one entry per state) receives each state's predecessor, no_pointer at t = 0 and where the
+  // path restarted. Returns true when it restarted after a contradiction, with cut_pred the best
+  // state at t - 1 (the path before the cut).
+  bool step(std::int64_t t, const double* row, std::uint32_t* bp, std::uint32_t& cut_pred);
+  // The best state of delta (the end of the MAP path so far).
+  std::size_t best_state() const;
+};
+
 // The restart after a contradiction over a chain's states, as log weights: every active stream
 // starts afresh from `initial`, ended streams stay ended (-inf where impossible).
 void restart_log(const product_chain& c, std::vector<double>& out);
@@ -218,7 +240,7 @@ struct engine {
   // same numbers as the off-line Viterbi over the record), the back-pointers of the last lag + 1
   // samples in a ring, and where the path restarted the best state before the cut.
   bool flp_on = false;
-  std::vector<double> flp_delta, flp_next, flp_ll, flp_logp, flp_restart;  // over states/entries
+  chain_viterbi flp_viterbi;
   std::vector<std::uint32_t> flp_bp;        // (lag + 1) x states
   std::vector<std::uint32_t> flp_cut_pred;  // per slot: argmax delta at the sample before a cut
   // Fixed-lag smoothing (lag > 0), P(x_{t-lag} | X_0:t): per chain (the product chain, or each

@@ -408,15 +408,86 @@ void fixed_lag_smoothing(engine& e) {
 
 namespace maherp::runtime::filter_detail {
 
-// The on-line Viterbi over the product chain (exact mode, lag > 0): the recursion of the
-// off-line Viterbi (filter_recognition.cpp), step for step in the same order and without
-// shifting, so that the back-pointers and the best state are the ones it would find; only the
-// last lag + 1 samples' back-pointers are kept.
+// The Viterbi over a chain's states, and its on-line use over the product chain (exact mode,
+// lag > 0): advanced with every step, only the last lag + 1 samples' back-pointers kept.
 namespace {
-constexpr std::uint32_t no_pointer = std::numeric_limits<std::uint32_t>::max();
 // Back-pointers the on-line product Viterbi may keep (1 GiB of 32-bit entries).
 constexpr double max_product_pointers = 256.0 * 1024 * 1024;
 }  // namespace
+
+void chain_viterbi::setup(const product_chain& c) {
+  chain = &c;
+  delta.assign(c.states, neg_inf);
+  next.assign(c.states, neg_inf);
+  ll.assign(c.states, 0.0);
+  logp.resize(c.prob.size());
+  for (std::size_t k = 0; k < c.prob.size(); ++k) logp[k] = std::log(c.prob[k]);
+  restart_log(c, restart);
+}
+
+bool chain_viterbi::step(std::int64_t t, const double* row, std::uint32_t* bp,
+                         std::uint32_t& cut_pred) {
+  const product_chain& c = *chain;
+  const std::size_t N = c.states;
+  // Each state's log-likelihood: the sum over streams of the active label's score.
+  for (std::size_t x = 0; x < N; ++x) {
+    double v = 0;
+    for (std::size_t s = 0; s < c.streams.size(); ++s) {
+      const stream_model& m = *c.streams[s];
+      const int i = m.state_label[c.local(x, s)];
+      if (i >= 0) v += row[static_cast<std::size_t>(m.labels[static_cast<std::size_t>(i)])];
+    }
+    ll[x] = v;
+  }
+  std::fill(bp, bp + N, no_pointer);
+  if (t == 0) {
+    for (std::size_t x = 0; x < N; ++x)
+      next[x] = c.initial[x] > 0 ? std::log(c.initial[x]) : neg_inf;
+  } else {
+    std::fill(next.begin(), next.end(), neg_inf);
+    for (std::size_t x = 0; x < N; ++x) {
+      const double d = delta[x];
+      if (d == neg_inf) continue;
+      for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k) {
+        const double v = d + logp[k];
+        if (v > next[c.col[k]]) {
+          next[c.col[k]] = v;
+          bp[c.col[k]] = static_cast<std::uint32_t>(x);
+        }
+      }
+    }
+  }
+  double best = neg_inf;
+  for (std::size_t x = 0; x < N; ++x) {
+    next[x] += ll[x];
+    if (std::isnan(next[x])) next[x] = neg_inf;
+    best = std::max(best, next[x]);
+  }
+  bool restarted = false;
+  if (best == neg_inf && t > 0) {
+    // A contradiction: the path restarts (as the filter does); before the cut it is the best
+    // path ending at t - 1.
+    restarted = true;
+    cut_pred = static_cast<std::uint32_t>(best_state());
+    std::fill(bp, bp + N, no_pointer);
+    for (std::size_t x = 0; x < N; ++x) {
+      next[x] = restart[x] + ll[x];
+      if (std::isnan(next[x])) next[x] = neg_inf;
+      best = std::max(best, next[x]);
+    }
+    // Even the restart gives the evidence no mass: it is ignored, as in the filter.
+    if (best == neg_inf) std::copy(restart.begin(), restart.end(), next.begin());
+  } else if (best == neg_inf) {
+    for (std::size_t x = 0; x < N; ++x)
+      next[x] = c.initial[x] > 0 ? std::log(c.initial[x]) : neg_inf;
+  }
+  std::swap(delta, next);
+  return restarted;
+}
+
+std::size_t chain_viterbi::best_state() const {
+  return static_cast<std::size_t>(std::max_element(delta.begin(), delta.end()) - delta.begin());
+}
 
 void setup_product_viterbi(engine& e) {
   e.flp_on = false;
@@ -429,87 +500,25 @@ void setup_product_viterbi(engine& e) {
     return;
   }
   e.flp_on = true;
-  e.flp_delta.assign(N, neg_inf);
-  e.flp_next.assign(N, neg_inf);
-  e.flp_ll.assign(N, 0.0);
-  e.flp_restart.assign(N, neg_inf);
-  e.flp_logp.resize(e.chain.prob.size());
-  for (std::size_t k = 0; k < e.chain.prob.size(); ++k) e.flp_logp[k] = std::log(e.chain.prob[k]);
-  e.flp_bp.assign(R * N, no_pointer);
+  e.flp_viterbi.setup(e.chain);
+  e.flp_bp.assign(R * N, chain_viterbi::no_pointer);
   e.flp_cut_pred.assign(R, 0);
-  // The restart after a contradiction (every active stream afresh from `initial`).
-  filter_detail::restart_log(e.chain, e.flp_restart);
 }
 
 void advance_product_viterbi(engine& e, std::int64_t t, std::span<const double> ll) {
   if (!e.flp_on) return;
-  const product_chain& c = e.chain;
-  const std::size_t N = c.states, R = static_cast<std::size_t>(e.o.lag) + 1;
+  const std::size_t N = e.chain.states, R = static_cast<std::size_t>(e.o.lag) + 1;
   const std::size_t slot = static_cast<std::size_t>(t) % R;
-  auto& delta = e.flp_delta;
-  auto& next = e.flp_next;
-  // Each state's log-likelihood: the sum over streams of the active label's score.
-  for (std::size_t x = 0; x < N; ++x) {
-    double v = 0;
-    for (std::size_t s = 0; s < c.streams.size(); ++s) {
-      const stream_model& m = *c.streams[s];
-      const int i = m.state_label[c.local(x, s)];
-      if (i >= 0) v += ll[static_cast<std::size_t>(m.labels[static_cast<std::size_t>(i)])];
-    }
-    e.flp_ll[x] = v;
-  }
-  std::uint32_t* b = e.flp_bp.data() + slot * N;
-  std::fill(b, b + N, no_pointer);
-  if (t == 0) {
-    for (std::size_t x = 0; x < N; ++x)
-      next[x] = c.initial[x] > 0 ? std::log(c.initial[x]) : neg_inf;
-  } else {
-    std::fill(next.begin(), next.end(), neg_inf);
-    for (std::size_t x = 0; x < N; ++x) {
-      const double d = delta[x];
-      if (d == neg_inf) continue;
-      for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k) {
-        const double v = d + e.flp_logp[k];
-        if (v > next[c.col[k]]) {
-          next[c.col[k]] = v;
-          b[c.col[k]] = static_cast<std::uint32_t>(x);
-        }
-      }
-    }
-  }
-  double best = neg_inf;
-  for (std::size_t x = 0; x < N; ++x) {
-    next[x] += e.flp_ll[x];
-    if (std::isnan(next[x])) next[x] = neg_inf;
-    best = std::max(best, next[x]);
-  }
-  if (best == neg_inf && t > 0) {
-    // A contradiction: the path restarts (as the filter does); before the cut it is the best
-    // path ending at t - 1.
-    e.flp_cut_pred[slot] =
-        static_cast<std::uint32_t>(std::max_element(delta.begin(), delta.end()) - delta.begin());
-    std::fill(b, b + N, no_pointer);
-    for (std::size_t x = 0; x < N; ++x) {
-      next[x] = e.flp_restart[x] + e.flp_ll[x];
-      if (std::isnan(next[x])) next[x] = neg_inf;
-      best = std::max(best, next[x]);
-    }
-    if (best == neg_inf) std::copy(e.flp_restart.begin(), e.flp_restart.end(), next.begin());
-  } else if (best == neg_inf) {
-    for (std::size_t x = 0; x < N; ++x)
-      next[x] = c.initial[x] > 0 ? std::log(c.initial[x]) : neg_inf;
-  }
-  std::swap(delta, next);
+  e.flp_viterbi.step(t, ll.data(), e.flp_bp.data() + slot * N, e.flp_cut_pred[slot]);
 }
 
 std::size_t product_viterbi_state(const engine& e, std::int64_t target) {
   const std::size_t N = e.chain.states, R = static_cast<std::size_t>(e.o.lag) + 1;
-  std::size_t x = static_cast<std::size_t>(
-      std::max_element(e.flp_delta.begin(), e.flp_delta.end()) - e.flp_delta.begin());
+  std::size_t x = e.flp_viterbi.best_state();
   for (std::int64_t v = e.seen - 1; v > target; --v) {
     const std::size_t slot = static_cast<std::size_t>(v) % R;
     const std::uint32_t p = e.flp_bp[slot * N + x];
-    x = p == no_pointer ? e.flp_cut_pred[slot] : p;
+    x = p == chain_viterbi::no_pointer ? e.flp_cut_pred[slot] : p;
   }
   return x;
 }

@@ -22,12 +22,6 @@ using filter_detail::kernels::ended_factor;
 using filter_detail::kernels::record_shift;
 using filter_detail::kernels::scale_store_sum;
 
-namespace {
-
-constexpr std::uint32_t restart_mark = std::numeric_limits<std::uint32_t>::max();
-
-}  // namespace
-
 // Factorised mode: each stream's own chain, without the cross-stream factor.
 std::vector<const product_chain*> filter_detail::chains_of(const engine& e) {
   if (e.product) return {&e.chain};
@@ -76,95 +70,33 @@ std::vector<double> belief_on(const engine& e, std::size_t k) {
   return e.marg[k];
 }
 
-// log-likelihood of every chain state at recorded sample t.
-void state_loglik(const engine& e, const product_chain& c, std::int64_t t,
-                  std::vector<double>& out) {
-  const std::size_t L = e.t->label_count();
-  const double* ll = e.history.data() + static_cast<std::size_t>(t) * L;
-  out.assign(c.states, 0.0);
-  for (std::size_t s = 0; s < c.streams.size(); ++s) {
-    const stream_model& m = *c.streams[s];
-    for (std::size_t x = 0; x < c.states; ++x) {
-      const int i = m.state_label[c.local(x, s)];
-      if (i >= 0) out[x] += ll[static_cast<std::size_t>(m.labels[static_cast<std::size_t>(i)])];
-    }
-  }
-}
-
-
-// MAP state path over samples 0 .. T-1 (log space); restart_mark where a contradiction broke it.
+// MAP state path over samples 0 .. T-1 (log space); restarted marks where a contradiction broke
+// it. The recursion is the fixed-lag recognition's (chain_viterbi); where the path restarted,
+// the traceback goes on from the best state before the cut, which the step kept.
 std::vector<std::uint32_t> viterbi(const engine& e, const product_chain& c, std::int64_t T,
                                    std::vector<bool>& restarted) {
-  const std::size_t N = c.states;
-  std::vector<double> delta(N), next(N), ll, rs;
-  std::vector<std::uint32_t> bp(static_cast<std::size_t>(T) * N, restart_mark);
-  std::vector<double> logp(c.prob.size());
-  for (std::size_t k = 0; k < c.prob.size(); ++k) logp[k] = std::log(c.prob[k]);
+  const std::size_t N = c.states, LC = e.t->label_count();
+  filter_detail::chain_viterbi v;
+  v.setup(c);
+  std::vector<std::uint32_t> bp(static_cast<std::size_t>(T) * N);
+  std::vector<std::uint32_t> cut_pred(static_cast<std::size_t>(T), 0);
   restarted.assign(static_cast<std::size_t>(T), false);
   for (std::int64_t t = 0; t < T; ++t) {
-    state_loglik(e, c, t, ll);
-    if (t == 0) {
-      for (std::size_t x = 0; x < N; ++x)
-        next[x] = c.initial[x] > 0 ? std::log(c.initial[x]) : neg_inf;
-    } else {
-      std::fill(next.begin(), next.end(), neg_inf);
-      std::uint32_t* b = bp.data() + static_cast<std::size_t>(t) * N;
-      for (std::size_t x = 0; x < N; ++x) {
-        const double d = delta[x];
-        if (d == neg_inf) continue;
-        for (std::uint64_t k = c.row[x]; k < c.row[x + 1]; ++k) {
-          const double v = d + logp[k];
-          if (v > next[c.col[k]]) {
-            next[c.col[k]] = v;
-            b[c.col[k]] = static_cast<std::uint32_t>(x);
-          }
-        }
-      }
-    }
-    double best = neg_inf;
-    for (std::size_t x = 0; x < N; ++x) {
-      next[x] += ll[x];
-      if (std::isnan(next[x])) next[x] = neg_inf;
-      best = std::max(best, next[x]);
-    }
-    if (best == neg_inf && t > 0) {
-      // Contradiction: restart from the initial distribution (the filter's recovery).
-      restarted[static_cast<std::size_t>(t)] = true;
-      restart_log(c, rs);
-      std::uint32_t* b = bp.data() + static_cast<std::size_t>(t) * N;
-      for (std::size_t x = 0; x < N; ++x) {
-        b[x] = restart_mark;
-        next[x] = rs[x] + ll[x];
-        if (std::isnan(next[x])) next[x] = neg_inf;
-        best = std::max(best, next[x]);
-      }
-      if (best == neg_inf) next = rs;  // the evidence at t is ignored, as in the filter
-    } else if (best == neg_inf) {
-      for (std::size_t x = 0; x < N; ++x)
-        next[x] = c.initial[x] > 0 ? std::log(c.initial[x]) : neg_inf;
-    }
-    std::swap(delta, next);
+    const auto u = static_cast<std::size_t>(t);
+    restarted[u] = v.step(t, e.history.data() + u * LC, bp.data() + u * N, cut_pred[u]);
   }
   std::vector<std::uint32_t> path(static_cast<std::size_t>(T), 0);
   if (T == 0) return path;
-  std::size_t x =
-      static_cast<std::size_t>(std::max_element(delta.begin(), delta.end()) - delta.begin());
+  std::size_t x = v.best_state();
   for (std::int64_t t = T - 1; t >= 0; --t) {
-    path[static_cast<std::size_t>(t)] = static_cast<std::uint32_t>(x);
+    const auto u = static_cast<std::size_t>(t);
+    path[u] = static_cast<std::uint32_t>(x);
     if (t == 0) break;
-    const std::uint32_t p = bp[static_cast<std::size_t>(t) * N + x];
-    if (p == restart_mark) {
-      // Best predecessor at t - 1 on its own.
-      restarted[static_cast<std::size_t>(t)] = true;
-      // delta at t - 1 is no longer stored: rerun is costly; take the previous path's own best
-      // by re-running Viterbi on the prefix.
-      std::vector<bool> r2;
-      auto prefix = viterbi(e, c, t, r2);
-      for (std::int64_t u = 0; u < t; ++u) {
-        path[static_cast<std::size_t>(u)] = prefix[static_cast<std::size_t>(u)];
-        if (r2[static_cast<std::size_t>(u)]) restarted[static_cast<std::size_t>(u)] = true;
-      }
-      break;
+    const std::uint32_t p = bp[u * N + x];
+    if (p == filter_detail::chain_viterbi::no_pointer) {
+      restarted[u] = true;
+      x = cut_pred[u];
+      continue;
     }
     x = p;
   }
