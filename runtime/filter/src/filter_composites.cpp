@@ -17,17 +17,17 @@ namespace {
 constexpr double max_ring_entries = 64.0 * 1024 * 1024;
 }  // namespace
 
-void setup_composite_monte_carlo(engine& e) {
+void composite_monte_carlo::setup(engine& e) {
   const tables& t = *e.t;
-  std::int64_t window = 0;
+  std::int64_t span = 0;
   for (std::size_t c = 0; c < t.composites.size(); ++c)
-    if (!e.comp_exact[c]) window = std::max<std::int64_t>(window, t.composites[c].duration_max);
-  if (window == 0) return;
-  window += 1;
+    if (!e.comp.exact[c]) span = std::max<std::int64_t>(span, t.composites[c].duration_max);
+  if (span == 0) return;
+  span += 1;
   const auto chains = chains_of(e);
   double entries = 0;
   for (const auto* c : chains)
-    entries += static_cast<double>(c->states) * static_cast<double>(window);
+    entries += static_cast<double>(c->states) * static_cast<double>(span);
   if (entries > max_ring_entries || e.o.composite_samples <= 0) {
     e.notes.push_back(fmt::format(
         "composite beliefs of multi-slot composites would keep {:.0f} MiB of forward history: "
@@ -35,74 +35,70 @@ void setup_composite_monte_carlo(engine& e) {
         entries * 4 / 1048576));
     return;
   }
-  e.mc_on = true;
-  e.mc_window = window;
+  e.mc.on = true;
+  e.mc.window = span;
   // Rolled forward far enough that every segment of an instance covering the current sample
   // (hull at most window - 1 samples) has ended; segments still open after it start too late to
   // be in one and are left out.
   int longest = 1;
   for (const auto& m : e.streams) longest = std::max(longest, m.max_duration);
-  e.mc_future = window - 1 + longest;
+  e.mc.future = span - 1 + longest;
   if (!e.product) {
-    e.mc_survival.assign(e.streams.size(), {});
-    e.mc_cumulative_end.assign(e.streams.size(), {});
+    e.mc.survival.assign(e.streams.size(), {});
+    e.mc.cumulative_end.assign(e.streams.size(), {});
     for (std::size_t s = 0; s < e.streams.size(); ++s) {
       const stream_model& m = e.streams[s];
       const std::size_t L = m.label_count();
       for (std::size_t i = 0; i < L; ++i) {
         double c = 0;
-        for (std::size_t n = 0; n <= L; ++n) c += e.s_psi_next[s][i * (L + 1) + n];
+        for (std::size_t n = 0; n <= L; ++n) c += e.kernels[s].psi_next[i * (L + 1) + n];
         const std::size_t M = static_cast<std::size_t>(m.max_run[i]);
         std::vector<double> S(M + 1, 0.0), C(M + 1, 0.0);
         double surv = 1;
         for (std::size_t d = 1; d <= M; ++d) {
           const std::size_t j = m.offset[i] + d - 1;
           S[d] = surv;
-          C[d] = C[d - 1] + surv * e.s_q[s][j] * c;
-          surv *= e.s_g[s][j];
+          C[d] = C[d - 1] + surv * e.kernels[s].q[j] * c;
+          surv *= e.kernels[s].g[j];
         }
-        e.mc_survival[s].push_back(std::move(S));
-        e.mc_cumulative_end[s].push_back(std::move(C));
+        e.mc.survival[s].push_back(std::move(S));
+        e.mc.cumulative_end[s].push_back(std::move(C));
       }
     }
   }
-  e.mc_ring.resize(chains.size());
-  e.mc_pred_row.resize(chains.size());
-  e.mc_pred_col.resize(chains.size());
-  e.mc_pred_prob.resize(chains.size());
+  e.mc.ring.resize(chains.size());
+  e.mc.pred_row.resize(chains.size());
+  e.mc.pred_col.resize(chains.size());
+  e.mc.pred_prob.resize(chains.size());
   for (std::size_t k = 0; k < chains.size(); ++k) {
     const product_chain& c = *chains[k];
-    e.mc_ring[k].assign(static_cast<std::size_t>(window) * c.states, 0.0f);
+    e.mc.ring[k].assign(static_cast<std::size_t>(span) * c.states, 0.0f);
     // The transpose: for every y its predecessors x with P(x -> y).
-    auto& row = e.mc_pred_row[k];
+    auto& row = e.mc.pred_row[k];
     row.assign(c.states + 1, 0);
     for (std::uint32_t y : c.col) ++row[y + 1];
     for (std::size_t y = 0; y < c.states; ++y) row[y + 1] += row[y];
     auto fill = row;
-    e.mc_pred_col[k].assign(c.col.size(), 0);
-    e.mc_pred_prob[k].assign(c.col.size(), 0.0);
+    e.mc.pred_col[k].assign(c.col.size(), 0);
+    e.mc.pred_prob[k].assign(c.col.size(), 0.0);
     for (std::size_t x = 0; x < c.states; ++x)
       for (std::uint64_t q = c.row[x]; q < c.row[x + 1]; ++q) {
         const std::uint64_t at = fill[c.col[q]]++;
-        e.mc_pred_col[k][at] = static_cast<std::uint32_t>(x);
-        e.mc_pred_prob[k][at] = c.prob[q];
+        e.mc.pred_col[k][at] = static_cast<std::uint32_t>(x);
+        e.mc.pred_prob[k][at] = c.prob[q];
       }
   }
 }
 
-void record_composite_history(engine& e) {
-  if (!e.mc_on) return;
+void composite_monte_carlo::record(engine& e) {
+  if (!e.mc.on) return;
   const std::int64_t t = e.seen - 1;
-  const std::size_t slot = static_cast<std::size_t>(t % e.mc_window);
-  for (std::size_t k = 0; k < e.mc_ring.size(); ++k) {
-    const std::size_t N = e.mc_ring[k].size() / static_cast<std::size_t>(e.mc_window);
-    float* dst = e.mc_ring[k].data() + slot * N;
-    if (e.product) {
-      for (std::size_t x = 0; x < N; ++x) dst[x] = static_cast<float>(e.alpha[x]);
-    } else {
-      const double sc = e.s_scale[k];
-      for (std::size_t x = 0; x < N; ++x) dst[x] = static_cast<float>(e.s_alpha[k][x] * sc);
-    }
+  const std::size_t slot = static_cast<std::size_t>(t % e.mc.window);
+  for (std::size_t k = 0; k < e.mc.ring.size(); ++k) {
+    const std::size_t N = e.mc.ring[k].size() / static_cast<std::size_t>(e.mc.window);
+    float* dst = e.mc.ring[k].data() + slot * N;
+    const belief_view b = e.forward->belief(e, k);
+    for (std::size_t x = 0; x < N; ++x) dst[x] = static_cast<float>(b.values[x] * b.scale);
   }
 }
 
@@ -127,20 +123,21 @@ std::size_t draw(random_source& rng, const T* w, std::size_t n) {
 // the filtered belief, then x_u proportional to alpha_u(x) P(x -> x_{u+1}).
 void backward_sample(const engine& e, std::size_t k, std::int64_t first, std::int64_t now,
                      random_source& rng, std::vector<std::uint32_t>& path, std::vector<double>& w) {
-  const std::size_t S = e.mc_ring[k].size() / static_cast<std::size_t>(e.mc_window);
+  const std::size_t S = e.mc.ring[k].size() / static_cast<std::size_t>(e.mc.window);
   const std::size_t span = static_cast<std::size_t>(now - first + 1);
   path.assign(span, 0);
-  const float* a_now = e.mc_ring[k].data() + static_cast<std::size_t>(now % e.mc_window) * S;
+  const float* a_now = e.mc.ring[k].data() + static_cast<std::size_t>(now % e.mc.window) * S;
   path[span - 1] = static_cast<std::uint32_t>(draw(rng, a_now, S));
   for (std::int64_t u = now - 1; u >= first; --u) {
     const std::uint32_t y = path[static_cast<std::size_t>(u + 1 - first)];
-    const float* a = e.mc_ring[k].data() + static_cast<std::size_t>(u % e.mc_window) * S;
-    const auto b = e.mc_pred_row[k][y], end = e.mc_pred_row[k][y + 1];
+    const float* a = e.mc.ring[k].data() + static_cast<std::size_t>(u % e.mc.window) * S;
+    const auto b = e.mc.pred_row[k][y], end = e.mc.pred_row[k][y + 1];
     w.assign(static_cast<std::size_t>(end - b), 0.0);
-    for (auto q = b; q < end; ++q) w[q - b] = a[e.mc_pred_col[k][q]] * e.mc_pred_prob[k][q];
+    for (auto q = b; q < end; ++q) w[q - b] = a[e.mc.pred_col[k][q]] * e.mc.pred_prob[k][q];
     const std::size_t pick = draw(rng, w.data(), w.size());
-    path[static_cast<std::size_t>(u - first)] =
-        pick < w.size() ? e.mc_pred_col[k][b + pick] : path[static_cast<std::size_t>(u + 1 - first)];
+    path[static_cast<std::size_t>(u - first)] = pick < w.size()
+                                                    ? e.mc.pred_col[k][b + pick]
+                                                    : path[static_cast<std::size_t>(u + 1 - first)];
   }
 }
 
@@ -181,8 +178,8 @@ bool roll_segments(const engine& e, std::size_t s, random_source& rng, std::size
   int run = m.state_run[x];
   std::int64_t start = now - run + 1;
   while (true) {
-    const auto& S = e.mc_survival[s][static_cast<std::size_t>(i)];
-    const auto& C = e.mc_cumulative_end[s][static_cast<std::size_t>(i)];
+    const auto& S = e.mc.survival[s][static_cast<std::size_t>(i)];
+    const auto& C = e.mc.cumulative_end[s][static_cast<std::size_t>(i)];
     const std::size_t rr = static_cast<std::size_t>(run);
     if (!(S[rr] > 0)) return false;
     const double target = C[rr - 1] + rng.uniform() * S[rr];
@@ -195,7 +192,7 @@ bool roll_segments(const engine& e, std::size_t s, random_source& rng, std::size
     if (end > until) return true;  // still open after `until`: left out, and all after it
     r.intervals.push_back({m.labels[static_cast<std::size_t>(i)], 0, m.stream, start, end, {}});
     // What follows: a label n or `end`, by p(n | l) psi(l, n, meets).
-    const double* row = e.s_psi_next[s].data() + static_cast<std::size_t>(i) * (L + 1);
+    const double* row = e.kernels[s].psi_next.data() + static_cast<std::size_t>(i) * (L + 1);
     double total = 0;
     for (std::size_t n = 0; n <= L; ++n) total += row[n];
     double u = rng.uniform() * total;
@@ -230,12 +227,12 @@ void append_segments(const product_chain& c, const std::vector<std::uint32_t>& p
 
 }  // namespace
 
-void composite_monte_carlo(engine& e) {
-  if (!e.mc_on || e.seen == 0) return;
+void composite_monte_carlo::estimate(engine& e) {
+  if (!e.mc.on || e.seen == 0) return;
   const tables& t = *e.t;
   const auto chains = chains_of(e);
   const std::int64_t now = e.seen - 1;
-  const std::int64_t first = std::max<std::int64_t>({0, now - e.mc_window + 1, e.last_cut});
+  const std::int64_t first = std::max<std::int64_t>({0, now - e.mc.window + 1, e.mc.last_cut});
   const int N = e.o.composite_samples;
   std::uint64_t st = e.o.seed ^ static_cast<std::uint64_t>(now);
   random_source rng(splitmix64(st));
@@ -257,7 +254,7 @@ void composite_monte_carlo(engine& e) {
     for (const auto& x : r.intervals) {
       if (x.level == 0 || !(x.start <= now && now < x.end)) continue;
       const int ci = t.labels[static_cast<std::size_t>(x.label)].composite;
-      if (ci < 0 || e.comp_exact[static_cast<std::size_t>(ci)] ||
+      if (ci < 0 || e.comp.exact[static_cast<std::size_t>(ci)] ||
           seen[static_cast<std::size_t>(ci)])
         continue;
       seen[static_cast<std::size_t>(ci)] = 1;
@@ -288,10 +285,10 @@ void composite_monte_carlo(engine& e) {
           // One stream's chain: its past without the open segment, then the future segment by
           // segment (the open one first).
           append_segments(*chains[k], path, first, true, r);
-          ok = roll_segments(e, k, rng2, path.back(), now, now + e.mc_future, r);
+          ok = roll_segments(e, k, rng2, path.back(), now, now + e.mc.future, r);
           continue;
         }
-        ok = roll_forward(*chains[k], rng2, e.mc_future, path);
+        ok = roll_forward(*chains[k], rng2, e.mc.future, path);
         if (ok) append_segments(*chains[k], path, first, true, r);
       }
     }
@@ -301,14 +298,14 @@ void composite_monte_carlo(engine& e) {
     count(r, projected_hits, nullptr);
   }
   for (std::size_t ci = 0; ci < t.composites.size(); ++ci) {
-    if (e.comp_exact[ci]) continue;
+    if (e.comp.exact[ci]) continue;
     const auto& c = t.composites[ci];
     const auto& lv = t.levels[static_cast<std::size_t>(c.level)];
     const auto pos = static_cast<std::size_t>(
         std::find(lv.labels.begin(), lv.labels.end(), c.label) - lv.labels.begin());
     const double p = static_cast<double>(hits[ci]) / N;
-    e.comp_active[static_cast<std::size_t>(c.level)][pos] = p;
-    e.comp_error[static_cast<std::size_t>(c.level)][pos] = std::sqrt(p * (1 - p) / N);
+    e.comp.active[static_cast<std::size_t>(c.level)][pos] = p;
+    e.comp.error[static_cast<std::size_t>(c.level)][pos] = std::sqrt(p * (1 - p) / N);
     auto& v = starts[ci];
     std::sort(v.begin(), v.end());
     std::int64_t best = -1;
@@ -322,11 +319,11 @@ void composite_monte_carlo(engine& e) {
       }
       i = j;
     }
-    e.comp_start[ci] = best;
+    e.comp.start[ci] = best;
     const auto h = static_cast<std::size_t>(c.level);
     const double q = accepted > 0 ? static_cast<double>(projected_hits[ci]) / accepted : std::nan("");
-    e.comp_projected[h][pos] = q;
-    e.comp_projected_error[h][pos] =
+    e.comp.projected[h][pos] = q;
+    e.comp.projected_error[h][pos] =
         accepted > 0 ? std::sqrt(q * (1 - q) / accepted) : std::nan("");
   }
 }
@@ -342,11 +339,11 @@ namespace maherp::runtime::filter_detail {
 // They depend on x only (the chain is time-homogeneous), so they are computed here once by the
 // recursion over the run length, longest first:
 //   v(x) = sum over successors y: P(x -> y) * (the segment continues in y ? v(y) : [r in bounds]).
-void setup_composite_projection(engine& e) {
+void composite_beliefs::setup_projection(engine& e) {
   const tables& t = *e.t;
-  e.comp_projection.assign(t.composites.size(), {});
+  e.comp.projections.assign(t.composites.size(), {});
   for (std::size_t ci = 0; ci < t.composites.size(); ++ci) {
-    if (!e.comp_exact[ci]) continue;
+    if (!e.comp.exact[ci]) continue;
     const auto& comp = t.composites[ci];
     const auto in_slot = [&](int label) {
       const auto& ls = comp.slots[0].labels;
@@ -358,7 +355,7 @@ void setup_composite_projection(engine& e) {
       bool any = false;
       for (int l : m.labels) any = any || in_slot(l);
       if (!any) continue;
-      engine::projection p;
+      composite_beliefs::projection p;
       p.stream = static_cast<int>(s);
       if (!e.product) {
         // The stream's own chain: continue with g, end (duration r) with q * c_i.
@@ -368,12 +365,12 @@ void setup_composite_projection(engine& e) {
         p.u[m.ended()] = 1;
         for (std::size_t i = 0; i < L; ++i) {
           double c = 0;
-          for (std::size_t n = 0; n <= L; ++n) c += e.s_psi_next[s][i * (L + 1) + n];
+          for (std::size_t n = 0; n <= L; ++n) c += e.kernels[s].psi_next[i * (L + 1) + n];
           const bool slot = in_slot(m.labels[i]);
           double vn = 0, un = 0;
           for (int r = m.max_run[i]; r >= 1; --r) {
             const std::size_t j = m.offset[i] + static_cast<std::size_t>(r - 1);
-            const double g = e.s_g[s][j], q = e.s_q[s][j];
+            const double g = e.kernels[s].g[j], q = e.kernels[s].q[j];
             un = q * c + g * un;
             vn = (slot && r >= a && r <= b ? q * c : 0.0) + g * vn;
             p.u[j] = un;
@@ -383,25 +380,25 @@ void setup_composite_projection(engine& e) {
           if (slot) p.ranges.emplace_back(m.offset[i], static_cast<std::size_t>(m.max_run[i]));
         }
       } else {
-        const product_chain& c = e.chain;
+        const product_chain& c = e.exact.chain;
         const std::size_t N = c.states;
         p.v.assign(N, 0.0);
         p.u.assign(N, 1.0);
         p.dead_ends = c.has_dead_ends;
         p.ranges.emplace_back(0, N);
         // Bucket the states by the stream's run length (0: ended), then longest first.
-        std::vector<std::size_t> start(static_cast<std::size_t>(m.max_duration) + 2, 0);
+        std::vector<std::size_t> bucket(static_cast<std::size_t>(m.max_duration) + 2, 0);
         for (std::size_t x = 0; x < N; ++x)
-          ++start[static_cast<std::size_t>(m.state_run[c.local(x, s)]) + 1];
-        for (std::size_t r = 1; r < start.size(); ++r) start[r] += start[r - 1];
+          ++bucket[static_cast<std::size_t>(m.state_run[c.local(x, s)]) + 1];
+        for (std::size_t r = 1; r < bucket.size(); ++r) bucket[r] += bucket[r - 1];
         std::vector<std::uint32_t> order(N);
-        auto fill = start;
+        auto fill = bucket;
         for (std::size_t x = 0; x < N; ++x)
           order[fill[static_cast<std::size_t>(m.state_run[c.local(x, s)])]++] =
               static_cast<std::uint32_t>(x);
         for (int r = m.max_duration; r >= 1; --r) {
-          for (std::size_t k = start[static_cast<std::size_t>(r)];
-               k < start[static_cast<std::size_t>(r) + 1]; ++k) {
+          for (std::size_t k = bucket[static_cast<std::size_t>(r)];
+               k < bucket[static_cast<std::size_t>(r) + 1]; ++k) {
             const std::size_t x = order[k];
             const std::size_t jx = c.local(x, s);
             const int i = m.state_label[jx];
@@ -428,15 +425,15 @@ void setup_composite_projection(engine& e) {
         p.unit_v = p.unit_v && std::all_of(p.v.begin() + static_cast<std::ptrdiff_t>(off),
                                            p.v.begin() + static_cast<std::ptrdiff_t>(off + n),
                                            [](double x) { return x == 1.0; });
-      e.comp_projection[ci].push_back(std::move(p));
+      e.comp.projections[ci].push_back(std::move(p));
     }
   }
 }
 
-// comp_projected from the current filtered belief: per stream sum_x alpha(x) v(x), divided by
+// projected from the current filtered belief: per stream sum_x alpha(x) v(x), divided by
 // sum_x alpha(x) u(x) where dead ends are possible; summed over the streams holding slot labels
 // (clipped to 1). NaN for the composites it does not cover.
-void composite_projection(engine& e) {
+void composite_beliefs::project(engine& e) {
   using kernels::dot_range;
   using kernels::sum_of_dots;
   const tables& t = *e.t;
@@ -445,18 +442,19 @@ void composite_projection(engine& e) {
     const auto& lv = t.levels[static_cast<std::size_t>(comp.level)];
     const auto pos = static_cast<std::size_t>(
         std::find(lv.labels.begin(), lv.labels.end(), comp.label) - lv.labels.begin());
-    double& out = e.comp_projected[static_cast<std::size_t>(comp.level)][pos];
-    if (!e.comp_exact[ci]) {
-      // By Monte Carlo in composite_projection_monte_carlo (NaN where that is off).
+    double& out = e.comp.projected[static_cast<std::size_t>(comp.level)][pos];
+    if (!e.comp.exact[ci]) {
+      // By Monte Carlo in composite_monte_carlo::estimate (NaN where that is off).
       out = std::nan("");
-      e.comp_projected_error[static_cast<std::size_t>(comp.level)][pos] = std::nan("");
+      e.comp.projected_error[static_cast<std::size_t>(comp.level)][pos] = std::nan("");
       continue;
     }
     double total = 0;
-    for (const auto& p : e.comp_projection[ci]) {
+    for (const auto& p : e.comp.projections[ci]) {
       const auto s = static_cast<std::size_t>(p.stream);
-      const double* a = e.product ? e.alpha.data() : e.s_alpha[s].data();
-      const double scale = e.product ? 1.0 : e.s_scale[s];
+      const belief_view b = e.forward->belief(e, s);
+      const double* a = b.values;
+      const double scale = b.scale;
       double num = 0;
       num += p.unit_v ? sum_of_dots<true>(a, p.v.data(), p.ranges)
                       : sum_of_dots<false>(a, p.v.data(), p.ranges);
@@ -468,6 +466,75 @@ void composite_projection(engine& e) {
       total += num;
     }
     out = std::clamp(total, 0.0, 1.0);
+  }
+}
+
+}  // namespace maherp::runtime::filter_detail
+
+namespace maherp::runtime::filter_detail {
+
+void composite_beliefs::setup(const tables& t) {
+  active.resize(t.levels.size());
+  error.resize(t.levels.size());
+  projected.resize(t.levels.size());
+  for (std::size_t h = 0; h < t.levels.size(); ++h) {
+    projected[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), std::nan(""));
+    active[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), 0.0);
+    error[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), 0.0);
+    projected_error.resize(t.levels.size());
+    projected_error[h].assign(h == 0 ? 0 : t.levels[h].labels.size(), 0.0);
+  }
+  start.assign(t.composites.size(), -1);
+  exact.assign(t.composites.size(), 0);
+  for (std::size_t c = 0; c < t.composites.size(); ++c) {
+    const auto& ct = t.composites[c];
+    bool level0 = ct.level == 1 && ct.slots.size() == 1;
+    if (level0)
+      for (int l : ct.slots[0].labels)
+        level0 = level0 && t.labels[static_cast<std::size_t>(l)].level == 0;
+    exact[c] = level0 ? 1 : 0;
+  }
+}
+
+// Composite beliefs where they are exact: single-slot composites over level-0 labels. The open
+// segment counts as ending at t + 1, so its hull is r samples long.
+void composite_beliefs::exact_active(engine& e) {
+  const tables& t = *e.t;
+  const std::size_t S = e.streams.size();
+  for (std::size_t h = 1; h < t.levels.size(); ++h) {
+    std::fill(active[h].begin(), active[h].end(), 0.0);
+    std::fill(error[h].begin(), error[h].end(), 0.0);
+  }
+  for (std::size_t ci = 0; ci < t.composites.size(); ++ci) {
+    const auto& c = t.composites[ci];
+    const auto& lv = t.levels[static_cast<std::size_t>(c.level)];
+    const auto pos = static_cast<std::size_t>(
+        std::find(lv.labels.begin(), lv.labels.end(), c.label) - lv.labels.begin());
+    start[ci] = -1;
+    if (!exact[ci]) {
+      // Estimated below by forward filtering, backward sampling (NaN when that is off).
+      active[static_cast<std::size_t>(c.level)][pos] = std::nan("");
+      continue;
+    }
+    double total = 0, best = 0;
+    for (std::size_t s = 0; s < S; ++s) {
+      const stream_model& m = e.streams[s];
+      for (std::size_t i = 0; i < m.label_count(); ++i) {
+        if (std::find(c.slots[0].labels.begin(), c.slots[0].labels.end(), m.labels[i]) ==
+            c.slots[0].labels.end())
+          continue;
+        for (int r = std::max(1, c.duration_min); r <= std::min(m.max_run[i], c.duration_max);
+             ++r) {
+          const double p = e.forward->mass(e, s, m.offset[i] + static_cast<std::size_t>(r - 1));
+          total += p;
+          if (p > best) {
+            best = p;
+            start[ci] = e.seen - r;
+          }
+        }
+      }
+    }
+    active[static_cast<std::size_t>(c.level)][pos] = total;
   }
 }
 

@@ -2,9 +2,13 @@
 // exact mode (a sparse, time-homogeneous transition matrix) and the filter's engine state.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "maherp/runtime/filter.hpp"
@@ -151,54 +155,158 @@ struct fixed_lag_state {
   pointer piece_pred{-1, 0, -1};
 };
 
-// Per-stream evidence factor over local states: exp(lambda(l) - shift) for label states and
-// exp(0 - shift) for ended, shift chosen so the largest factor is 1 among states with mass.
-struct engine {
-  const tables* t = nullptr;
-  filter_options o;
-  filter_mode mode = filter_mode::exact;
-  bool product = false;  // exact mode on the product chain (else per-stream forwards)
-  std::vector<std::string> notes;
-  std::int64_t seen = 0;
-  std::vector<stream_model> streams;
+// Per stream: the shift making the largest evidence factor 1 (labels' lambda, and 0 for `ended`
+// when the stream may have ended); the factors are exp(lambda - shift).
+inline double evidence_shift(const stream_model& m, std::span<const double> ll,
+                             bool ended_possible) {
+  double shift = ended_possible ? 0.0 : neg_inf;
+  for (int l : m.labels) shift = std::max(shift, ll[static_cast<std::size_t>(l)]);
+  return shift;
+}
 
-  // Product mode.
+// Normalises v to sum 1 and adds the log of its sum to log_acc (-inf when it sums to 0).
+inline void normalise(std::vector<double>& v, double& log_acc) {
+  double s = 0;
+  for (double x : v) s += x;
+  if (s > 0) {
+    log_acc += std::log(s);
+    const double inv = 1 / s;
+    for (double& x : v) x *= inv;
+  } else {
+    log_acc = neg_inf;
+  }
+}
+
+struct engine;
+
+// --- the forward of each mode (one chosen when the filter is built) --------------------------
+
+// A chain's current belief: values[x] * scale is the normalised filtered probability of x.
+struct belief_view {
+  const double* values;
+  double scale;
+};
+
+// The filter's recursion in one mode: it advances the belief by a sample and answers the reads
+// that depend on how the belief is held.
+struct forward_mode {
+  forward_mode() = default;
+  forward_mode(const forward_mode&) = delete;
+  forward_mode& operator=(const forward_mode&) = delete;
+  virtual ~forward_mode() = default;
+  // Sample t (a malformed row already replaced by the neutral one): false on a contradiction.
+  virtual bool step(engine& e, std::int64_t t, std::span<const double> ll) = 0;
+  // post.marg and post.end_now from the current belief.
+  virtual void marginals(engine& e) = 0;
+  // post.label and post.ended.
+  virtual void label_posteriors(engine& e) = 0;
+  // The belief of chain k (the product chain; or stream k's own).
+  virtual belief_view belief(const engine& e, std::size_t k) const = 0;
+  // The filtered mass of stream s's local state j (the marginals current in exact mode).
+  virtual double mass(const engine& e, std::size_t s, std::size_t j) const = 0;
+};
+
+// Exact mode over several streams: the forward on the product chain (filter_product.cpp).
+struct product_mode final : forward_mode {
   product_chain chain;
-  std::vector<double> alpha, next, z, znext;        // over chain.states
+  std::vector<double> alpha, next, z, znext;        // over chain.states; z: survival
   std::vector<std::vector<double>> local_evidence;  // per stream, over local states
+  void setup(engine& e);
+  bool step(engine& e, std::int64_t t, std::span<const double> ll) override;
+  void marginals(engine& e) override;
+  void label_posteriors(engine& e) override;
+  belief_view belief(const engine& e, std::size_t k) const override;
+  double mass(const engine& e, std::size_t s, std::size_t j) const override;
+};
 
-  // Per-stream mode (single stream exact, or factorised): alpha over local states, normalised.
-  std::vector<std::vector<double>> s_alpha, s_next, s_z, s_znext;
-  // Same-stream factors: c_i = sum_n p(n|i) psi(i, n, meets) + p(end|i) (x cross factors).
-  std::vector<std::vector<double>> s_g, s_q;  // single-stream kernel: (1 - h) / W, h / W
-  std::vector<std::vector<double>> s_inv_c;   // per label 1 / c_i (0 where c_i = 0)
-  std::vector<std::vector<double>> s_f;       // per label evidence factor of the current step
-  std::vector<std::vector<double>> s_label_mass;  // per label mass of s_alpha
-  std::vector<double> s_scale;                  // s_alpha[s] * s_scale[s] is the normalised belief
-  std::vector<char> s_can_end;                  // the stream has a positive `end` transition
-  std::vector<std::vector<double>> s_psi_next;  // per stream: labels × (labels+1): p(n|i) psi
-  std::vector<std::vector<double>> s_cont, s_endw;  // per local state: cross factors (factorised)
-  std::vector<std::vector<double>> s_newf;          // per label: cross factor on new segments
-  std::vector<std::vector<double>> s_end_mass;      // per label: mass of ending segments
+// One stream's explicit-duration kernel, shared by the per-stream modes and the passes that run
+// on the stream's own chain (recognition, smoothing, composites).
+struct stream_kernel {
+  // p(n | i) psi(i, n, meets), labels x (labels + 1), the last column `end`.
+  std::vector<double> psi_next;
+  // Per local state: g = (1 - h) / W, q = h / W, W = (1 - h) + h c_i, with
+  // c_i = sum_n p(n | i) psi(i, n, meets) + p(end | i).
+  std::vector<double> g, q;
+  std::vector<double> inv_c;  // per label 1 / c_i (0 where c_i = 0)
   // Per label: g = 1 at every run length below the longest (no hazard before it, as with a
   // fixed duration); the kernels then skip reading g, a x 1 being a.
-  std::vector<std::vector<char>> s_unit_g;
-  bool s_dead_ends = false;
-  // Factorised cross terms: prefix sums over r of continuing / ending mass per label.
-  std::vector<std::vector<double>> cross_c, cross_e;  // per stream: labels × (Dmax + 1)
-  std::vector<std::vector<cross_pair>> cross_pairs;   // [s * S + u]: L_s × L_u
+  std::vector<char> unit_g;
+  bool can_end = false;   // a positive `end` transition
+  bool dead_end = false;  // some c_i = 0
+};
 
-  // Beliefs after the last step (per stream, normalised).
-  std::vector<std::vector<double>> marg;        // per stream over local states
-  std::vector<std::vector<double>> label_post;  // per stream over labels
-  std::vector<std::vector<double>> run_post;    // per stream over r - 1
+// One stream's forward in the per-stream modes.
+struct stream_forward {
+  std::vector<double> alpha, next;  // over local states; alpha * scale is the normalised belief
+  std::vector<double> z, znext;     // survival of the prior (where a dead end is possible)
+  std::vector<double> f;            // per label: the evidence factor of the current step
+  std::vector<double> label_mass;   // per label: mass of alpha
+  std::vector<double> end_mass;     // per label: mass of ending segments
+  double scale = 1;
+};
+
+// The modes on each stream's own chain: their marginals and reads (filter_stream.cpp).
+struct stream_mode : forward_mode {
+  void marginals(engine& e) override;
+  void label_posteriors(engine& e) override;
+  belief_view belief(const engine& e, std::size_t k) const override;
+  double mass(const engine& e, std::size_t s, std::size_t j) const override;
+};
+
+// One stream: its own forward is the exact one, fused with the evidence at O(L D + L^2) a step.
+struct single_stream_mode final : stream_mode {
+  bool dead_ends = false;  // the survival Z_t is tracked (in the stream's z)
+  bool step(engine& e, std::int64_t t, std::span<const double> ll) override;
+  void label_posteriors(engine& e) override;
+};
+
+// Factorised mode's mean-field cross-stream factors (docs/filter.md, "Factorised mode"): per
+// stream Xc, Xe over local states and Y over labels of new segments.
+struct cross_factors {
+  std::vector<std::vector<double>> cont, endw, newf;
+  void setup(const std::vector<stream_model>& streams);
+};
+
+// Several streams, each filtered on its own chain with mean-field cross-stream psi.
+struct factorised_mode final : stream_mode {
+  cross_factors factors;
+  // Prefix sums over r of continuing / ending mass per label: per stream labels x (Dmax + 2).
+  std::vector<std::vector<double>> prefix_c, prefix_e;
+  std::vector<std::vector<cross_pair>> pairs;  // [s * S + u]: L_s x L_u
+  // The prior's survival by the same mean-field recursion with zero evidence (beliefs in the
+  // streams' z), where a dead end is possible; its marginals and cross factors.
+  struct survival_recursion {
+    bool on = false;
+    std::vector<std::vector<double>> marg;
+    cross_factors factors;
+  } survival;
+  void setup(engine& e);
+  bool step(engine& e, std::int64_t t, std::span<const double> ll) override;
+  // The cross factors of every stream from the other streams' beliefs marg at t - 1.
+  void compute_cross_factors(const engine& e, const std::vector<std::vector<double>>& marg,
+                             cross_factors& out);
+};
+
+// --- the beliefs read after a step ------------------------------------------------------------
+
+// Per stream, normalised; computed on first access after a step.
+struct posteriors {
+  std::vector<std::vector<double>> marg;   // over local states
+  std::vector<std::vector<double>> label;  // over labels
+  std::vector<std::vector<double>> run;    // over r - 1
   std::vector<double> end_now, ended;
-  bool beliefs_dirty = true;  // label posteriors, P(ended), composites: on first access
-  bool marg_dirty = true;     // marg, run_post, end_now: on first access after a step
-  std::vector<std::vector<double>> comp_active, comp_error;  // per level over its labels
-  std::vector<std::int64_t> comp_start;                      // per composite
-  std::vector<int> comp_exact;                               // per composite: 1 exact
-  // Projected belief of single-slot composites (see setup_composite_projection).
+  bool beliefs_dirty = true;  // label posteriors, P(ended), composites
+  bool marg_dirty = true;     // marg, run, end_now
+  void setup(const tables& t, const std::vector<stream_model>& streams);
+};
+
+// Composite beliefs: exact where a composite has one slot over level-0 labels (its active
+// belief from the forward, its projection from v, u below), else by Monte Carlo.
+struct composite_beliefs {
+  std::vector<std::vector<double>> active, error;  // per level over its labels
+  std::vector<std::int64_t> start;                 // per composite
+  std::vector<int> exact;                          // per composite: 1 exact
+  // Projected belief of single-slot composites (see setup_projection).
   struct projection {
     int stream = 0;
     std::vector<double> v, u;  // over the chain's states (per-stream mode: the stream's)
@@ -207,102 +315,173 @@ struct engine {
     // v = 1 over every range: the dots skip reading it (a x 1 is a).
     bool unit_v = false;
   };
-  std::vector<std::vector<projection>> comp_projection;  // per composite
-  std::vector<std::vector<double>> comp_projected;       // per level over its labels
-  // Standard error of comp_projected (0 where exact).
-  std::vector<std::vector<double>> comp_projected_error;
+  std::vector<std::vector<projection>> projections;  // per composite
+  std::vector<std::vector<double>> projected;        // per level over its labels
+  // Standard error of projected (0 where exact).
+  std::vector<std::vector<double>> projected_error;
+  void setup(const tables& t);
+  // The functions v, u (once, after the chains are built).
+  void setup_projection(engine& e);
+  // active and start of the exact composites from the current belief.
+  void exact_active(engine& e);
+  // projected from the current belief (NaN for the composites it does not cover).
+  void project(engine& e);
+};
 
-  double log_evidence = 0;  // sum of log normalisers (joint with survival)
-  double log_survival = 0;  // log Z_t
+// Composite beliefs by forward filtering, backward sampling over the last `window` samples
+// (filter_composites.cpp).
+struct composite_monte_carlo {
+  bool on = false;
+  std::int64_t window = 0;
+  std::int64_t future = 0;    // samples rolled forward for the projected beliefs
+  std::int64_t last_cut = 0;  // the last contradiction: backward sampling stops there
+  // Per chain: window x states, slot t % window (single precision: sampling weights only).
+  std::vector<std::vector<float>> ring;
+  std::vector<std::vector<std::uint64_t>> pred_row;  // per chain: predecessors (transpose)
+  std::vector<std::vector<std::uint32_t>> pred_col;
+  std::vector<std::vector<double>> pred_prob;
+  // Per-stream mode, per stream and label: S(d) = prod_{r<d} g(r) and the cumulative ending
+  // mass C(d) = sum_{j<=d} S(j) q(j) c_l (index d = 0 .. max, C(0) = 0), so that the projection
+  // draws a segment's final duration by one binary search instead of one draw per sample.
+  std::vector<std::vector<std::vector<double>>> survival, cumulative_end;
+  // The ring and transposed chains when some composite has no exact belief; a note when it
+  // would need too much memory.
+  void setup(engine& e);
+  // After a step: the current beliefs into the ring.
+  void record(engine& e);
+  // comp.active / error / start and comp.projected / projected_error of the composites without
+  // an exact form: backward-sampled past, forward rollouts for the projection, the instance
+  // search on each.
+  void estimate(engine& e);
+};
+
+// --- recognition on line ----------------------------------------------------------------------
+
+// Fixed-lag recognition in the per-stream modes: each stream's on-line Viterbi (filter_lag.cpp).
+struct fixed_lag_viterbi {
+  bool on = false;
+  std::size_t ring = 1;
+  std::vector<fixed_lag_state> streams;
+  void setup(engine& e);
+  // One step at t (`restart`: the record is cut at t, as the off-line Viterbi cuts it).
+  void advance(engine& e, std::int64_t t, std::span<const double> ll, bool restart);
+  // The label of stream s at sample target on the MAP path over the evidence so far.
+  int label(const engine& e, std::size_t s, std::int64_t target) const;
+};
+
+// Fixed-lag recognition in exact mode: the product chain's Viterbi advanced with every step,
+// the back-pointers of the last lag + 1 samples in a ring, and where the path restarted the
+// best state before the cut.
+struct product_lag_viterbi {
+  bool on = false;
+  chain_viterbi viterbi;
+  std::vector<std::uint32_t> bp;        // (lag + 1) x states
+  std::vector<std::uint32_t> cut_pred;  // per slot: argmax delta at the sample before a cut
+  void setup(engine& e);
+  void advance(engine& e, std::int64_t t, std::span<const double> ll);
+  // The state at target on the MAP path over the evidence up to the last step.
+  std::size_t state(const engine& e, std::int64_t target) const;
+};
+
+// Fixed-lag smoothing (lag > 0), P(x_{t-lag} | X_0:t): per chain (the product chain, or each
+// stream's own) a ring of the last lag + 1 normalised filtered beliefs, the evidence rows
+// applied and where the forward restarted, and a backward pass over them on first access.
+struct fixed_lag_smoothing {
+  bool on = false, dirty = true, ready = false;
+  std::vector<std::vector<double>> alpha;  // per chain: (lag + 1) x states
+  std::vector<double> evidence;            // (lag + 1) x label_count
+  std::vector<std::vector<char>> cut;      // per chain, per slot: 0, 1 restarted, 2 ignored
+  std::vector<char> step_cut;              // per chain: what the last step did
+  std::vector<std::vector<double>> beta, nb, post;  // per chain over states
+  std::vector<std::vector<double>> lf;              // per stream over local states: evidence factor
+  std::vector<std::vector<double>> label;           // per stream: labels + ended
+  void setup(engine& e);
+  // The forward of chain k restarted at this step (ignored: even the restart gave the evidence
+  // no mass); the backward is cut there.
+  void mark_cut(std::size_t k, bool ignored) {
+    if (on) step_cut[k] = ignored ? 2 : 1;
+  }
+  // After a step: the current belief and the evidence into the rings.
+  void record(engine& e, std::int64_t t, std::span<const double> ll);
+  // P(label at t - lag | X_0:t) per stream into label (on first access).
+  void compute(engine& e);
+};
+
+// --- the record --------------------------------------------------------------------------------
+
+// The evidence recorded for recognition and smoothing: the first filter_options::history samples.
+struct recognition_history {
+  std::vector<double> values;  // history x label_count
+  std::int64_t recorded = 0;
+  void record(std::int64_t t, std::span<const double> ll);
+};
+
+// Smoothing checkpoints (one stream, filter_options::smoothing_checkpoints): the normalised
+// belief at samples 0, K, 2K, ... (K = ceil(sqrt(history))), row-major.
+struct smoothing_checkpoints {
+  std::int64_t every = 0;  // K; 0 when off
+  std::vector<double> values;
+  void setup(engine& e);
+  void record(engine& e, std::int64_t t);
+};
+
+// --- the engine --------------------------------------------------------------------------------
+
+struct engine {
+  engine() = default;
+  engine(const engine&) = delete;
+  engine& operator=(const engine&) = delete;
+
+  const tables* t = nullptr;
+  filter_options o;
+  filter_mode mode = filter_mode::exact;
+  bool product = false;  // exact mode on the product chain (else per-stream forwards)
+  std::vector<std::string> notes;
+  std::int64_t seen = 0;
+  std::vector<stream_model> streams;
+
+  // The modes; `forward` is the one chosen, the others stay empty.
+  product_mode exact;
+  single_stream_mode single;
+  factorised_mode factorised;
+  forward_mode* forward = nullptr;
+  // Per-stream modes: each stream's kernel and forward.
+  std::vector<stream_kernel> kernels;
+  std::vector<stream_forward> per_stream;
+
+  double log_evidence = 0;         // sum of log normalisers (joint with survival)
+  double log_survival = 0;         // log Z_t
   double step_log_normaliser = 0;  // log p(X_t | X_0:t-1) of the last step
-  // Factorised mode: the prior's survival by a mean-field recursion with zero evidence (beliefs
-  // in s_z), where a dead end is possible; its cross factors in these buffers.
-  bool f_survival = false;
-  std::vector<std::vector<double>> z_marg, z_cont, z_endw, z_newf;
   std::vector<std::int64_t> contradictions;
   std::vector<contradiction> contradiction_log;  // where, per stream
-  std::vector<double> history;  // recorded evidence, history_limit × label_count
-  std::int64_t recorded = 0;
   std::vector<double> scratch;  // label_count
   std::vector<double> neutral;  // label_count zeros: the evidence of a malformed row
   // Per-stream chains for recognition and prediction outside product mode (built on first use).
   mutable std::vector<product_chain> stream_chains;
 
-  // Smoothing checkpoints (one stream, filter_options::smoothing_checkpoints): the normalised
-  // belief at samples 0, K, 2K, ... (K = ceil(sqrt(history))), row-major.
-  std::int64_t ckpt_every = 0;  // K; 0 when off
-  std::vector<double> ckpt;
-  // Fixed-lag recognition, advanced with every step (see setup_fixed_lag).
-  bool fl_on = false;
-  std::size_t fl_ring = 1;
-  std::vector<fixed_lag_state> fl;
-  // Exact mode (lag > 0): the product chain's Viterbi advanced with every step, unshifted (the
-  // same numbers as the off-line Viterbi over the record), the back-pointers of the last lag + 1
-  // samples in a ring, and where the path restarted the best state before the cut.
-  bool flp_on = false;
-  chain_viterbi flp_viterbi;
-  std::vector<std::uint32_t> flp_bp;        // (lag + 1) x states
-  std::vector<std::uint32_t> flp_cut_pred;  // per slot: argmax delta at the sample before a cut
-  // Fixed-lag smoothing (lag > 0), P(x_{t-lag} | X_0:t): per chain (the product chain, or each
-  // stream's own) a ring of the last lag + 1 normalised filtered beliefs, the evidence rows
-  // applied and where the forward restarted, and a backward pass over them on first access.
-  bool fls_on = false, fls_dirty = true, fls_ready = false;
-  std::vector<std::vector<double>> fls_alpha;  // per chain: (lag + 1) x states
-  std::vector<double> fls_ev;                  // (lag + 1) x label_count
-  std::vector<std::vector<char>> fls_cut;      // per chain, per slot: 0, 1 restarted, 2 ignored
-  std::vector<char> step_cut;                  // per chain: what the last step did
-  std::vector<std::vector<double>> fls_beta, fls_nb, fls_post;  // per chain over states
-  std::vector<std::vector<double>> fls_lf;     // per stream over local states: evidence factor
-  std::vector<std::vector<double>> fls_label;  // per stream: labels + ended
+  posteriors post;
+  composite_beliefs comp;
+  composite_monte_carlo mc;
+  recognition_history history;
+  smoothing_checkpoints ckpt;
+  fixed_lag_viterbi lag;
+  product_lag_viterbi product_lag;
+  fixed_lag_smoothing lag_smooth;
 
-  // Composite beliefs by forward filtering, backward sampling over the last `mc_window` samples.
-  bool mc_on = false;
-  std::int64_t mc_window = 0;
-  std::int64_t mc_future = 0;  // samples rolled forward for the projected beliefs
-  std::int64_t last_cut = 0;  // the last contradiction: backward sampling stops there
-  // Per chain: mc_window x states, slot t % window (single precision: sampling weights only).
-  std::vector<std::vector<float>> mc_ring;
-  std::vector<std::vector<std::uint64_t>> mc_pred_row;  // per chain: predecessors (transpose)
-  std::vector<std::vector<std::uint32_t>> mc_pred_col;
-  std::vector<std::vector<double>> mc_pred_prob;
-  // Per-stream mode, per stream and label: S(d) = prod_{r<d} g(r) and the cumulative ending
-  // mass C(d) = sum_{j<=d} S(j) q(j) c_l (index d = 0 .. max, C(0) = 0), so that the projection
-  // draws a segment's final duration by one binary search instead of one draw per sample.
-  std::vector<std::vector<std::vector<double>>> mc_survival, mc_cumulative_end;
+  // A located note of a contradiction (kept up to the capacity reserved in the constructor).
+  void note_contradiction(std::int64_t at, int stream, bool malformed) {
+    if (contradiction_log.size() < contradiction_log.capacity())
+      contradiction_log.push_back({at, stream, malformed});
+  }
 };
 
 const engine& engine_of(const filter& f);
 
+// post.marg, post.run and post.end_now current (on first access after a step).
+void compute_marginals(engine& e);
+
 // The chains recognition, prediction and the composite Monte Carlo run on: the product chain in
 // exact mode, else one chain per stream (built on first use).
 std::vector<const product_chain*> chains_of(const engine& e);
-// Sets up the composite Monte Carlo (ring of forward beliefs, transposed chains) when some
-// composite has no exact belief; a note when it would need too much memory.
-void setup_composite_monte_carlo(engine& e);
-// After a step: stores the current beliefs in the ring.
-void record_composite_history(engine& e);
-// Fills comp_active / comp_error / comp_start and comp_projected / comp_projected_error for the
-// composites without an exact form: backward-sampled past, and for the projection forward
-// rollouts of the chain, the instance search on each.
-void composite_monte_carlo(engine& e);
-// Fixed-lag recognition: the buffers (constructor), one step of the on-line Viterbi, and the
-// label of stream s at sample target on the MAP path over the evidence up to t.
-void setup_fixed_lag(engine& e);
-void advance_fixed_lag(engine& e, std::int64_t t, std::span<const double> ll, bool restart);
-int fixed_lag_label(const engine& e, std::size_t s, std::int64_t t, std::int64_t target);
-// The same on the product chain (exact mode): the state at target on the MAP path over the
-// evidence up to the last step.
-void setup_product_viterbi(engine& e);
-void advance_product_viterbi(engine& e, std::int64_t t, std::span<const double> ll);
-std::size_t product_viterbi_state(const engine& e, std::int64_t target);
-// Fixed-lag smoothing: the rings (constructor), the current belief into them (after a step),
-// and P(label at t - lag | X_0:t) per stream into fls_label (on first access).
-void setup_fixed_lag_smoothing(engine& e);
-void record_fixed_lag_smoothing(engine& e, std::int64_t t, std::span<const double> ll);
-void fixed_lag_smoothing(engine& e);
-// The projected belief of single-slot composites: the functions v, u (once, after the chains
-// are built), and comp_projected from the current belief.
-void setup_composite_projection(engine& e);
-void composite_projection(engine& e);
 
 }  // namespace maherp::runtime::filter_detail

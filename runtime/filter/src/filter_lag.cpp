@@ -15,23 +15,23 @@ namespace {
 double safe_log(double p) { return p > 0 ? std::log(p) : neg_inf; }
 }  // namespace
 
-void setup_fixed_lag(engine& e) {
-  e.fl_on = !e.product && e.o.lag > 0 && !e.streams.empty();
-  if (!e.fl_on) return;
-  e.fl_ring = static_cast<std::size_t>(e.o.lag) + 1;
-  e.fl.assign(e.streams.size(), {});
+void fixed_lag_viterbi::setup(engine& e) {
+  e.lag.on = !e.product && e.o.lag > 0 && !e.streams.empty();
+  if (!e.lag.on) return;
+  e.lag.ring = static_cast<std::size_t>(e.o.lag) + 1;
+  e.lag.streams.assign(e.streams.size(), {});
   for (std::size_t s = 0; s < e.streams.size(); ++s) {
     const stream_model& m = e.streams[s];
     const std::size_t L = m.label_count();
-    auto& v = e.fl[s];
+    auto& v = e.lag.streams[s];
     v.log_g.resize(m.states);
     v.log_q.resize(m.states);
     for (std::size_t j = 0; j < m.states; ++j) {
-      v.log_g[j] = safe_log(e.s_g[s][j]);
-      v.log_q[j] = safe_log(e.s_q[s][j]);
+      v.log_g[j] = safe_log(e.kernels[s].g[j]);
+      v.log_q[j] = safe_log(e.kernels[s].q[j]);
     }
     v.log_psi.resize(L * (L + 1));
-    for (std::size_t k = 0; k < L * (L + 1); ++k) v.log_psi[k] = safe_log(e.s_psi_next[s][k]);
+    for (std::size_t k = 0; k < L * (L + 1); ++k) v.log_psi[k] = safe_log(e.kernels[s].psi_next[k]);
     v.log_initial.resize(L);
     for (std::size_t i = 0; i < L; ++i) v.log_initial[i] = safe_log(m.initial[i]);
     v.first_end.resize(L);
@@ -45,24 +45,25 @@ void setup_fixed_lag(engine& e) {
     v.next.assign(m.states, neg_inf);
     v.best_end.assign(L, neg_inf);
     v.best_end_run.assign(L, 0);
-    v.bp.assign(e.fl_ring * L, {-1, 0, -1});
-    v.ended_since.assign(e.fl_ring, -1);
-    v.ended_pred.assign(e.fl_ring, {-1, 0, -1});
+    v.bp.assign(e.lag.ring * L, {-1, 0, -1});
+    v.ended_since.assign(e.lag.ring, -1);
+    v.ended_pred.assign(e.lag.ring, {-1, 0, -1});
   }
 }
 
 // delta_t from delta_{t-1} and the evidence at t (`restart`: the record is cut at t, as the
 // off-line Viterbi cuts it at a contradiction: every stream starts afresh from `initial`, its
 // predecessor the best state at t - 1).
-void advance_fixed_lag(engine& e, std::int64_t t, std::span<const double> ll, bool restart) {
-  if (!e.fl_on) return;
-  const std::size_t R = e.fl_ring;
+void fixed_lag_viterbi::advance(engine& e, std::int64_t t, std::span<const double> ll,
+                                bool restart) {
+  if (!e.lag.on) return;
+  const std::size_t R = e.lag.ring;
   const std::size_t slot = static_cast<std::size_t>(t) % R;
   const std::size_t prev_slot = static_cast<std::size_t>(t + static_cast<std::int64_t>(R) - 1) % R;
   for (std::size_t s = 0; s < e.streams.size(); ++s) {
     const stream_model& m = e.streams[s];
     const std::size_t L = m.label_count();
-    auto& v = e.fl[s];
+    auto& v = e.lag.streams[s];
     // Values are kept relative to the previous step's best (shift), so they stay small.
     const double shift = t == 0 ? 0.0 : v.best;
     std::fill(v.next.begin(), v.next.end(), neg_inf);
@@ -153,11 +154,10 @@ void advance_fixed_lag(engine& e, std::int64_t t, std::span<const double> ll, bo
 
 // The label of stream s at sample `target` on the MAP path ending at the best state at t:
 // back through the segments that started after target (at most lag samples).
-int fixed_lag_label(const engine& e, std::size_t s, std::int64_t t, std::int64_t target) {
+int fixed_lag_viterbi::label(const engine& e, std::size_t s, std::int64_t target) const {
   const stream_model& m = e.streams[s];
-  const auto& v = e.fl[s];
-  const std::size_t R = e.fl_ring, L = m.label_count();
-  (void)t;
+  const auto& v = e.lag.streams[s];
+  const std::size_t R = e.lag.ring, L = m.label_count();
   fixed_lag_state::pointer x = v.best_state;
   if (x.label == -1) {
     // The current piece has no path: no segments in it; before it, the path that led to the cut.
@@ -195,7 +195,7 @@ std::size_t chain_count(const engine& e) {
   return e.product ? 1 : e.streams.size();
 }
 std::size_t chain_states(const engine& e, std::size_t k) {
-  return e.product ? e.chain.states : e.streams[k].states;
+  return e.product ? e.exact.chain.states : e.streams[k].states;
 }
 
 // Evidence factor of stream m over its local states at a sample: exp(lambda(l) - shift) for
@@ -219,10 +219,10 @@ void normalise_by_max(std::vector<double>& v) {
 }
 }  // namespace
 
-void setup_fixed_lag_smoothing(engine& e) {
-  e.fls_on = false;
-  e.fls_dirty = true;
-  e.fls_ready = false;
+void fixed_lag_smoothing::setup(engine& e) {
+  e.lag_smooth.on = false;
+  e.lag_smooth.dirty = true;
+  e.lag_smooth.ready = false;
   if (e.o.lag <= 0 || e.streams.empty()) return;
   const std::size_t R = static_cast<std::size_t>(e.o.lag) + 1, K = chain_count(e);
   double entries = 0;
@@ -234,174 +234,190 @@ void setup_fixed_lag_smoothing(engine& e) {
                     entries * 8 / 1048576));
     return;
   }
-  e.fls_on = true;
-  e.fls_alpha.assign(K, {});
-  e.fls_cut.assign(K, std::vector<char>(R, 0));
-  e.step_cut.assign(K, 0);
-  e.fls_beta.assign(K, {});
-  e.fls_nb.assign(K, {});
-  e.fls_post.assign(K, {});
+  e.lag_smooth.on = true;
+  e.lag_smooth.alpha.assign(K, {});
+  e.lag_smooth.cut.assign(K, std::vector<char>(R, 0));
+  e.lag_smooth.step_cut.assign(K, 0);
+  e.lag_smooth.beta.assign(K, {});
+  e.lag_smooth.nb.assign(K, {});
+  e.lag_smooth.post.assign(K, {});
   for (std::size_t k = 0; k < K; ++k) {
     const std::size_t N = chain_states(e, k);
-    e.fls_alpha[k].assign(R * N, 0.0);
-    e.fls_beta[k].assign(N, 1.0);
-    e.fls_nb[k].assign(N, 0.0);
-    e.fls_post[k].assign(N, 0.0);
+    e.lag_smooth.alpha[k].assign(R * N, 0.0);
+    e.lag_smooth.beta[k].assign(N, 1.0);
+    e.lag_smooth.nb[k].assign(N, 0.0);
+    e.lag_smooth.post[k].assign(N, 0.0);
   }
-  e.fls_ev.assign(R * e.t->label_count(), 0.0);
-  e.fls_lf.assign(e.streams.size(), {});
-  e.fls_label.assign(e.streams.size(), {});
+  e.lag_smooth.evidence.assign(R * e.t->label_count(), 0.0);
+  e.lag_smooth.lf.assign(e.streams.size(), {});
+  e.lag_smooth.label.assign(e.streams.size(), {});
   for (std::size_t s = 0; s < e.streams.size(); ++s) {
-    e.fls_lf[s].assign(e.streams[s].states, 0.0);
-    e.fls_label[s].assign(e.streams[s].label_count() + 1, 0.0);
+    e.lag_smooth.lf[s].assign(e.streams[s].states, 0.0);
+    e.lag_smooth.label[s].assign(e.streams[s].label_count() + 1, 0.0);
   }
 }
 
-void record_fixed_lag_smoothing(engine& e, std::int64_t t, std::span<const double> ll) {
-  if (!e.fls_on) return;
+void fixed_lag_smoothing::record(engine& e, std::int64_t t, std::span<const double> ll) {
+  if (!e.lag_smooth.on) return;
   const std::size_t R = static_cast<std::size_t>(e.o.lag) + 1;
   const std::size_t slot = static_cast<std::size_t>(t) % R;
-  std::copy(ll.begin(), ll.end(), e.fls_ev.begin() + static_cast<std::ptrdiff_t>(slot * ll.size()));
-  for (std::size_t k = 0; k < e.fls_alpha.size(); ++k) {
+  std::copy(ll.begin(), ll.end(),
+            e.lag_smooth.evidence.begin() + static_cast<std::ptrdiff_t>(slot * ll.size()));
+  for (std::size_t k = 0; k < e.lag_smooth.alpha.size(); ++k) {
     const std::size_t N = chain_states(e, k);
-    double* dst = e.fls_alpha[k].data() + slot * N;
-    if (e.product) {
-      std::copy(e.alpha.begin(), e.alpha.end(), dst);
-    } else {
-      const double sc = e.s_scale[k];
-      const double* a = e.s_alpha[k].data();
-      for (std::size_t j = 0; j < N; ++j) dst[j] = a[j] * sc;
-    }
-    e.fls_cut[k][slot] = e.step_cut[k];
-    e.step_cut[k] = 0;
+    double* dst = e.lag_smooth.alpha[k].data() + slot * N;
+    const belief_view b = e.forward->belief(e, k);
+    for (std::size_t j = 0; j < N; ++j) dst[j] = b.values[j] * b.scale;
+    e.lag_smooth.cut[k][slot] = e.lag_smooth.step_cut[k];
+    e.lag_smooth.step_cut[k] = 0;
   }
-  e.fls_dirty = true;
+  e.lag_smooth.dirty = true;
 }
 
-void fixed_lag_smoothing(engine& e) {
-  if (!e.fls_dirty) return;
-  e.fls_dirty = false;
-  e.fls_ready = false;
-  if (!e.fls_on) return;
+namespace {
+
+// One step of the backward on the product chain: beta_{v-1} from beta_v and the evidence at v,
+// normalised by its largest entry.
+void product_backward(engine& e, const double* ll, const std::vector<double>& bk,
+                      std::vector<double>& nbk) {
+  const product_chain& c = e.exact.chain;
+  const std::size_t N = c.states;
+  for (std::size_t s = 0; s < c.streams.size(); ++s)
+    local_factors(*c.streams[s], ll, e.lag_smooth.lf[s].data());
+  // fy(y) = f_v(y) beta_v(y), then beta_{v-1}(x) = sum_y P(x -> y) fy(y).
+  auto& fy = e.lag_smooth.post[0];
+  for (std::size_t y = 0; y < N; ++y) {
+    double f = bk[y];
+    std::size_t rest = y;
+    for (std::size_t s = 0; s < c.streams.size() && f != 0; ++s) {
+      const std::size_t n = c.streams[s]->states;
+      f *= e.lag_smooth.lf[s][rest % n];
+      rest /= n;
+    }
+    fy[y] = f;
+  }
+  for (std::size_t x = 0; x < N; ++x) {
+    double b = 0;
+    for (std::uint64_t q = c.row[x]; q < c.row[x + 1]; ++q) b += c.prob[q] * fy[c.col[q]];
+    nbk[x] = b;
+  }
+  normalise_by_max(nbk);
+}
+
+// One step of the backward on stream k's own chain: beta_{v-1} from beta_v (times inv) and the
+// evidence at v, unnormalised; returns 1 / its largest entry, folded into the next step.
+double stream_backward(engine& e, std::size_t k, const double* ll, double inv,
+                       const std::vector<double>& bk, std::vector<double>& nbk) {
+  // The transpose of the stream's own step: continue with g, end with q into
+  // sum_n p(n | l) psi(l, n, meets) f_n beta(n, 1) + p(end | l) f_end beta(ended); the
+  // label's evidence factors (times the last scale) in the first L + 1 entries of lf.
+  const stream_model& m = e.streams[k];
+  const std::size_t L = m.label_count();
+  double* f = e.lag_smooth.lf[k].data();
+  const double shift = kernels::record_shift(m.labels, ll);
+  for (std::size_t i = 0; i < L; ++i)
+    f[i] = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift) * inv;
+  f[L] = kernels::ended_factor(shift) * inv;
+  const double* g = e.kernels[k].g.data();
+  const double* q = e.kernels[k].q.data();
+  const double* psi = e.kernels[k].psi_next.data();
+  const double be = f[L] * bk[m.ended()];
+  nbk[m.ended()] = be;
+  double mx = be;
+  for (std::size_t i = 0; i < L; ++i) {
+    double B = psi[i * (L + 1) + L] * be;
+    for (std::size_t n = 0; n < L; ++n) B += psi[i * (L + 1) + n] * f[n] * bk[m.offset[n]];
+    const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
+    const double fi = f[i];
+    const double* __restrict gi = g + off;
+    const double* __restrict qi = q + off;
+    const double* __restrict bi = bk.data() + off + 1;
+    double* __restrict o = nbk.data() + off;
+    double m0 = 0, m1 = 0;
+    std::size_t r = 0;
+    for (; r + 2 < M; r += 2) {
+      o[r] = gi[r] * fi * bi[r] + qi[r] * B;
+      o[r + 1] = gi[r + 1] * fi * bi[r + 1] + qi[r + 1] * B;
+      m0 = std::max(m0, o[r]);
+      m1 = std::max(m1, o[r + 1]);
+    }
+    for (; r + 1 < M; ++r) {
+      o[r] = gi[r] * fi * bi[r] + qi[r] * B;
+      m0 = std::max(m0, o[r]);
+    }
+    o[M - 1] = qi[M - 1] * B;
+    mx = std::max({mx, m0, m1, o[M - 1]});
+  }
+  return mx > 0 ? 1 / mx : 1.0;
+}
+
+}  // namespace
+
+void fixed_lag_smoothing::compute(engine& e) {
+  if (!e.lag_smooth.dirty) return;
+  e.lag_smooth.dirty = false;
+  e.lag_smooth.ready = false;
+  if (!e.lag_smooth.on) return;
   const std::int64_t t = e.seen - 1, target = t - e.o.lag;
   if (target < 0) return;
   const std::size_t R = static_cast<std::size_t>(e.o.lag) + 1, LC = e.t->label_count();
-  for (auto& v : e.fls_label) std::fill(v.begin(), v.end(), 0.0);
+  for (auto& v : e.lag_smooth.label) std::fill(v.begin(), v.end(), 0.0);
   for (std::size_t k = 0; k < chain_count(e); ++k) {
     const std::size_t N = chain_states(e, k);
-    auto& beta = e.fls_beta[k];
-    auto& nb = e.fls_nb[k];
-    std::fill(beta.begin(), beta.end(), 1.0);
+    auto& bk = e.lag_smooth.beta[k];
+    auto& nbk = e.lag_smooth.nb[k];
+    std::fill(bk.begin(), bk.end(), 1.0);
     double inv = 1;  // per-stream chain: 1 / max of the last beta, folded into the next factors
     for (std::int64_t v = t; v > target; --v) {
       const std::size_t slot = static_cast<std::size_t>(v) % R;
-      if (e.fls_cut[k][slot] != 0) {
+      if (e.lag_smooth.cut[k][slot] != 0) {
         // The forward restarted at v: the evidence from v on says nothing about v - 1.
-        std::fill(beta.begin(), beta.end(), 1.0);
+        std::fill(bk.begin(), bk.end(), 1.0);
         inv = 1;
         continue;
       }
-      const double* ll = e.fls_ev.data() + slot * LC;
-      if (e.product) {
-        const product_chain& c = e.chain;
-        for (std::size_t s = 0; s < c.streams.size(); ++s)
-          local_factors(*c.streams[s], ll, e.fls_lf[s].data());
-        // fy(y) = f_v(y) beta_v(y), then beta_{v-1}(x) = sum_y P(x -> y) fy(y).
-        auto& fy = e.fls_post[k];
-        for (std::size_t y = 0; y < N; ++y) {
-          double f = beta[y];
-          std::size_t rest = y;
-          for (std::size_t s = 0; s < c.streams.size() && f != 0; ++s) {
-            const std::size_t n = c.streams[s]->states;
-            f *= e.fls_lf[s][rest % n];
-            rest /= n;
-          }
-          fy[y] = f;
-        }
-        for (std::size_t x = 0; x < N; ++x) {
-          double b = 0;
-          for (std::uint64_t q = c.row[x]; q < c.row[x + 1]; ++q) b += c.prob[q] * fy[c.col[q]];
-          nb[x] = b;
-        }
-        normalise_by_max(nb);
-      } else {
-        // The transpose of the stream's own step: continue with g, end with q into
-        // sum_n p(n | l) psi(l, n, meets) f_n beta(n, 1) + p(end | l) f_end beta(ended); the
-        // label's evidence factors (times the last scale) in the first L + 1 entries of fls_lf.
-        const stream_model& m = e.streams[k];
-        const std::size_t L = m.label_count();
-        double* f = e.fls_lf[k].data();
-        const double shift = kernels::record_shift(m.labels, ll);
-        for (std::size_t i = 0; i < L; ++i)
-          f[i] = std::exp(ll[static_cast<std::size_t>(m.labels[i])] - shift) * inv;
-        f[L] = kernels::ended_factor(shift) * inv;
-        const double* g = e.s_g[k].data();
-        const double* q = e.s_q[k].data();
-        const double* psi = e.s_psi_next[k].data();
-        const double be = f[L] * beta[m.ended()];
-        nb[m.ended()] = be;
-        double mx = be;
-        for (std::size_t i = 0; i < L; ++i) {
-          double B = psi[i * (L + 1) + L] * be;
-          for (std::size_t n = 0; n < L; ++n) B += psi[i * (L + 1) + n] * f[n] * beta[m.offset[n]];
-          const std::size_t off = m.offset[i], M = static_cast<std::size_t>(m.max_run[i]);
-          const double fi = f[i];
-          const double* __restrict gi = g + off;
-          const double* __restrict qi = q + off;
-          const double* __restrict bi = beta.data() + off + 1;
-          double* __restrict o = nb.data() + off;
-          double m0 = 0, m1 = 0;
-          std::size_t r = 0;
-          for (; r + 2 < M; r += 2) {
-            o[r] = gi[r] * fi * bi[r] + qi[r] * B;
-            o[r + 1] = gi[r + 1] * fi * bi[r + 1] + qi[r + 1] * B;
-            m0 = std::max(m0, o[r]);
-            m1 = std::max(m1, o[r + 1]);
-          }
-          for (; r + 1 < M; ++r) {
-            o[r] = gi[r] * fi * bi[r] + qi[r] * B;
-            m0 = std::max(m0, o[r]);
-          }
-          o[M - 1] = qi[M - 1] * B;
-          mx = std::max({mx, m0, m1, o[M - 1]});
-        }
-        inv = mx > 0 ? 1 / mx : 1.0;
-      }
-      std::swap(beta, nb);
+      const double* ll = e.lag_smooth.evidence.data() + slot * LC;
+      if (e.product)
+        product_backward(e, ll, bk, nbk);
+      else
+        inv = stream_backward(e, k, ll, inv, bk, nbk);
+      std::swap(bk, nbk);
     }
     // The posterior at the target: alpha_target beta_target, normalised, summed per stream.
-    const double* a = e.fls_alpha[k].data() + (static_cast<std::size_t>(target) % R) * N;
-    auto& post = e.fls_post[k];
+    const double* a = e.lag_smooth.alpha[k].data() + (static_cast<std::size_t>(target) % R) * N;
+    auto& pk = e.lag_smooth.post[k];
     double z = 0;
-    for (std::size_t x = 0; x < N; ++x) z += (post[x] = a[x] * beta[x]);
+    for (std::size_t x = 0; x < N; ++x) z += (pk[x] = a[x] * bk[x]);
     if (!(z > 0)) {
       // Every product underflowed: the filtered belief alone.
       z = 0;
-      for (std::size_t x = 0; x < N; ++x) z += (post[x] = a[x]);
+      for (std::size_t x = 0; x < N; ++x) z += (pk[x] = a[x]);
     }
     const double zinv = z > 0 ? 1 / z : 0.0;
     if (e.product) {
-      const product_chain& c = e.chain;
+      const product_chain& c = e.exact.chain;
       for (std::size_t x = 0; x < N; ++x) {
-        if (post[x] == 0) continue;
+        if (pk[x] == 0) continue;
         std::size_t rest = x;
         for (std::size_t s = 0; s < c.streams.size(); ++s) {
           const stream_model& m = *c.streams[s];
           const std::size_t j = rest % m.states;
           rest /= m.states;
           const int i = m.state_label[j];
-          e.fls_label[s][i < 0 ? m.label_count() : static_cast<std::size_t>(i)] += post[x] * zinv;
+          e.lag_smooth.label[s][i < 0 ? m.label_count() : static_cast<std::size_t>(i)] +=
+              pk[x] * zinv;
         }
       }
     } else {
       const stream_model& m = e.streams[k];
       for (std::size_t j = 0; j < N; ++j) {
         const int i = m.state_label[j];
-        e.fls_label[k][i < 0 ? m.label_count() : static_cast<std::size_t>(i)] += post[j] * zinv;
+        e.lag_smooth.label[k][i < 0 ? m.label_count() : static_cast<std::size_t>(i)] +=
+            pk[j] * zinv;
       }
     }
   }
-  e.fls_ready = true;
+  e.lag_smooth.ready = true;
 }
 
 }  // namespace maherp::runtime::filter_detail
@@ -489,36 +505,37 @@ std::size_t chain_viterbi::best_state() const {
   return static_cast<std::size_t>(std::max_element(delta.begin(), delta.end()) - delta.begin());
 }
 
-void setup_product_viterbi(engine& e) {
-  e.flp_on = false;
+void product_lag_viterbi::setup(engine& e) {
+  e.product_lag.on = false;
   if (!e.product || e.o.lag <= 0 || e.streams.empty()) return;
-  const std::size_t R = static_cast<std::size_t>(e.o.lag) + 1, N = e.chain.states;
+  const std::size_t R = static_cast<std::size_t>(e.o.lag) + 1, N = e.exact.chain.states;
   if (static_cast<double>(R) * static_cast<double>(N) > max_product_pointers) {
     e.notes.push_back(
         "the on-line fixed-lag Viterbi over the product chain would keep too many back-pointers: "
         "each fixed-lag call reruns the Viterbi");
     return;
   }
-  e.flp_on = true;
-  e.flp_viterbi.setup(e.chain);
-  e.flp_bp.assign(R * N, chain_viterbi::no_pointer);
-  e.flp_cut_pred.assign(R, 0);
+  e.product_lag.on = true;
+  e.product_lag.viterbi.setup(e.exact.chain);
+  e.product_lag.bp.assign(R * N, chain_viterbi::no_pointer);
+  e.product_lag.cut_pred.assign(R, 0);
 }
 
-void advance_product_viterbi(engine& e, std::int64_t t, std::span<const double> ll) {
-  if (!e.flp_on) return;
-  const std::size_t N = e.chain.states, R = static_cast<std::size_t>(e.o.lag) + 1;
+void product_lag_viterbi::advance(engine& e, std::int64_t t, std::span<const double> ll) {
+  if (!e.product_lag.on) return;
+  const std::size_t N = e.exact.chain.states, R = static_cast<std::size_t>(e.o.lag) + 1;
   const std::size_t slot = static_cast<std::size_t>(t) % R;
-  e.flp_viterbi.step(t, ll.data(), e.flp_bp.data() + slot * N, e.flp_cut_pred[slot]);
+  e.product_lag.viterbi.step(t, ll.data(), e.product_lag.bp.data() + slot * N,
+                             e.product_lag.cut_pred[slot]);
 }
 
-std::size_t product_viterbi_state(const engine& e, std::int64_t target) {
-  const std::size_t N = e.chain.states, R = static_cast<std::size_t>(e.o.lag) + 1;
-  std::size_t x = e.flp_viterbi.best_state();
+std::size_t product_lag_viterbi::state(const engine& e, std::int64_t target) const {
+  const std::size_t N = e.exact.chain.states, R = static_cast<std::size_t>(e.o.lag) + 1;
+  std::size_t x = e.product_lag.viterbi.best_state();
   for (std::int64_t v = e.seen - 1; v > target; --v) {
     const std::size_t slot = static_cast<std::size_t>(v) % R;
-    const std::uint32_t p = e.flp_bp[slot * N + x];
-    x = p == chain_viterbi::no_pointer ? e.flp_cut_pred[slot] : p;
+    const std::uint32_t p = e.product_lag.bp[slot * N + x];
+    x = p == chain_viterbi::no_pointer ? e.product_lag.cut_pred[slot] : p;
   }
   return x;
 }

@@ -24,7 +24,7 @@ using filter_detail::kernels::scale_store_sum;
 
 // Factorised mode: each stream's own chain, without the cross-stream factor.
 std::vector<const product_chain*> filter_detail::chains_of(const engine& e) {
-  if (e.product) return {&e.chain};
+  if (e.product) return {&e.exact.chain};
   if (e.stream_chains.size() != e.streams.size()) {
     e.stream_chains.assign(e.streams.size(), {});
     for (std::size_t s = 0; s < e.streams.size(); ++s)
@@ -66,8 +66,8 @@ using filter_detail::restart_log;
 // The current filtered belief over a chain's states.
 // (The caller has made the marginals current, e.g. through run_length_posterior.)
 std::vector<double> belief_on(const engine& e, std::size_t k) {
-  if (e.product) return e.alpha;
-  return e.marg[k];
+  if (e.product) return e.exact.alpha;
+  return e.post.marg[k];
 }
 
 // MAP state path over samples 0 .. T-1 (log space); restarted marks where a contradiction broke
@@ -83,7 +83,7 @@ std::vector<std::uint32_t> viterbi(const engine& e, const product_chain& c, std:
   restarted.assign(static_cast<std::size_t>(T), false);
   for (std::int64_t t = 0; t < T; ++t) {
     const auto u = static_cast<std::size_t>(t);
-    restarted[u] = v.step(t, e.history.data() + u * LC, bp.data() + u * N, cut_pred[u]);
+    restarted[u] = v.step(t, e.history.values.data() + u * LC, bp.data() + u * N, cut_pred[u]);
   }
   std::vector<std::uint32_t> path(static_cast<std::size_t>(T), 0);
   if (T == 0) return path;
@@ -108,7 +108,7 @@ std::vector<std::uint32_t> viterbi(const engine& e, const product_chain& c, std:
 void factors_at(const engine& e, const product_chain& c, std::int64_t t, std::vector<double>& ll,
                 std::vector<double>& f) {
   const std::size_t L = e.t->label_count();
-  const double* row = e.history.data() + static_cast<std::size_t>(t) * L;
+  const double* row = e.history.values.data() + static_cast<std::size_t>(t) * L;
   f.assign(c.states, 1.0);
   for (std::size_t s = 0; s < c.streams.size(); ++s) {
     const stream_model& m = *c.streams[s];
@@ -257,13 +257,13 @@ struct stream_pass {
 
   stream_pass(const engine& e, std::size_t k)
       : m(e.streams[k]),
-        g(e.s_g[k].data()),
-        q(e.s_q[k].data()),
-        psi(e.s_psi_next[k].data()),
+        g(e.kernels[k].g.data()),
+        q(e.kernels[k].q.data()),
+        psi(e.kernels[k].psi_next.data()),
         f(e.streams[k].label_count()),
         ending(e.streams[k].label_count()),
         first_end(e.streams[k].label_count()),
-        unit_g(e.s_unit_g[k]) {
+        unit_g(e.kernels[k].unit_g) {
     for (std::size_t i = 0; i < m.label_count(); ++i) {
       std::size_t r = 0;
       const std::size_t M = static_cast<std::size_t>(m.max_run[i]);
@@ -274,7 +274,7 @@ struct stream_pass {
 
   // Evidence factors of recorded sample t, as factors_at computes them.
   void factors(const engine& e, std::int64_t t) {
-    const double* row = e.history.data() + static_cast<std::size_t>(t) * e.t->label_count();
+    const double* row = e.history.values.data() + static_cast<std::size_t>(t) * e.t->label_count();
     const double shift = record_shift(m.labels, row);
     for (std::size_t i = 0; i < m.label_count(); ++i)
       f[i] = std::exp(row[static_cast<std::size_t>(m.labels[i])] - shift);
@@ -402,14 +402,14 @@ void smoothed_rows_stream(const engine& e, std::size_t k, const product_chain& c
   stream_pass p(e, k);
   // The filter's own checkpoints where it kept them over this record without a contradiction
   // (its normalised beliefs are this forward's, up to rounding); else a first forward pass.
-  const bool kept = e.ckpt_every > 0 && e.contradictions.empty() && e.seen == T &&
-                    static_cast<std::size_t>((T + e.ckpt_every - 1) / e.ckpt_every) * N <=
-                        e.ckpt.size();
-  const auto K = kept ? e.ckpt_every
-                      : static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(T))));
+  const bool kept =
+      e.ckpt.every > 0 && e.contradictions.empty() && e.seen == T &&
+      static_cast<std::size_t>((T + e.ckpt.every - 1) / e.ckpt.every) * N <= e.ckpt.values.size();
+  const auto K =
+      kept ? e.ckpt.every : static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(T))));
   const std::size_t blocks = static_cast<std::size_t>((T + K - 1) / K);
   std::vector<double> checkpoint(kept ? 0 : blocks * N), checkpoint_scale(blocks, 1.0);
-  const double* checkpoints = kept ? e.ckpt.data() : checkpoint.data();
+  const double* checkpoints = kept ? e.ckpt.values.data() : checkpoint.data();
   std::vector<char> cut(static_cast<std::size_t>(T), 0), ignored(static_cast<std::size_t>(T), 0);
   std::vector<double> a(N), b(N);
   double sa = 1;
@@ -537,15 +537,15 @@ std::vector<int> streams_of(const engine& e, std::size_t chain_index) {
 smoothed_marginals smooth(const filter& f) {
   const engine& e = filter_detail::engine_of(f);
   smoothed_marginals out;
-  out.samples = e.recorded;
+  out.samples = e.history.recorded;
   out.streams.assign(e.streams.size(), {});
   const auto chains = chains_of(e);
   for (std::size_t k = 0; k < chains.size(); ++k) {
-    if (!smoothing_fits(*chains[k], e.recorded)) continue;  // too large: left empty
+    if (!smoothing_fits(*chains[k], e.history.recorded)) continue;  // too large: left empty
     if (e.product)
-      smoothed_rows(e, *chains[k], e.recorded, streams_of(e, k), out);
+      smoothed_rows(e, *chains[k], e.history.recorded, streams_of(e, k), out);
     else
-      smoothed_rows_stream(e, k, *chains[k], e.recorded, out);
+      smoothed_rows_stream(e, k, *chains[k], e.history.recorded, out);
   }
   return out;
 }
@@ -570,6 +570,63 @@ std::vector<recognised_interval> segments_of_path(const product_chain& c,
 
 namespace {
 
+// The scores of the segment Viterbi over samples T0 .. T0 + T - 1 of stream k: the cumulative
+// evidence per label, with the count of -inf apart so differences stay defined; per label
+// G(d) = sum_{r < d} log g(r) and log q(d); log(p(n | l) psi(l, n, meets)).
+struct segment_scores {
+  std::size_t L;
+  std::vector<double> cum;
+  std::vector<std::int32_t> ninf;
+  std::vector<std::vector<double>> G, Q;
+  std::vector<double> logt;
+
+  segment_scores(const engine& e, std::size_t k, std::int64_t T0, std::int64_t T)
+      : L(e.streams[k].label_count()) {
+    const stream_model& m = e.streams[k];
+    const std::size_t LC = e.t->label_count();
+    cum.assign(static_cast<std::size_t>(T + 1) * L, 0.0);
+    ninf.assign(static_cast<std::size_t>(T + 1) * L, 0);
+    for (std::int64_t t = 0; t < T; ++t)
+      for (std::size_t l = 0; l < L; ++l) {
+        const double v = e.history.values[static_cast<std::size_t>(T0 + t) * LC +
+                                          static_cast<std::size_t>(m.labels[l])];
+        const bool minus_inf = v == neg_inf;
+        cum[idx(t + 1, l)] = cum[idx(t, l)] + (minus_inf ? 0.0 : v);
+        ninf[idx(t + 1, l)] = ninf[idx(t, l)] + (minus_inf ? 1 : 0);
+      }
+    G.resize(L);
+    Q.resize(L);
+    for (std::size_t l = 0; l < L; ++l) {
+      const std::size_t M = static_cast<std::size_t>(m.max_run[l]);
+      G[l].assign(M + 1, 0.0);
+      Q[l].assign(M + 1, neg_inf);
+      for (std::size_t d = 1; d <= M; ++d) {
+        const std::size_t j = m.offset[l] + d - 1;
+        const double q = e.kernels[k].q[j];
+        G[l][d] = d == 1
+                      ? 0.0
+                      : G[l][d - 1] +
+                            (e.kernels[k].g[j - 1] > 0 ? std::log(e.kernels[k].g[j - 1]) : neg_inf);
+        Q[l][d] = q > 0 ? std::log(q) : neg_inf;
+      }
+    }
+    logt.resize(L * (L + 1));
+    for (std::size_t i = 0; i < L; ++i)
+      for (std::size_t n = 0; n <= L; ++n) {
+        const double p = e.kernels[k].psi_next[i * (L + 1) + n];
+        logt[i * (L + 1) + n] = p > 0 ? std::log(p) : neg_inf;
+      }
+  }
+  std::size_t idx(std::int64_t t, std::size_t l) const {
+    return static_cast<std::size_t>(t) * L + l;
+  }
+  // The evidence of label l over samples [a, b) of the piece.
+  double evidence(std::size_t l, std::int64_t a, std::int64_t b) const {
+    if (ninf[idx(b, l)] != ninf[idx(a, l)]) return neg_inf;
+    return cum[idx(b, l)] - cum[idx(a, l)];
+  }
+};
+
 // The semi-Markov Viterbi over segments for one stream's own chain (per-stream mode), memory
 // O(T L) instead of the state path's O(T states): a closed segment (l, s, e) scores
 // sum_{r < d} log g_l(r) + log q_l(d) + sum_{u in [s, e)} lambda_u(l) with d = e - s, a transition
@@ -579,49 +636,19 @@ std::vector<recognised_interval> segment_viterbi(const engine& e, std::size_t k,
                                                  std::int64_t T1) {
   const stream_model& m = e.streams[k];
   const std::size_t L = m.label_count();
-  const std::size_t LC = e.t->label_count();
   const std::int64_t T = T1 - T0;
   std::vector<recognised_interval> out;
   if (T <= 0 || L == 0) return out;
   const auto idx = [&](std::int64_t t, std::size_t l) {
     return static_cast<std::size_t>(t) * L + l;
   };
-  // Cumulative evidence per label, with the count of -inf apart so differences stay defined.
-  std::vector<double> cum(static_cast<std::size_t>(T + 1) * L, 0.0);
-  std::vector<std::int32_t> ninf(static_cast<std::size_t>(T + 1) * L, 0);
-  for (std::int64_t t = 0; t < T; ++t)
-    for (std::size_t l = 0; l < L; ++l) {
-      const double v =
-          e.history[static_cast<std::size_t>(T0 + t) * LC + static_cast<std::size_t>(m.labels[l])];
-      const bool minus_inf = v == neg_inf;
-      cum[idx(t + 1, l)] = cum[idx(t, l)] + (minus_inf ? 0.0 : v);
-      ninf[idx(t + 1, l)] = ninf[idx(t, l)] + (minus_inf ? 1 : 0);
-    }
-  const auto evidence = [&](std::size_t l, std::int64_t a, std::int64_t b) {
-    if (ninf[idx(b, l)] != ninf[idx(a, l)]) return neg_inf;
-    return cum[idx(b, l)] - cum[idx(a, l)];
+  const segment_scores sc(e, k, T0, T);
+  const auto& G = sc.G;
+  const auto& Q = sc.Q;
+  const auto& logt = sc.logt;
+  const auto evidence = [&sc](std::size_t l, std::int64_t a, std::int64_t b) {
+    return sc.evidence(l, a, b);
   };
-  // Per label: G(d) = sum_{r < d} log g(r), log q(d).
-  std::vector<std::vector<double>> G(L), Q(L);
-  for (std::size_t l = 0; l < L; ++l) {
-    const std::size_t M = static_cast<std::size_t>(m.max_run[l]);
-    G[l].assign(M + 1, 0.0);
-    Q[l].assign(M + 1, neg_inf);
-    for (std::size_t d = 1; d <= M; ++d) {
-      const std::size_t j = m.offset[l] + d - 1;
-      const double g = e.s_g[k][j], q = e.s_q[k][j];
-      G[l][d] =
-          d == 1 ? 0.0 : G[l][d - 1] + (e.s_g[k][j - 1] > 0 ? std::log(e.s_g[k][j - 1]) : neg_inf);
-      Q[l][d] = q > 0 ? std::log(q) : neg_inf;
-      (void)g;
-    }
-  }
-  std::vector<double> logt(L * (L + 1));
-  for (std::size_t i = 0; i < L; ++i)
-    for (std::size_t n = 0; n <= L; ++n) {
-      const double p = e.s_psi_next[k][i * (L + 1) + n];
-      logt[i * (L + 1) + n] = p > 0 ? std::log(p) : neg_inf;
-    }
   // V[t][n]: best score of a segment of n starting at t; E[t][l]: of one of l ending at t.
   std::vector<double> V(static_cast<std::size_t>(T + 1) * L, neg_inf), E(V.size(), neg_inf);
   std::vector<std::int32_t> Ed(V.size(), 0), Vl(V.size(), -1);
@@ -715,12 +742,12 @@ std::vector<recognised_interval> segment_viterbi_all(const engine& e, std::size_
   std::vector<recognised_interval> out;
   std::int64_t from = 0;
   for (std::int64_t c : e.contradictions) {
-    if (c <= from || c >= e.recorded) continue;
+    if (c <= from || c >= e.history.recorded) continue;
     auto part = segment_viterbi(e, k, from, c);
     out.insert(out.end(), part.begin(), part.end());
     from = c;
   }
-  auto part = segment_viterbi(e, k, from, e.recorded);
+  auto part = segment_viterbi(e, k, from, e.history.recorded);
   out.insert(out.end(), part.begin(), part.end());
   return out;
 }
@@ -737,23 +764,23 @@ std::vector<recognised_interval> map_segmentation(const filter& f, bool confiden
   std::vector<char> smoothed(e.streams.size(), 0);
   for (std::size_t k = 0; k < chains.size(); ++k) {
     const product_chain& c = *chains[k];
-    const bool fits =
-        static_cast<double>(c.states) * static_cast<double>(e.recorded) <= max_offline_entries;
+    const bool fits = static_cast<double>(c.states) * static_cast<double>(e.history.recorded) <=
+                      max_offline_entries;
     if (e.product) {
       if (!fits) continue;
       std::vector<bool> restarted;
-      const auto path = viterbi(e, c, e.recorded, restarted);
+      const auto path = viterbi(e, c, e.history.recorded, restarted);
       auto segs = segments_of_path(c, path, restarted, streams_of(e, k));
       level0.insert(level0.end(), segs.begin(), segs.end());
     } else {
       auto segs = segment_viterbi_all(e, k);
       level0.insert(level0.end(), segs.begin(), segs.end());
     }
-    if (confidences && smoothing_fits(c, e.recorded)) {
+    if (confidences && smoothing_fits(c, e.history.recorded)) {
       if (e.product)
-        smoothed_rows(e, c, e.recorded, streams_of(e, k), sm);
+        smoothed_rows(e, c, e.history.recorded, streams_of(e, k), sm);
       else
-        smoothed_rows_stream(e, k, c, e.recorded, sm);
+        smoothed_rows_stream(e, k, c, e.history.recorded, sm);
       for (int s : streams_of(e, k)) smoothed[static_cast<std::size_t>(s)] = 1;
     }
   }
@@ -797,18 +824,17 @@ std::vector<recognised_interval> map_segmentation(const filter& f, bool confiden
 std::vector<int> fixed_lag_labels(const filter& f) {
   const engine& e = filter_detail::engine_of(f);
   std::vector<int> out(e.streams.size(), -1);
-  const std::int64_t at = e.recorded - 1 - std::max(f.options().lag, 0);
+  const std::int64_t at = e.history.recorded - 1 - std::max(f.options().lag, 0);
   if (at < 0) return out;
-  if (e.fl_on && e.recorded == e.seen) {
+  if (e.lag.on && e.history.recorded == e.seen) {
     // Advanced with every step: a traceback of at most `lag` samples.
-    for (std::size_t s = 0; s < e.streams.size(); ++s)
-      out[s] = filter_detail::fixed_lag_label(e, s, e.seen - 1, at);
+    for (std::size_t s = 0; s < e.streams.size(); ++s) out[s] = e.lag.label(e, s, at);
     return out;
   }
-  if (e.flp_on && e.recorded == e.seen) {
+  if (e.product_lag.on && e.history.recorded == e.seen) {
     // Exact mode: the product Viterbi advanced with every step, a traceback of `lag` samples.
-    const product_chain& c = e.chain;
-    const std::size_t x = filter_detail::product_viterbi_state(e, at);
+    const product_chain& c = e.exact.chain;
+    const std::size_t x = e.product_lag.state(e, at);
     for (std::size_t s = 0; s < c.streams.size(); ++s) {
       const stream_model& m = *c.streams[s];
       const int i = m.state_label[c.local(x, s)];
@@ -826,10 +852,11 @@ std::vector<int> fixed_lag_labels(const filter& f) {
         if (r.start <= at && at < r.end) out[k] = r.label;
       continue;
     }
-    if (static_cast<double>(c.states) * static_cast<double>(e.recorded) > max_offline_entries)
+    if (static_cast<double>(c.states) * static_cast<double>(e.history.recorded) >
+        max_offline_entries)
       continue;
     std::vector<bool> restarted;
-    const auto path = viterbi(e, c, e.recorded, restarted);
+    const auto path = viterbi(e, c, e.history.recorded, restarted);
     const auto ts = streams_of(e, k);
     for (std::size_t s = 0; s < c.streams.size(); ++s) {
       const stream_model& m = *c.streams[s];

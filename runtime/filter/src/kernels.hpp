@@ -46,6 +46,19 @@ inline double hsum(v2d a, v2d b, v2d c, v2d d) {
   return s[0] + s[1];
 }
 
+// Stores four two-double results at out[0 .. 8) and adds each to its own sum.
+inline void store_add(double* out, v2d x0, v2d x1, v2d x2, v2d x3, v2d& s0, v2d& s1, v2d& s2,
+                      v2d& s3) {
+  store2(out, x0);
+  store2(out + 2, x1);
+  store2(out + 4, x2);
+  store2(out + 6, x3);
+  s0 += x0;
+  s1 += x1;
+  s2 += x2;
+  s3 += x3;
+}
+
 // out[k] = a[k] g[k] c for k < n; returns the sum of out. With unit (g = 1 throughout) g is not
 // read: a x 1 is a.
 template <bool unit = false>
@@ -60,14 +73,7 @@ inline double scale_store_sum(const double* __restrict a, const double* __restri
   for (; k + 8 <= n; k += 8) {
     const v2d x0 = ag(k) * cv, x1 = ag(k + 2) * cv;
     const v2d x2 = ag(k + 4) * cv, x3 = ag(k + 6) * cv;
-    store2(out + k, x0);
-    store2(out + k + 2, x1);
-    store2(out + k + 4, x2);
-    store2(out + k + 6, x3);
-    s0 += x0;
-    s1 += x1;
-    s2 += x2;
-    s3 += x3;
+    store_add(out + k, x0, x1, x2, x3, s0, s1, s2, s3);
   }
   double s = hsum(s0, s1, s2, s3);
   for (; k < n; ++k) s += (out[k] = (unit ? a[k] : a[k] * g[k]) * c);
@@ -101,14 +107,7 @@ inline double back_store_sum(const double* __restrict g, const double* __restric
     const v2d x1 = load2(g + k + 2) * cv * load2(b + k + 2) + load2(q + k + 2) * Bv;
     const v2d x2 = load2(g + k + 4) * cv * load2(b + k + 4) + load2(q + k + 4) * Bv;
     const v2d x3 = load2(g + k + 6) * cv * load2(b + k + 6) + load2(q + k + 6) * Bv;
-    store2(out + k, x0);
-    store2(out + k + 2, x1);
-    store2(out + k + 4, x2);
-    store2(out + k + 6, x3);
-    s0 += x0;
-    s1 += x1;
-    s2 += x2;
-    s3 += x3;
+    store_add(out + k, x0, x1, x2, x3, s0, s1, s2, s3);
   }
   double s = hsum(s0, s1, s2, s3);
   for (; k < n; ++k) s += (out[k] = g[k] * c * b[k] + q[k] * B);

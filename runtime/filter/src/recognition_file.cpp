@@ -40,6 +40,133 @@ interval to_interval(const tables& t, const recognised_interval& r) {
   return iv;
 }
 
+namespace {
+
+// One block of beliefs per stream: its labels, then `ended`.
+std::vector<beliefs> stream_belief_blocks(const tables& t, const std::vector<std::string>& names,
+                                          std::int64_t T) {
+  const std::size_t S = t.streams.size();
+  std::vector<beliefs> stream_blocks(S);
+  for (std::size_t s = 0; s < S; ++s) {
+    auto& b = stream_blocks[s];
+    b.track = "inferred";
+    b.stream = t.streams[s].name;
+    for (int l : t.streams[s].labels) b.labels.push_back(names[static_cast<std::size_t>(l)]);
+    b.labels.emplace_back(beliefs_ended_column);
+    b.values.reserve(static_cast<std::size_t>(T) * b.labels.size());
+  }
+  return stream_blocks;
+}
+
+// One block per level >= 1 with labels: its labels, then `none`; level_ok true for each.
+std::vector<beliefs> level_belief_blocks(const tables& t, const std::vector<std::string>& names,
+                                         std::int64_t T, std::vector<bool>& level_ok) {
+  std::vector<beliefs> level_blocks;
+  for (std::size_t h = 1; h < t.levels.size(); ++h) {
+    beliefs b;
+    b.track = "inferred";
+    b.level = static_cast<int>(h);
+    for (int l : t.levels[h].labels) b.labels.push_back(names[static_cast<std::size_t>(l)]);
+    if (b.labels.empty()) continue;
+    b.labels.emplace_back(beliefs_none_column);
+    b.values.reserve(static_cast<std::size_t>(T) * b.labels.size());
+    level_blocks.push_back(std::move(b));
+    level_ok.push_back(true);
+  }
+  return level_blocks;
+}
+
+// The streams' smoothed beliefs in place of the filtered ones, where they were computed.
+void use_smoothed(const filter& f, const tables& t, std::int64_t T, std::vector<beliefs>& blocks,
+                  std::vector<std::string>& notes) {
+  const auto sm = smooth(f);
+  for (std::size_t s = 0; s < blocks.size() && s < sm.streams.size(); ++s) {
+    auto& b = blocks[s];
+    if (sm.samples != T || sm.streams[s].size() != static_cast<std::size_t>(T) * b.labels.size()) {
+      notes.push_back(
+          fmt::format("smoothed beliefs of stream '{}' are not available: "
+                      "filtered ones written",
+                      t.streams[s].name));
+      continue;
+    }
+    b.values = sm.streams[s];
+    for (std::int64_t time = 0; time < T; ++time)
+      normalise_row(std::span<double>(b.values).subspan(
+          static_cast<std::size_t>(time) * b.labels.size(), b.labels.size()));
+  }
+}
+
+// Runs of equal labels as intervals; sample u's label is the MAP label at u given the evidence
+// up to u + lag (the last lag samples have none yet). Confidence: the mean over the run's samples
+// of the fixed-lag posterior of its label (1 where that is not computed).
+track fixed_lag_runs(const tables& t, const std::vector<std::string>& names,
+                     const std::vector<std::vector<int>>& lag_labels,
+                     const std::vector<std::vector<double>>& lag_confidence) {
+  track fixed{std::string(fixed_lag_track), {}};
+  for (std::size_t s = 0; s < lag_labels.size(); ++s) {
+    const auto& v = lag_labels[s];
+    const auto& cv = lag_confidence[s];
+    std::size_t from = 0;
+    for (std::size_t u = 1; u <= v.size(); ++u) {
+      if (u < v.size() && v[u] == v[from]) continue;
+      if (v[from] >= 0) {
+        double sum = 0;
+        bool known = true;
+        for (std::size_t k = from; k < u; ++k) {
+          known = known && cv[k] >= 0;
+          sum += cv[k];
+        }
+        interval iv;
+        iv.label = names[static_cast<std::size_t>(v[from])];
+        iv.level = 0;
+        iv.stream = t.streams[s].name;
+        iv.start = static_cast<std::int64_t>(from);
+        iv.end = static_cast<std::int64_t>(u);
+        iv.confidence = known ? probability(sum / static_cast<double>(u - from)) : 1.0;
+        fixed.intervals.push_back(std::move(iv));
+      }
+      from = u;
+    }
+  }
+  std::sort(fixed.intervals.begin(), fixed.intervals.end(),
+            [](const interval& a, const interval& b) {
+              return std::tie(a.start, a.stream) < std::tie(b.start, b.stream);
+            });
+  return fixed;
+}
+
+// One sample's row of each level's composite beliefs: the projected belief (instances in
+// progress count) where it is computed, else the belief in instances as they stand at t (the Monte
+// Carlo off: NaN); a level whose beliefs are not finite is dropped.
+void append_level_rows(const filter& f, std::vector<beliefs>& level_blocks,
+                       std::vector<bool>& level_ok) {
+  for (std::size_t k = 0; k < level_blocks.size(); ++k) {
+    if (!level_ok[k]) continue;
+    auto& b = level_blocks[k];
+    const auto projected = f.composite_projected(*b.level);
+    const auto active = f.composite_active(*b.level);
+    const std::size_t n = b.labels.size() - 1;
+    double sum = 0;
+    bool finite = active.size() == n && projected.size() == n;
+    for (std::size_t j = 0; j < n && finite; ++j) {
+      const double v = std::isfinite(projected[j]) ? projected[j] : active[j];
+      finite = std::isfinite(v);
+      sum += finite ? probability(v) : 0.0;
+    }
+    if (!finite) {
+      level_ok[k] = false;
+      continue;
+    }
+    const double scale = sum > 1 ? 1.0 / sum : 1.0;
+    for (std::size_t j = 0; j < n; ++j)
+      b.values.push_back(probability(std::isfinite(projected[j]) ? projected[j] : active[j]) *
+                         scale);
+    b.values.push_back(std::max(0.0, 1.0 - sum * scale));
+  }
+}
+
+}  // namespace
+
 recognition_result run_recognition(const tables& t, const evidence_table& e,
                                    const recognition_options& o) {
   recognition_result out;
@@ -59,28 +186,9 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
 
   // Blocks: streams first, then levels >= 1.
   const std::size_t S = t.streams.size();
-  std::vector<beliefs> stream_blocks(S);
-  for (std::size_t s = 0; s < S; ++s) {
-    auto& b = stream_blocks[s];
-    b.track = "inferred";
-    b.stream = t.streams[s].name;
-    for (int l : t.streams[s].labels) b.labels.push_back(names[static_cast<std::size_t>(l)]);
-    b.labels.emplace_back(beliefs_ended_column);
-    b.values.reserve(static_cast<std::size_t>(T) * b.labels.size());
-  }
-  std::vector<beliefs> level_blocks;
+  std::vector<beliefs> stream_blocks = stream_belief_blocks(t, names, T);
   std::vector<bool> level_ok;
-  for (std::size_t h = 1; h < t.levels.size(); ++h) {
-    beliefs b;
-    b.track = "inferred";
-    b.level = static_cast<int>(h);
-    for (int l : t.levels[h].labels) b.labels.push_back(names[static_cast<std::size_t>(l)]);
-    if (b.labels.empty()) continue;
-    b.labels.emplace_back(beliefs_none_column);
-    b.values.reserve(static_cast<std::size_t>(T) * b.labels.size());
-    level_blocks.push_back(std::move(b));
-    level_ok.push_back(true);
-  }
+  std::vector<beliefs> level_blocks = level_belief_blocks(t, names, T, level_ok);
 
   // Fixed-lag labels: after sample `time`, the MAP label of every stream at time - lag: a
   // traceback of at most lag samples where the Viterbi advances with every step; where it does
@@ -127,53 +235,14 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
       b.values.push_back(f.stream_ended_probability(static_cast<int>(s)));
       normalise_row(std::span<double>(b.values).subspan(at, b.labels.size()));
     }
-    for (std::size_t k = 0; k < level_blocks.size(); ++k) {
-      if (!level_ok[k]) continue;
-      auto& b = level_blocks[k];
-      // The projected belief (instances in progress count) where it is computed, else the
-      // belief in instances as they stand at t (the Monte Carlo off: NaN).
-      const auto projected = f.composite_projected(*b.level);
-      const auto active = f.composite_active(*b.level);
-      const std::size_t n = b.labels.size() - 1;
-      double sum = 0;
-      bool finite = active.size() == n && projected.size() == n;
-      for (std::size_t j = 0; j < n && finite; ++j) {
-        const double v = std::isfinite(projected[j]) ? projected[j] : active[j];
-        finite = std::isfinite(v);
-        sum += finite ? probability(v) : 0.0;
-      }
-      if (!finite) {
-        level_ok[k] = false;
-        continue;
-      }
-      const double scale = sum > 1 ? 1.0 / sum : 1.0;
-      for (std::size_t j = 0; j < n; ++j)
-        b.values.push_back(
-            probability(std::isfinite(projected[j]) ? projected[j] : active[j]) * scale);
-      b.values.push_back(std::max(0.0, 1.0 - sum * scale));
-    }
+    append_level_rows(f, level_blocks, level_ok);
   }
   out.log_evidence = f.log_evidence();
   for (auto c : f.contradictions()) out.contradictions.push_back(c);
   for (const auto& c : f.contradiction_notes()) out.contradiction_notes.push_back(c);
   out.notes = f.notes();
 
-  if (o.smooth && T > 0) {
-    const auto sm = smooth(f);
-    for (std::size_t s = 0; s < S && s < sm.streams.size(); ++s) {
-      auto& b = stream_blocks[s];
-      if (sm.samples != T || sm.streams[s].size() != static_cast<std::size_t>(T) * b.labels.size()) {
-        out.notes.push_back(fmt::format("smoothed beliefs of stream '{}' are not available: "
-                                        "filtered ones written",
-                                        t.streams[s].name));
-        continue;
-      }
-      b.values = sm.streams[s];
-      for (std::int64_t time = 0; time < T; ++time)
-        normalise_row(std::span<double>(b.values).subspan(
-            static_cast<std::size_t>(time) * b.labels.size(), b.labels.size()));
-    }
-  }
+  if (o.smooth && T > 0) use_smoothed(f, t, T, stream_blocks, out.notes);
 
   track inferred{"inferred", {}};
   for (const auto& r : map_segmentation(f)) inferred.intervals.push_back(to_interval(t, r));
@@ -186,39 +255,7 @@ recognition_result run_recognition(const tables& t, const evidence_table& e,
   file.tracks.push_back(std::move(inferred));
   file.tracks.push_back(std::move(predicted));
   if (lagged) {
-    // Runs of equal labels as intervals; sample u's label is the MAP label at u given the
-    // evidence up to u + lag (the last lag samples have none yet). Confidence: the mean over the
-    // run's samples of the fixed-lag posterior of its label (1 where that is not computed).
-    track fixed{std::string(fixed_lag_track), {}};
-    for (std::size_t s = 0; s < lag_labels.size(); ++s) {
-      const auto& v = lag_labels[s];
-      const auto& cv = lag_confidence[s];
-      std::size_t from = 0;
-      for (std::size_t u = 1; u <= v.size(); ++u) {
-        if (u < v.size() && v[u] == v[from]) continue;
-        if (v[from] >= 0) {
-          double sum = 0;
-          bool known = true;
-          for (std::size_t k = from; k < u; ++k) {
-            known = known && cv[k] >= 0;
-            sum += cv[k];
-          }
-          interval iv;
-          iv.label = names[static_cast<std::size_t>(v[from])];
-          iv.level = 0;
-          iv.stream = t.streams[s].name;
-          iv.start = static_cast<std::int64_t>(from);
-          iv.end = static_cast<std::int64_t>(u);
-          iv.confidence = known ? probability(sum / static_cast<double>(u - from)) : 1.0;
-          fixed.intervals.push_back(std::move(iv));
-        }
-        from = u;
-      }
-    }
-    std::sort(fixed.intervals.begin(), fixed.intervals.end(),
-              [](const interval& a, const interval& b) {
-                return std::tie(a.start, a.stream) < std::tie(b.start, b.stream);
-              });
+    track fixed = fixed_lag_runs(t, names, lag_labels, lag_confidence);
     out.fixed_lag_count = fixed.intervals.size();
     file.tracks.push_back(std::move(fixed));
   }
