@@ -311,7 +311,7 @@ struct composite_beliefs {
     int stream = 0;
     std::vector<double> v, u;  // over the chain's states (per-stream mode: the stream's)
     std::vector<std::pair<std::size_t, std::size_t>> ranges;  // (offset, length) where v > 0
-    bool dead_ends = false;                                    // u < 1 somewhere
+    bool dead_ends = false;                                   // u < 1 somewhere
     // v = 1 over every range: the dots skip reading it (a x 1 is a).
     bool unit_v = false;
   };
@@ -454,7 +454,7 @@ struct engine {
   double step_log_normaliser = 0;  // log p(X_t | X_0:t-1) of the last step
   std::vector<std::int64_t> contradictions;
   std::vector<contradiction> contradiction_log;  // where, per stream
-  std::vector<double> scratch;  // label_count
+  std::vector<double> scratch;                   // label_count
   std::vector<double> neutral;  // label_count zeros: the evidence of a malformed row
   // Per-stream chains for recognition and prediction outside product mode (built on first use).
   mutable std::vector<product_chain> stream_chains;
