@@ -23,7 +23,14 @@ for tool in git-clang-format-14 clang-format-14; do
   fi
 done
 if ! git rev-parse --verify --quiet "$base^{commit}" >/dev/null; then
-  echo "check-format: the base commit '$base' is not in this clone (a shallow clone? git fetch --unshallow)" >&2
+  # A shallow clone holds no history to tell changed lines from old ones: say so and check
+  # nothing rather than fail every run of such a clone (a full clone must have the base).
+  if [[ $(git rev-parse --is-shallow-repository) == true ]]; then
+    echo "check-format: skipped: this clone is shallow and lacks the base commit '$base'" \
+      "(git fetch --unshallow to check)" >&2
+    exit 0
+  fi
+  echo "check-format: the base commit '$base' is not in this clone" >&2
   exit 2
 fi
 if ! git merge-base --is-ancestor "$base" HEAD; then
