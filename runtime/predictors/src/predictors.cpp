@@ -105,11 +105,11 @@ std::optional<std::string> parse_meta(const model_file& m, std::string_view sour
   if (*arch == transformer_forecaster_name) {
     auto target = forecaster_target(m);
     if (!target) return meta_error(source, "target", "must be \"difference\" or \"second_difference\" (or absent: difference)");
-    c.second_difference = *target == "second_difference";
-    auto scaling = metadata_string(m, "delta_scaling");
-    if (m.metadata.count("delta_scaling") && scaling != "global" && scaling != "per_label")
+    c.second_difference = *target == forecast_target::second_difference;
+    auto scaling = forecaster_delta_scaling(m);
+    if (!scaling)
       return meta_error(source, "delta_scaling", "must be \"global\" or \"per_label\" (or absent: global)");
-    if (scaling == "per_label") {
+    if (*scaling == delta_scaling::per_label) {
       auto v = metadata_number_list(m, "normalisation_label_delta_std");
       if (!v || v->size() != c.info.labels.size() * C)
         return meta_error(source, "normalisation_label_delta_std",
@@ -494,11 +494,16 @@ struct transformer_stack {
 
 }  // namespace
 
-std::optional<std::string> forecaster_target(const model_file& m) {
-  if (!m.metadata.count("target")) return std::string("difference");
+std::optional<forecast_target> forecaster_target(const model_file& m) {
   auto t = metadata_string(m, "target");
-  if (t && (*t == "difference" || *t == "second_difference")) return t;
-  return std::nullopt;
+  if (!t) return forecast_target::difference;
+  return parse_forecast_target(*t);
+}
+
+std::optional<delta_scaling> forecaster_delta_scaling(const model_file& m) {
+  auto s = metadata_string(m, "delta_scaling");
+  if (!s) return delta_scaling::global;
+  return parse_delta_scaling(*s);
 }
 
 namespace {

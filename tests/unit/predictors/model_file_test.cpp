@@ -296,9 +296,15 @@ TEST(ModelArchitecture, RejectsMissingMetadata) {
     m.metadata["target"] = ok;
     EXPECT_TRUE(make_forecaster(m, "f")) << ok;
   }
+  // The command line's spelling is not a file's.
+  m.metadata["target"] = "second-difference";
+  EXPECT_NE(make_error(m).find("metadata 'target' must be"), std::string::npos) << make_error(m);
   m = valid_forecaster();
   m.metadata["delta_scaling"] = "per_joint";
   EXPECT_NE(make_error(m).find("metadata 'delta_scaling' must be \"global\" or \"per_label\""), std::string::npos) << make_error(m);
+  m.metadata["delta_scaling"] = "per-label";
+  EXPECT_NE(make_error(m).find("metadata 'delta_scaling' must be"), std::string::npos)
+      << make_error(m);
   m.metadata["delta_scaling"] = "per_label";
   EXPECT_NE(make_error(m).find("metadata 'normalisation_label_delta_std' must be a JSON list of one finite number per label and channel"),
             std::string::npos)

@@ -3,6 +3,7 @@
 // allocates nothing after loading.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "maherp/runtime/model_file.hpp"
+#include "maherp/runtime/option_names.hpp"
 
 namespace maherp::runtime {
 
@@ -95,10 +97,59 @@ inline constexpr std::string_view transformer_classifier_name = "transformer_cla
 inline constexpr std::string_view constant_velocity_name = "constant_velocity";
 inline constexpr std::string_view dct_ridge_name = "dct_ridge";
 
-// What a transformer_forecaster's output head predicts (metadata "target"): "difference", the
-// normalised one-step difference (also when the key is absent), or "second_difference", its
-// change from the last token's difference (docs/models.md); nullopt for any other value.
-std::optional<std::string> forecaster_target(const model_file& m);
+// What a transformer_forecaster's output head predicts (metadata "target"): the normalised
+// one-step difference, or its change from the last token's difference (docs/models.md).
+enum class forecast_target { difference, second_difference };
+// The metadata values, and the spellings of `maherp train --target`.
+inline constexpr std::array<std::string_view, 2> forecast_target_names{"difference",
+                                                                       "second_difference"};
+inline constexpr std::array<std::string_view, 2> forecast_target_option_names{"difference",
+                                                                              "second-difference"};
+inline constexpr std::string_view forecast_target_choices = "difference or second_difference";
+inline constexpr std::string_view forecast_target_option_choices =
+    "difference or second-difference";
+// A metadata value (never the command line's spelling); empty for any other name.
+inline std::optional<forecast_target> parse_forecast_target(std::string_view name) {
+  return parse_option_name<forecast_target>(forecast_target_names, name);
+}
+inline std::string_view forecast_target_name(forecast_target t) {
+  return option_name(forecast_target_names, t);
+}
+// A value of --target; empty for any other name.
+inline std::optional<forecast_target> parse_forecast_target_option(std::string_view name) {
+  return parse_option_name<forecast_target>(forecast_target_option_names, name);
+}
+inline std::string_view forecast_target_option_name(forecast_target t) {
+  return option_name(forecast_target_option_names, t);
+}
+
+// The scale a transformer_forecaster measures one-step differences in (metadata
+// "delta_scaling"): delta_std per channel, or each label's own scale per channel (docs/models.md).
+enum class delta_scaling { global, per_label };
+inline constexpr std::array<std::string_view, 2> delta_scaling_names{"global", "per_label"};
+inline constexpr std::array<std::string_view, 2> delta_scaling_option_names{"global", "per-label"};
+inline constexpr std::string_view delta_scaling_choices = "global or per_label";
+inline constexpr std::string_view delta_scaling_option_choices = "global or per-label";
+inline std::optional<delta_scaling> parse_delta_scaling(std::string_view name) {
+  return parse_option_name<delta_scaling>(delta_scaling_names, name);
+}
+inline std::string_view delta_scaling_name(delta_scaling s) {
+  return option_name(delta_scaling_names, s);
+}
+// A value of --delta-scaling; empty for any other name.
+inline std::optional<delta_scaling> parse_delta_scaling_option(std::string_view name) {
+  return parse_option_name<delta_scaling>(delta_scaling_option_names, name);
+}
+inline std::string_view delta_scaling_option_name(delta_scaling s) {
+  return option_name(delta_scaling_option_names, s);
+}
+
+// The target of a model file: difference when the key is absent, nullopt when its value is not
+// one of forecast_target_names.
+std::optional<forecast_target> forecaster_target(const model_file& m);
+// The difference scaling of a model file: global when the key is absent, nullopt when its value
+// is not one of delta_scaling_names.
+std::optional<delta_scaling> forecaster_delta_scaling(const model_file& m);
 
 // The orthonormal DCT-II basis used by dct_ridge: row k, column t is
 // s_k cos(pi (t + 1/2) k / W), s_0 = sqrt(1/W), s_k = sqrt(2/W). K x W row-major.
