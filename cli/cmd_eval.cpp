@@ -95,7 +95,17 @@ int run_eval(std::span<const std::string_view> argv, io& io) {
     o.noise.clear();
     for (auto p : *v) o.noise.push_back(int(p));
   }
-  if (auto d = a.value("dynamics")) o.dynamics = *d;
+  // An unknown dynamics model is bad input of the end-to-end run (exit 1, after the inputs'
+  // checks), not bad usage, and is not looked at by the other parts.
+  std::optional<std::string> unknown_dynamics;
+  if (auto d = a.value("dynamics")) {
+    if (auto m = eval::parse_dynamics_model(*d)) {
+      o.dynamics = *m;
+    } else {
+      unknown_dynamics = *d;
+      o.dynamics = eval::dynamics_model::none;  // needs no model, as the unknown name did
+    }
+  }
   if (auto f = a.number("dynamics-floor", 0, 1e9)) o.dynamics_floor = *f;
   if (auto w = a.number("dynamics-weight", 0, 1e9)) o.dynamics_weight = *w;
   if (auto g = a.value("generalisation")) o.generalisation = *g;
@@ -123,6 +133,11 @@ int run_eval(std::span<const std::string_view> argv, io& io) {
   }
   if (auto e = eval::check_reaching_inputs(o)) {
     io.err << "maherp eval: " << *e << "\n";
+    return exit_input_errors;
+  }
+  if (unknown_dynamics && o.end_to_end) {
+    io.err << fmt::format("maherp eval: dynamics model '{}': use {}\n", *unknown_dynamics,
+                          eval::dynamics_model_choices);
     return exit_input_errors;
   }
   progress_bar bar(io, !a.has("q"));

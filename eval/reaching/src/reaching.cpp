@@ -69,15 +69,19 @@ const std::vector<forecaster_kind>& forecaster_kinds() {
   return k;
 }
 
+std::string dynamics_stem(dynamics_model d) {
+  if (d == dynamics_model::none) return {};
+  if (d == dynamics_model::transformer) return "forecaster";
+  return std::string(dynamics_model_name(d));
+}
+
 std::vector<forecaster_kind> needed_forecasters(const reaching_eval_options& o) {
   std::vector<forecaster_kind> out;
   for (const auto& k : forecaster_kinds()) {
     bool need = o.forecast && (o.forecasters.empty() ||
                                std::find(o.forecasters.begin(), o.forecasters.end(), k.report) !=
                                    o.forecasters.end());
-    if (o.end_to_end)
-      need = need || k.stem == "forecaster" ||
-             (o.dynamics == "transformer" ? k.stem == "forecaster" : k.stem == o.dynamics);
+    if (o.end_to_end) need = need || k.stem == "forecaster" || k.stem == dynamics_stem(o.dynamics);
     if (need) out.push_back(k);
   }
   return out;
@@ -273,10 +277,6 @@ std::optional<std::string> check_reaching_inputs(const reaching_eval_options& o)
       for (const auto& l : g.labels)
         if (!o.reaching_tables->find_label(l))
           return fmt::format("the reaching tables have no label '{}'", l);
-    if (o.dynamics != "transformer" && o.dynamics != "ridge" && o.dynamics != "constant-velocity" &&
-        o.dynamics != "none")
-      return fmt::format("dynamics model '{}': use transformer, ridge, constant-velocity or none",
-                         o.dynamics);
   }
   if (!o.generalisation.empty()) {
     auto g = runtime::read_dataset_manifest(o.generalisation);

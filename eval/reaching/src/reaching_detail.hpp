@@ -31,6 +31,8 @@ struct forecaster_kind {
   std::string report;  // transformer, dct_ridge, constant_velocity
 };
 const std::vector<forecaster_kind>& forecaster_kinds();
+// The file stem of a dynamics model's forecaster (forecaster for the Transformer); empty for none.
+std::string dynamics_stem(dynamics_model d);
 // The forecasters the options need: the chosen forecast rows, and for the end-to-end run the
 // Transformer and the dynamics model.
 std::vector<forecaster_kind> needed_forecasters(const reaching_eval_options& o);

@@ -125,9 +125,8 @@ std::vector<reach_outcome> run_chain(const reaching_eval_options& o, const std::
   auto& forecaster = *models.forecasters.at("forecaster");
   // The filter's evidence: dynamics of every label, classifier scaled likelihoods per group.
   std::unique_ptr<runtime::dynamics_evidence> dynamics;
-  if (o.dynamics != "none") {
-    const std::string stem = o.dynamics == "transformer" ? "forecaster" : o.dynamics;
-    auto& f = *models.forecasters.at(stem);
+  if (o.dynamics != dynamics_model::none) {
+    auto& f = *models.forecasters.at(dynamics_stem(o.dynamics));
     std::vector<runtime::evidence_binding> b;
     for (const auto& g : groups)
       for (const auto& l : g.labels) b.push_back({*tb.find_label(l), f.info().label_index(l)});

@@ -172,13 +172,14 @@ std::string markdown_report(const json& r, const reaching_eval_options& o) {
   std::string md = "# MA-HERP evaluation on the reaching data\n\n";
   const std::string model_set =
       o.model_set.empty() ? "" : fmt::format(" (those of data set {} on every data set)", o.model_set);
-  md += fmt::format("Data: `{}`; models: `{}`{}. Protocol (docs/evaluation.md): W = {}, P = {}, forecast "
-                    "windows every {} samples; classifier windows of {} samples every {}; prefixes every {} "
-                    "samples; end-to-end over {} reaches (seed {}), the vote loop every {} samples, "
-                    "dynamics evidence from `{}`.{}\n",
-                    o.data.filename().string(), o.models.filename().string(), model_set, o.window, o.horizon, o.stride,
-                    o.class_window, o.class_stride, o.prefix_step, o.reaches, o.seed, o.loop_stride,
-                    o.dynamics, o.timing ? "" : " Timing off: every time is 0.");
+  md += fmt::format(
+      "Data: `{}`; models: `{}`{}. Protocol (docs/evaluation.md): W = {}, P = {}, forecast "
+      "windows every {} samples; classifier windows of {} samples every {}; prefixes every {} "
+      "samples; end-to-end over {} reaches (seed {}), the vote loop every {} samples, "
+      "dynamics evidence from `{}`.{}\n",
+      o.data.filename().string(), o.models.filename().string(), model_set, o.window, o.horizon,
+      o.stride, o.class_window, o.class_stride, o.prefix_step, o.reaches, o.seed, o.loop_stride,
+      dynamics_model_name(o.dynamics), o.timing ? "" : " Timing off: every time is 0.");
   if (r.contains("forecast")) {
     md +=
         "\n## Movement prediction (paper Table 1 and the forecast-time table)\n\n"

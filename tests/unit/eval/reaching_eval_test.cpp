@@ -7,6 +7,8 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -30,9 +32,23 @@ namespace sim = maherp::sim;
 // evidence (docs/evaluation.md).
 TEST(reaching_options, end_to_end_defaults_are_the_documented_ones) {
   const ev::reaching_eval_options o;
-  EXPECT_EQ(o.dynamics, "ridge");
+  EXPECT_EQ(o.dynamics, ev::dynamics_model::ridge);
   EXPECT_EQ(o.loop_stride, 1);
   EXPECT_EQ(o.reaches, 1000);
+}
+
+// --dynamics: every documented name round-trips, in the order the message lists them.
+TEST(reaching_options, every_dynamics_model_name_round_trips) {
+  const std::vector<std::string_view> names{"transformer", "ridge", "constant-velocity", "none"};
+  ASSERT_EQ(ev::dynamics_model_names.size(), names.size());
+  for (auto n : names) {
+    auto d = ev::parse_dynamics_model(n);
+    ASSERT_TRUE(d) << n;
+    EXPECT_EQ(ev::dynamics_model_name(*d), n);
+  }
+  EXPECT_EQ(ev::dynamics_model_choices, "transformer, ridge, constant-velocity or none");
+  for (std::string_view bad : {"", "dct_ridge", "constant_velocity", "Ridge", "forecaster"})
+    EXPECT_FALSE(ev::parse_dynamics_model(bad)) << bad;
 }
 
 TEST(reaching_metrics, vote_and_decision) {
@@ -218,7 +234,7 @@ struct tiny_run : ::testing::Test {
     o.table_reaches = 2;
     o.noise = {0, 30};
     o.loop_stride = 50;
-    o.dynamics = "ridge";
+    o.dynamics = ev::dynamics_model::ridge;
     o.timing = false;
     o.reaching_tables = &tables;
     return o;

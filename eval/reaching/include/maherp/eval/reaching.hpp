@@ -4,14 +4,17 @@
 // PNG figures. The protocols are stated in docs/evaluation.md.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "maherp/runtime/option_names.hpp"
 #include "maherp/runtime/tables.hpp"
 
 namespace maherp::eval {
@@ -41,6 +44,21 @@ struct classifier_group {
 };
 const std::vector<classifier_group>& classifier_groups();
 
+// The forecaster whose one-step forecasts give the end-to-end filter's dynamics evidence
+// (--dynamics): the Transformer (forecaster-<set>), the DCT ridge (ridge-<set>), constant
+// velocity (constant-velocity-<set>), or no dynamics evidence.
+enum class dynamics_model { transformer, ridge, constant_velocity, none };
+inline constexpr std::array<std::string_view, 4> dynamics_model_names{"transformer", "ridge",
+                                                                      "constant-velocity", "none"};
+inline constexpr std::string_view dynamics_model_choices =
+    "transformer, ridge, constant-velocity or none";
+inline std::optional<dynamics_model> parse_dynamics_model(std::string_view name) {
+  return runtime::parse_option_name<dynamics_model>(dynamics_model_names, name);
+}
+inline std::string_view dynamics_model_name(dynamics_model d) {
+  return runtime::option_name(dynamics_model_names, d);
+}
+
 struct reaching_eval_options {
   std::filesystem::path data;    // a maherp.dataset directory
   std::filesystem::path models;  // forecaster-<set>.safetensors, ridge-<set>, ...
@@ -62,12 +80,11 @@ struct reaching_eval_options {
   std::uint64_t seed = 1;
   // The majority-vote loop forecasts and classifies every `loop_stride` samples after W.
   int loop_stride = 1;
-  // The forecaster whose one-step forecasts give the filter's dynamics evidence: "ridge"
-  // (ridge-<set>), "transformer" (forecaster-<set>), "constant-velocity" or "none". Ridge by
+  // The forecaster whose one-step forecasts give the filter's dynamics evidence. Ridge by
   // default: its forecasts of these reaches are the more accurate, and one sample of Transformer
   // dynamics evidence (a 100-token pass per label, nine labels) costs about half of the 4 ms
   // between two samples at 250 Hz (docs/evaluation.md).
-  std::string dynamics = "ridge";
+  dynamics_model dynamics = dynamics_model::ridge;
   // Bounded influence of the dynamics evidence: per sample, a label scores at least the best
   // label's score minus this many nats (docs/evaluation.md).
   double dynamics_floor = 5.0;
