@@ -90,8 +90,11 @@ if(MAHERP_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
 endif()
 # After the simulator: the reaching evaluation is built only with it.
 add_subdirectory(eval)
-if(MAHERP_BUILD_CLI)
+# cli/ defines the argument reader that maherp-train shares too, and the maherp tool when asked.
+if(MAHERP_BUILD_CLI OR MAHERP_BUILD_TRAINING)
   add_subdirectory(cli)
+endif()
+if(MAHERP_BUILD_CLI)
   if(MAHERP_STATIC_OPENCV_FOUND)
     set_property(TARGET maherp PROPERTY MAHERP_STATIC_OPENCV ON)
     target_sources(maherp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli/static_opencv/no_glx.cpp)

@@ -1,6 +1,17 @@
-# The maherp executable: every cli/*.cpp is linked in; commands register themselves.
+# The argument reader (args.hpp) that the maherp tool and maherp-train (training/) share: an
+# internal static library, neither installed nor exported, built whenever either is.
+add_library(maherp_cli_args STATIC args.cpp)
+target_include_directories(maherp_cli_args PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(maherp_cli_args PRIVATE fmt::fmt)
+maherp_warnings(maherp_cli_args)
+if(NOT MAHERP_BUILD_CLI)
+  return()
+endif()
+
+# The maherp executable: every other cli/*.cpp is linked in; commands register themselves.
 # A command of an optional part is left out when that part is not built.
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM cli_sources ${CMAKE_CURRENT_SOURCE_DIR}/args.cpp)
 set(optional_commands "cmd_render.cpp=timeline" "cmd_simulate.cpp=sim" "cmd_lsp.cpp=lsp")
 foreach(entry ${optional_commands})
   string(REPLACE "=" ";" pair ${entry})
@@ -15,7 +26,7 @@ if(NOT MAHERP_EVAL_REACHING)
   list(REMOVE_ITEM cli_sources ${CMAKE_CURRENT_SOURCE_DIR}/cmd_eval.cpp)
 endif()
 add_executable(maherp ${cli_sources})
-target_link_libraries(maherp PRIVATE maherp::compiler maherp::runtime maherp::metrics fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(maherp PRIVATE maherp_cli_args maherp::compiler maherp::runtime maherp::metrics fmt::fmt nlohmann_json::nlohmann_json)
 foreach(optional_part timeline sim lsp eval)
   if(TARGET maherp::${optional_part})
     target_link_libraries(maherp PRIVATE maherp::${optional_part})

@@ -16,7 +16,7 @@ maherp_warnings(maherp_training)
 set_source_files_properties(src/torch_backend.cpp PROPERTIES COMPILE_OPTIONS "-Wno-shadow;-Wno-conversion;-Wno-pedantic;-Wno-unused-parameter")
 
 add_executable(maherp-train src/main.cpp)
-target_link_libraries(maherp-train PRIVATE maherp_training)
+target_link_libraries(maherp-train PRIVATE maherp_training maherp_cli_args)
 maherp_warnings(maherp-train)
 # Beside the maherp executable, where `maherp train` looks for it.
 set_target_properties(maherp-train PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/cli)

@@ -1,7 +1,7 @@
 # Unit tests of the CLI's argument reader (cli/args.cpp) and of the one output option.
-maherp_test(NAME cli_args_tests SOURCES args_test.cpp ${PROJECT_SOURCE_DIR}/cli/args.cpp
-  DEPS fmt::fmt)
-target_include_directories(cli_args_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+if(TARGET maherp_cli_args)
+  maherp_test(NAME cli_args_tests SOURCES args_test.cpp DEPS maherp_cli_args)
+endif()
 if(TARGET maherp)
   add_test(NAME cli.output_option COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/output_option.sh
            $<TARGET_FILE:maherp> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/work)
