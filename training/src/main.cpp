@@ -1,13 +1,15 @@
 // maherp-train: the training tool behind `maherp train` (a separate executable, so that the
 // maherp tool itself never loads libtorch).
+#include <unistd.h>
 #include <csignal>
+#include <cstdint>
 #include <cstdlib>
 #include <iostream>
 #include <string>
 #include <string_view>
-#include <unistd.h>
 #include <vector>
 
+#include "args.hpp"
 #include "maherp/training/training.hpp"
 
 namespace {
@@ -64,25 +66,81 @@ int usage_error(const std::string& why) {
   return 2;
 }
 
-std::vector<std::string> split_list(std::string_view s) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (start <= s.size()) {
-    std::size_t c = s.find(',', start);
-    if (c == std::string_view::npos) c = s.size();
-    if (c > start) out.emplace_back(s.substr(start, c - start));
-    start = c + 1;
-  }
-  return out;
+// The flags and options of maherp-train, read by the maherp tool's argument reader.
+maherp::cli::args declared_args() {
+  maherp::cli::args a;
+  a.flag("help", "h").flag("q", "q");
+  a.output_option();
+  a.option("data").option("dataset").option("labels").option("classes");
+  a.option("window").option("horizon").option("classifier-window").option("stride");
+  a.option("epochs").option("patience").option("batch").option("lr").option("lr-schedule");
+  a.option("delta-scaling").option("target").option("loss-weighting").option("init");
+  a.option("d-model").option("heads").option("layers").option("ffn");
+  a.option("baseline").option("basis").option("ridge");
+  a.option("validation").option("max-trajectories").option("seed").option("threads");
+  a.alias("learning-rate", "lr");
+  return a;
 }
 
-bool parse_int(std::string_view s, long lo, long hi, int& out) {
-  char* end = nullptr;
-  std::string t(s);
-  long v = std::strtol(t.c_str(), &end, 10);
-  if (t.empty() || *end != '\0' || v < lo || v > hi) return false;
-  out = int(v);
-  return true;
+// The value of option `name`, one of `choices` as `parse` reads them; throws usage_error, worded
+// "option --NAME needs CHOICES, not 'VALUE'", for any other.
+template <class parser>
+auto choice(const maherp::cli::args& a, std::string_view name, parser&& parse,
+            std::string_view choices) -> decltype(parse(std::string_view())) {
+  auto v = a.value(name);
+  if (!v) return std::nullopt;
+  auto x = parse(*v);
+  if (!x)
+    throw maherp::cli::usage_error{"option --" + std::string(name) + " needs " +
+                                   std::string(choices) + ", not '" + *v + "'"};
+  return x;
+}
+
+// Reads the options into `o` (the kind and the baseline aside); throws usage_error.
+void read_options(const maherp::cli::args& a, maherp::training::train_options& o) {
+  using namespace maherp;
+  auto whole = [&](const char* name, int& dst, std::int64_t lo, std::int64_t hi) {
+    if (auto v = a.integer(name, lo, hi)) dst = int(*v);
+  };
+  auto number = [&](const char* name, double& dst, double lo, double hi) {
+    if (auto v = a.number(name, lo, hi)) dst = *v;
+  };
+  if (auto v = a.value("data")) o.data = *v;
+  if (auto v = a.value("dataset")) o.dataset = *v;
+  if (auto v = a.list("labels")) o.labels = *v;
+  if (auto v = a.list("classes")) o.classes = *v;
+  if (auto v = a.output()) o.output = *v;
+  whole("window", o.window, 1, 4096);
+  whole("horizon", o.horizon, 1, 4096);
+  whole("classifier-window", o.classifier_window, 1, 4096);
+  whole("stride", o.stride, 1, 4096);
+  whole("epochs", o.epochs, 0, 100000);
+  whole("patience", o.patience, 1, 100000);
+  whole("batch", o.batch, 1, 65536);
+  number("lr", o.learning_rate, 1e-12, 10);
+  if (auto v = a.value("init")) o.init = *v;
+  if (auto v = choice(a, "lr-schedule", training::parse_lr_schedule, training::lr_schedule_choices))
+    o.lr_schedule = *v;
+  if (auto v = choice(a, "delta-scaling", runtime::parse_delta_scaling_option,
+                      runtime::delta_scaling_option_choices))
+    o.delta_scaling = *v;
+  if (auto v = choice(a, "target", runtime::parse_forecast_target_option,
+                      runtime::forecast_target_option_choices))
+    o.target = *v;
+  if (auto v = choice(a, "loss-weighting", training::parse_loss_weighting_option,
+                      training::loss_weighting_option_choices))
+    o.loss_weighting = *v;
+  whole("d-model", o.size.d_model, 1, 1024);
+  whole("heads", o.size.heads, 1, 64);
+  whole("layers", o.size.layers, 1, 16);
+  whole("ffn", o.size.ffn, 1, 8192);
+  whole("basis", o.basis, 1, 4096);
+  number("ridge", o.ridge, 0, 1e9);
+  number("validation", o.validation, 0, 0.9);
+  whole("max-trajectories", o.max_trajectories, 0, 1 << 30);
+  if (auto v = a.integer("seed", 0, 2147483647)) o.seed = std::uint64_t(*v);
+  whole("threads", o.threads, 1, 256);
+  o.progress = !a.has("q");
 }
 
 }  // namespace
@@ -96,84 +154,41 @@ int main(int argc, char** argv) {
     return args.empty() ? 2 : 0;
   }
   train_options o;
-  o.kind = std::string(args[0]);
   o.command = "maherp train";
   for (auto a : args) o.command += " " + std::string(a);
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    std::string_view a = args[i];
-    if (a == "-q") {
-      o.progress = false;
-      continue;
+  maherp::cli::args a = declared_args();
+  try {
+    a.parse(args);
+    if (a.has("help")) {
+      std::cout << usage;
+      return 0;
     }
-    if (i + 1 >= args.size()) return usage_error("option " + std::string(a) + " needs a value");
-    std::string_view v = args[++i];
-    auto integer = [&](int& dst, long lo, long hi) {
-      if (!parse_int(v, lo, hi, dst))
-        throw std::string("option " + std::string(a) + " needs a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                          "], not '" + std::string(v) + "'");
-    };
-    auto number = [&](double& dst, double lo, double hi) {
-      char* end = nullptr;
-      std::string t(v);
-      double x = std::strtod(t.c_str(), &end);
-      if (t.empty() || *end != '\0' || !(x >= lo && x <= hi))
-        throw std::string("option " + std::string(a) + " needs a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not '" +
-                          std::string(v) + "'");
-      dst = x;
-    };
-    try {
-      int seed = 0;
-      if (a == "--data") o.data = std::string(v);
-      else if (a == "--dataset") o.dataset = std::string(v);
-      else if (a == "--labels") o.labels = split_list(v);
-      else if (a == "--classes") o.classes = split_list(v);
-      else if (a == "-o") o.output = std::string(v);
-      else if (a == "--window") integer(o.window, 1, 4096);
-      else if (a == "--horizon") integer(o.horizon, 1, 4096);
-      else if (a == "--classifier-window") integer(o.classifier_window, 1, 4096);
-      else if (a == "--stride") integer(o.stride, 1, 4096);
-      else if (a == "--epochs") integer(o.epochs, 0, 100000);
-      else if (a == "--patience") integer(o.patience, 1, 100000);
-      else if (a == "--batch") integer(o.batch, 1, 65536);
-      else if (a == "--lr" || a == "--learning-rate") number(o.learning_rate, 1e-12, 10);
-      else if (a == "--init") o.init = std::string(v);
-      else if (a == "--lr-schedule") {
-        if (v != "constant" && v != "cosine") throw std::string("option --lr-schedule needs constant or cosine, not '" + std::string(v) + "'");
-        o.lr_schedule = std::string(v);
-      } else if (a == "--delta-scaling") {
-        if (v != "global" && v != "per-label")
-          throw std::string("option --delta-scaling needs global or per-label, not '" + std::string(v) + "'");
-        o.delta_scaling = v == "per-label" ? "per_label" : "global";
-      } else if (a == "--target") {
-        if (v != "difference" && v != "second-difference")
-          throw std::string("option --target needs difference or second-difference, not '" + std::string(v) + "'");
-        o.target = v == "second-difference" ? "second_difference" : "difference";
-      }
-      else if (a == "--d-model") integer(o.size.d_model, 1, 1024);
-      else if (a == "--heads") integer(o.size.heads, 1, 64);
-      else if (a == "--layers") integer(o.size.layers, 1, 16);
-      else if (a == "--ffn") integer(o.size.ffn, 1, 8192);
-      else if (a == "--baseline") o.baseline = std::string(v);
-      else if (a == "--loss-weighting") {
-        if (v != "per-label" && v != "global" && v != "sqrt")
-          throw std::string("option --loss-weighting needs global, per-label or sqrt, not '" + std::string(v) + "'");
-        o.loss_weighting = v == "per-label" ? "per_label" : v == "sqrt" ? "sqrt_per_label" : "global";
-      }
-      else if (a == "--basis") integer(o.basis, 1, 4096);
-      else if (a == "--ridge") number(o.ridge, 0, 1e9);
-      else if (a == "--validation") number(o.validation, 0, 0.9);
-      else if (a == "--max-trajectories") integer(o.max_trajectories, 0, 1 << 30);
-      else if (a == "--seed") {
-        integer(seed, 0, 2147483647);
-        o.seed = std::uint64_t(seed);
-      } else if (a == "--threads") integer(o.threads, 1, 256);
-      else return usage_error("unknown option " + std::string(a));
-    } catch (const std::string& why) {
-      return usage_error(why);
-    }
+    if (a.positional().size() != 1)
+      throw maherp::cli::usage_error{"train takes one of forecaster, classifier or baseline"};
+    read_options(a, o);
+  } catch (const maherp::cli::usage_error& e) {
+    return usage_error(e.message);
   }
   if (o.data.empty()) return usage_error("--data DIR is required");
   if (o.output.empty()) return usage_error("-o MODEL is required");
+  // An unknown kind, or an unknown baseline for `train baseline`, is bad input (exit 1) rather
+  // than bad usage, as before the shared reader; --baseline is not read for the other kinds.
+  const std::string& kind = a.positional()[0];
+  if (auto k = parse_predictor_kind(kind)) {
+    o.kind = *k;
+  } else {
+    std::cerr << "maherp train: unknown predictor kind '" << kind << "' (" << predictor_kind_choices
+              << ")\n";
+    return 1;
+  }
+  if (auto b = a.value("baseline"); b && o.kind == predictor_kind::baseline) {
+    if (auto p = parse_baseline(*b)) {
+      o.baseline = *p;
+    } else {
+      std::cerr << "maherp train: unknown baseline '" << *b << "' (" << baseline_choices << ")\n";
+      return 1;
+    }
+  }
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
   o.progress_in_place = isatty(2);
@@ -182,8 +197,9 @@ int main(int argc, char** argv) {
     std::cerr << "maherp train: " << *e << "\n";
     return 1;
   }
-  std::cerr << "maherp train: wrote " << o.output.string() << " (" << report.train_windows << " training and "
-            << report.validation_windows << " validation " << (o.kind == "classifier" ? "trajectories" : "windows");
+  std::cerr << "maherp train: wrote " << o.output.string() << " (" << report.train_windows
+            << " training and " << report.validation_windows << " validation "
+            << (o.kind == predictor_kind::classifier ? "trajectories" : "windows");
   if (!o.init.empty()) std::cerr << "; from " << o.init.string() << ", validation loss " << report.initial_validation_loss;
   if (!report.epochs.empty())
     std::cerr << "; best epoch " << report.best_epoch << " of " << report.epochs.size() << ", validation loss "
@@ -197,7 +213,7 @@ int main(int argc, char** argv) {
     for (const auto& t : *figures) {
       std::cerr << "  " << (figures == &report.test ? "test" : "validation") << " " << t.label << " (" << t.trajectories
                 << " trajectories):";
-      if (o.kind == "classifier") {
+      if (o.kind == predictor_kind::classifier) {
         std::cerr << " accuracy " << t.vote_accuracy << " (majority of " << o.classifier_window << "-sample windows), "
                   << t.prefix_accuracy << " (whole trajectory)";
       } else {

@@ -34,6 +34,12 @@ void set_threads(int threads) {
 }
 using runtime::model_file;
 
+// The model's loss weighting: nullopt when the key is absent or names none.
+std::optional<loss_weighting> file_loss_weighting(const model_file& m) {
+  auto w = runtime::metadata_string(m, "loss_weighting");
+  return w ? parse_loss_weighting(*w) : std::nullopt;
+}
+
 int meta_int(const model_file& m, const char* key) {
   auto v = runtime::metadata_integer(m, key, 0, 1 << 30);
   return v ? int(*v) : 0;
@@ -71,8 +77,9 @@ void read_meta(const model_file& m, params& p) {
   p.heads = meta_int(m, "heads");
   p.layers = meta_int(m, "layers");
   p.channels = int(runtime::metadata_string_list(m, "channels")->size());
-  p.second_difference = runtime::forecaster_target(m) == "second_difference";
-  if (runtime::metadata_string(m, "delta_scaling") == "per_label") {
+  p.second_difference =
+      runtime::forecaster_target(m) == runtime::forecast_target::second_difference;
+  if (runtime::forecaster_delta_scaling(m) == runtime::delta_scaling::per_label) {
     auto s = *runtime::metadata_number_list(m, "normalisation_label_delta_std");
     p.label_delta_std = double_vector(s, false).reshape({std::int64_t(s.size()) / p.channels, p.channels});
   }
@@ -220,9 +227,10 @@ std::optional<std::string> fit(params& p, std::size_t batches_per_epoch, batch_l
                                const detail::progress_hooks& hooks, const volatile bool* interrupted, bool warm = false) {
   torch::optim::Adam adam(p.list(), torch::optim::AdamOptions(o.learning_rate));
   auto set_rate = [&](int epoch, std::size_t b) {
-    if (o.lr_schedule == "constant") return;
+    if (o.lr_schedule == lr_schedule::constant) return;
     const double rate = training::scheduled_learning_rate(o, epoch, b, batches_per_epoch);
-    for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(rate);
+    for (auto& g : adam.param_groups())
+      static_cast<torch::optim::AdamOptions&>(g.options()).lr(rate);
   };
   std::map<std::string, Tensor> best;
   double best_loss = std::numeric_limits<double>::infinity();
@@ -280,7 +288,7 @@ std::optional<std::vector<float>> loss_weights(const model_file& m) {
   auto dsd = runtime::metadata_number_list(m, "normalisation_delta_std");
   auto labels = runtime::metadata_string_list(m, "labels");
   if (!scale || !dsd || !labels || dsd->empty() || scale->size() != labels->size() * dsd->size()) return std::nullopt;
-  const bool root = runtime::metadata_string(m, "loss_weighting") == "sqrt_per_label";
+  const bool root = file_loss_weighting(m) == loss_weighting::sqrt_per_label;
   std::vector<float> w(scale->size());
   for (std::size_t i = 0; i < w.size(); ++i) {
     const double s = (*scale)[i];
@@ -301,8 +309,8 @@ std::optional<std::string> fit_forecaster(model_file& m, const sequence_set& tra
     for (const auto& t : init->tensors)
       if (p.t.count(t.name) && t.name != "residual_covariance") p.t[t.name] = from_values(t.values, t.shape).set_requires_grad(true);
   Tensor weight;  // [L, C]: delta_std_j / s_{l,j} (or its square root)
-  const auto weighting = runtime::metadata_string(m, "loss_weighting");
-  if (weighting == "per_label" || weighting == "sqrt_per_label") {
+  if (const auto weighting = file_loss_weighting(m);
+      weighting && *weighting != loss_weighting::global) {
     auto w = loss_weights(m);
     if (!w) return std::string("the per-label loss weighting has no valid loss_delta_scale");
     weight = from_values(*w, {std::int64_t(w->size()) / p.channels, p.channels});
@@ -399,7 +407,7 @@ void set_torch_threads(int threads) { set_threads(threads); }
 
 double scheduled_learning_rate(const train_options& o, int epoch, std::size_t batch, std::size_t batches_per_epoch) {
   const double planned = double(o.epochs) * double(batches_per_epoch);
-  if (o.lr_schedule != "cosine" || planned <= 0) return o.learning_rate;
+  if (o.lr_schedule != lr_schedule::cosine || planned <= 0) return o.learning_rate;
   const double k = double(epoch - 1) * double(batches_per_epoch) + double(batch);
   return o.learning_rate * 0.5 * (1.0 + std::cos(std::numbers::pi * k / planned));
 }

@@ -86,9 +86,8 @@ std::vector<split_label> split(const runtime::dataset& d, const std::vector<std:
 // while a large motion keeps the weight it had.
 // With an --init model, its statistics are kept instead (so that the inputs mean what they meant
 // to it) and the per-label scales are clamped against its delta_std.
-void normalisation(const runtime::dataset& d, const std::vector<split_label>& s, model_file& m, bool forecaster,
-                   const train_options& o, const model_file* init) {
-  const std::string& loss_weighting = o.loss_weighting;
+void normalisation(const runtime::dataset& d, const std::vector<split_label>& s, model_file& m,
+                   bool forecaster, const train_options& o, const model_file* init) {
   const std::size_t T = d.samples, C = d.joints.size(), L = s.size();
   std::vector<double> sum(C), sq(C), dsq(C), label_dsq(L * C);
   std::vector<double> label_dn(L, 0.0);
@@ -127,16 +126,17 @@ void normalisation(const runtime::dataset& d, const std::vector<split_label>& s,
   m.metadata["normalisation_std"] = runtime::json_number_list(sd);
   m.metadata["normalisation_delta_std"] = runtime::json_number_list(dsd);
   if (!forecaster) return;
-  m.metadata["loss_weighting"] = loss_weighting;
-  m.metadata["delta_scaling"] = o.delta_scaling;
+  m.metadata["loss_weighting"] = std::string(loss_weighting_name(o.loss_weighting));
+  m.metadata["delta_scaling"] = std::string(runtime::delta_scaling_name(o.delta_scaling));
   // Floored at 1e-3 delta_std_j: a joint that never moves in a label would otherwise get an
   // unbounded weight (at most 1000 on the residual).
   std::vector<double> scale(L * C);
   for (std::size_t li = 0; li < L; ++li)
     for (std::size_t j = 0; j < C; ++j)
       scale[li * C + j] = std::clamp(std::sqrt(label_dsq[li * C + j] / label_dn[li]), 1e-3 * dsd[j], dsd[j]);
-  if (loss_weighting != "global") m.metadata["loss_delta_scale"] = runtime::json_number_list(scale);
-  if (o.delta_scaling == "per_label") {
+  if (o.loss_weighting != loss_weighting::global)
+    m.metadata["loss_delta_scale"] = runtime::json_number_list(scale);
+  if (o.delta_scaling == runtime::delta_scaling::per_label) {
     m.metadata["normalisation_label_delta_std"] = runtime::json_number_list(scale);
     if (init && init->metadata.count("normalisation_label_delta_std"))  // the inputs must mean what they meant to it
       m.metadata["normalisation_label_delta_std"] = init->metadata.at("normalisation_label_delta_std");
@@ -348,11 +348,9 @@ struct progress_bar {
 
 std::optional<std::string> train(const train_options& o, train_report& report, std::ostream& progress,
                                  const volatile bool* interrupted) {
-  const bool is_forecaster = o.kind == "forecaster", is_classifier = o.kind == "classifier", is_baseline = o.kind == "baseline";
-  if (!is_forecaster && !is_classifier && !is_baseline)
-    return "unknown predictor kind '" + o.kind + "' (forecaster, classifier or baseline)";
-  if (is_baseline && o.baseline != runtime::dct_ridge_name && o.baseline != runtime::constant_velocity_name)
-    return "unknown baseline '" + o.baseline + "' (dct_ridge or constant_velocity)";
+  const bool is_forecaster = o.kind == predictor_kind::forecaster;
+  const bool is_classifier = o.kind == predictor_kind::classifier;
+  const bool is_baseline = o.kind == predictor_kind::baseline;
   auto d = runtime::load_dataset(o.data, o.dataset);
   if (!d) return d.error();
   std::vector<std::string> labels = o.labels;
@@ -380,16 +378,10 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
   auto s = split(*d.value, labels, o);
   for (const auto& sl : s)
     if (sl.train.empty()) return o.data.string() + ": label '" + sl.name + "' has no training trajectories";
-  if (o.target != "difference" && o.target != "second_difference")
-    return "unknown forecaster target '" + o.target + "' (difference or second_difference)";
-  if (o.delta_scaling != "global" && o.delta_scaling != "per_label")
-    return "unknown difference scaling '" + o.delta_scaling + "' (global or per_label)";
-  if (o.delta_scaling == "per_label" && o.loss_weighting != "global")
-    return "--delta-scaling per-label already measures each label's residuals in its own scale; it needs --loss-weighting global";
-  if (o.lr_schedule != "constant" && o.lr_schedule != "cosine")
-    return "unknown learning-rate schedule '" + o.lr_schedule + "' (constant or cosine)";
-  if (o.loss_weighting != "global" && o.loss_weighting != "per_label" && o.loss_weighting != "sqrt_per_label")
-    return "unknown loss weighting '" + o.loss_weighting + "' (global, per_label or sqrt_per_label)";
+  if (o.delta_scaling == runtime::delta_scaling::per_label &&
+      o.loss_weighting != loss_weighting::global)
+    return "--delta-scaling per-label already measures each label's residuals in its own scale; "
+           "it needs --loss-weighting global";
   std::optional<model_file> init;
   if (!o.init.empty()) {
     if (!is_forecaster) return o.init.string() + ": --init is for forecasters only";
@@ -414,11 +406,12 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
     m.metadata["window"] = std::to_string(o.classifier_window);
     m.metadata["max_length"] = std::to_string(T);
   } else {
-    m.metadata["architecture"] = std::string(is_baseline ? o.baseline : std::string(runtime::transformer_forecaster_name));
+    m.metadata["architecture"] =
+        std::string(is_baseline ? baseline_name(o.baseline) : runtime::transformer_forecaster_name);
     m.metadata["labels"] = runtime::json_string_list(labels);
     m.metadata["window"] = std::to_string(o.window);
     m.metadata["horizon"] = std::to_string(o.horizon);
-    if (is_forecaster) m.metadata["target"] = o.target;
+    if (is_forecaster) m.metadata["target"] = std::string(runtime::forecast_target_name(o.target));
   }
   if (!is_baseline) {
     m.metadata["d_model"] = std::to_string(o.size.d_model);
@@ -431,11 +424,11 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
     lr.precision(17);
     lr << o.learning_rate;
     m.metadata["learning_rate"] = lr.str();
-    m.metadata["lr_schedule"] = o.lr_schedule;
+    m.metadata["lr_schedule"] = std::string(lr_schedule_name(o.lr_schedule));
     m.metadata["stride"] = std::to_string(o.stride);
     if (o.size.d_model % o.size.heads != 0) return "--heads must divide --d-model";
   }
-  if (is_baseline && o.baseline == runtime::dct_ridge_name) {
+  if (is_baseline && o.baseline == baseline::dct_ridge) {
     if (o.basis < 1 || o.basis > o.window) return "--basis must be in [1, W]";
     m.metadata["basis"] = std::to_string(o.basis);
     std::ostringstream ridge;
@@ -472,7 +465,7 @@ std::optional<std::string> train(const train_options& o, train_report& report, s
     report.validation_windows = va.count();
     if (tr.count() == 0) return "no training windows (trajectories shorter than W + P?)";
     if (is_baseline) {
-      if (o.baseline == runtime::dct_ridge_name) {
+      if (o.baseline == baseline::dct_ridge) {
         const std::size_t C = std::size_t(tr.channels), row = std::size_t(tr.length) * C;
         runtime::dct_ridge_fit fit(int(s.size()), int(C), o.window, o.horizon, o.basis);
         std::vector<double> h(std::size_t(o.window) * C), f(std::size_t(o.horizon) * C);

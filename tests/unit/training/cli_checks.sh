@@ -11,8 +11,11 @@ subcommand=train
 small="--window 40 --horizon 10 --stride 20 --d-model 8 --heads 2 --layers 1 --ffn 16"
 tiny="$small -q"
 expect 2 "usage: maherp train" 
-expect 2 "unknown option --frobnicate" forecaster --data "$work/data" -o "$work/m" --frobnicate 1
-expect 2 "needs a whole number" forecaster --data "$work/data" -o "$work/m" --epochs many
+# The maherp tool's argument reader words the generic errors, as for every other command.
+expect 2 "unknown option '--frobnicate'" forecaster --data "$work/data" -o "$work/m" --frobnicate 1
+expect 2 "epochs: must be a whole number in 0..100000, not 'many'" forecaster --data "$work/data" -o "$work/m" --epochs many
+expect 2 "option '--data' needs a value" forecaster -o "$work/m" --data
+expect 2 "train takes one of forecaster, classifier or baseline" --data "$work/data" -o "$work/m"
 expect 2 "-o MODEL is required" forecaster --data "$work/data"
 expect 1 "unknown predictor kind 'lstm'" lstm --data "$work/data" -o "$work/m"
 expect 1 "$work/nowhere" forecaster --data "$work/nowhere" -o "$work/m"
@@ -31,6 +34,10 @@ expect 2 "option --target needs difference or second-difference, not 'jerk'" for
 expect 2 "option --delta-scaling needs global or per-label, not 'per-joint'" forecaster --data "$work/data" -o "$work/m" --delta-scaling per-joint
 expect 1 "needs --loss-weighting global" forecaster --data "$work/data" -o "$work/m" --delta-scaling per-label --loss-weighting sqrt $tiny
 expect 2 "option --lr-schedule needs constant or cosine, not 'step'" forecaster --data "$work/data" -o "$work/m" --lr-schedule step
+# The model file's spellings are not the command line's.
+expect 2 "option --target needs difference or second-difference, not 'second_difference'" forecaster --data "$work/data" -o "$work/m" --target second_difference
+expect 2 "option --loss-weighting needs global, per-label or sqrt, not 'sqrt_per_label'" forecaster --data "$work/data" -o "$work/m" --loss-weighting sqrt_per_label
+expect 1 "unknown baseline 'ridge' (dct_ridge or constant_velocity)" baseline --data "$work/data" -o "$work/m" --baseline ridge
 expect 1 "ok.safetensors: the --init model has target difference where this training has second_difference" forecaster \
   --data "$work/data" -o "$work/m" --init "$work/ok.safetensors" --target second-difference $tiny
 expect 1 "ok.safetensors: the --init model has d_model 8 where this training has 16" forecaster --data "$work/data" \

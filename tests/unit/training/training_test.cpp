@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "../predictors/helpers.hpp"
 #include "maherp/runtime/predictors.hpp"
@@ -27,6 +29,74 @@ std::vector<float> reach_like(int n, int C, double phase) {
 }
 
 // Parity on fixed inputs, with the paper's W = 100, P = 50 and realistic sizes.
+// "a, b or c", as the messages list the names.
+template <class names>
+std::string choices_of(const names& n) {
+  std::string s;
+  for (std::size_t i = 0; i < n.size(); ++i)
+    s += std::string(i == 0 ? "" : i + 1 == n.size() ? " or " : ", ") + std::string(n[i]);
+  return s;
+}
+
+// Every documented name of `maherp train`'s enum options parses and names its value back; the
+// model file's and the command line's spellings stay apart where they differ (docs/models.md).
+TEST(TrainOptions, EveryDocumentedNameRoundTrips) {
+  const std::vector<std::string_view> kinds{"forecaster", "classifier", "baseline"};
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    auto k = training::parse_predictor_kind(kinds[i]);
+    ASSERT_TRUE(k) << kinds[i];
+    EXPECT_EQ(training::predictor_kind_name(*k), kinds[i]);
+  }
+  EXPECT_EQ(training::predictor_kind_names.size(), kinds.size());
+  EXPECT_EQ(training::predictor_kind_choices, choices_of(training::predictor_kind_names));
+  const std::vector<std::string_view> baselines{"dct_ridge", "constant_velocity"};
+  for (std::size_t i = 0; i < baselines.size(); ++i) {
+    auto b = training::parse_baseline(baselines[i]);
+    ASSERT_TRUE(b) << baselines[i];
+    EXPECT_EQ(training::baseline_name(*b), baselines[i]);
+    EXPECT_EQ(find_architecture(baselines[i])->kind, model_kind::forecaster);
+  }
+  EXPECT_EQ(training::baseline_names.size(), baselines.size());
+  EXPECT_EQ(training::baseline_choices, choices_of(training::baseline_names));
+  const std::vector<std::string_view> schedules{"constant", "cosine"};
+  for (std::size_t i = 0; i < schedules.size(); ++i) {
+    auto l = training::parse_lr_schedule(schedules[i]);
+    ASSERT_TRUE(l) << schedules[i];
+    EXPECT_EQ(training::lr_schedule_name(*l), schedules[i]);
+  }
+  EXPECT_EQ(training::lr_schedule_names.size(), schedules.size());
+  EXPECT_EQ(training::lr_schedule_choices, choices_of(training::lr_schedule_names));
+  const std::vector<std::string_view> file{"global", "per_label", "sqrt_per_label"};
+  const std::vector<std::string_view> option{"global", "per-label", "sqrt"};
+  for (std::size_t i = 0; i < file.size(); ++i) {
+    auto w = training::parse_loss_weighting(file[i]);
+    ASSERT_TRUE(w) << file[i];
+    EXPECT_EQ(training::loss_weighting_name(*w), file[i]);
+    auto o = training::parse_loss_weighting_option(option[i]);
+    ASSERT_TRUE(o) << option[i];
+    EXPECT_EQ(*o, *w);
+    EXPECT_EQ(training::loss_weighting_option_name(*o), option[i]);
+  }
+  EXPECT_EQ(training::parse_loss_weighting_option("sqrt"),
+            training::loss_weighting::sqrt_per_label);
+  EXPECT_EQ(training::loss_weighting_choices, choices_of(training::loss_weighting_names));
+  EXPECT_EQ(training::loss_weighting_option_choices,
+            choices_of(training::loss_weighting_option_names));
+}
+
+TEST(TrainOptions, UnknownNamesAndOtherSpellingsAreRejected) {
+  for (std::string_view bad : {"", "lstm", "Forecaster", "baselines"})
+    EXPECT_FALSE(training::parse_predictor_kind(bad)) << bad;
+  for (std::string_view bad : {"", "ridge", "constant-velocity", "transformer_forecaster"})
+    EXPECT_FALSE(training::parse_baseline(bad)) << bad;
+  for (std::string_view bad : {"", "linear", "step", "Cosine"})
+    EXPECT_FALSE(training::parse_lr_schedule(bad)) << bad;
+  for (std::string_view bad : {"", "cubic", "per-label", "sqrt"})
+    EXPECT_FALSE(training::parse_loss_weighting(bad)) << bad;
+  for (std::string_view bad : {"", "cubic", "per_label", "sqrt_per_label"})
+    EXPECT_FALSE(training::parse_loss_weighting_option(bad)) << bad;
+}
+
 TEST(Parity, ForecasterEigenAndTorchAgreeOverFiftySteps) {
   // Both targets at the shipped size (the second one with per-label difference scales), the
   // plain one also at a smaller size.
@@ -89,9 +159,9 @@ class TinyTraining : public ::testing::Test {
   }
   static void TearDownTestSuite() { fs::remove_all(dir); }
 
-  static training::train_options tiny(std::string kind, const std::string& out) {
+  static training::train_options tiny(std::string_view kind, const std::string& out) {
     training::train_options o;
-    o.kind = std::move(kind);
+    o.kind = *training::parse_predictor_kind(kind);
     o.data = dir / "data";
     o.dataset = "D-0";
     o.output = dir / out;
@@ -191,7 +261,7 @@ TEST_F(TinyTraining, OneThreadGivesTheSameBytesOnRerun) {
 // the data set with no validation part, so that every non-test trajectory is a training one.
 TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   auto o = tiny("forecaster", "weighted.safetensors");
-  o.loss_weighting = "per_label";
+  o.loss_weighting = training::loss_weighting::per_label;
   o.validation = 0;
   o.epochs = 1;
   std::ostringstream sink;
@@ -238,8 +308,8 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   // normalisation_label_delta_std); it refuses a loss weighting on top of them.
   auto os = o;
   os.output = dir / "label-scaled.safetensors";
-  os.loss_weighting = "global";
-  os.delta_scaling = "per_label";
+  os.loss_weighting = training::loss_weighting::global;
+  os.delta_scaling = delta_scaling::per_label;
   const auto scaled = trained_file(os);
   EXPECT_EQ(scaled.metadata.at("delta_scaling"), "per_label");
   auto label_scale = metadata_number_list(scaled, "normalisation_label_delta_std");
@@ -249,7 +319,7 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   EXPECT_TRUE(load_forecaster(os.output)) << "the label-scaled model loads";
   auto both = os;
   both.output = dir / "both.safetensors";
-  both.loss_weighting = "per_label";
+  both.loss_weighting = training::loss_weighting::per_label;
   training::train_report rs;
   auto e = training::train(both, rs, sink);
   ASSERT_TRUE(e);
@@ -261,7 +331,7 @@ TEST_F(TinyTraining, PerLabelLossScalesAreEachLabelsOwnDifferenceScale) {
   auto og = o;
   og.output = dir / "global.safetensors";
   og.loss_weighting = training::train_options{}.loss_weighting;
-  ASSERT_EQ(og.loss_weighting, "global");
+  ASSERT_EQ(og.loss_weighting, training::loss_weighting::global);
   training::train_report rg;
   ASSERT_FALSE(training::train(og, rg, sink));
   auto fg = read_model_file(og.output);
@@ -302,8 +372,8 @@ TEST_F(TinyTraining, SqrtLossWeightingKeepsTheScalesAndSoftensTheFactor) {
   std::ostringstream sink;
   auto per_label = tiny("forecaster", "sqrt-ref-per-label.safetensors"), root = tiny("forecaster", "sqrt.safetensors"),
        global = tiny("forecaster", "sqrt-ref-global.safetensors");
-  per_label.loss_weighting = "per_label";
-  root.loss_weighting = "sqrt_per_label";
+  per_label.loss_weighting = training::loss_weighting::per_label;
+  root.loss_weighting = training::loss_weighting::sqrt_per_label;
   for (auto* o : {&per_label, &root, &global}) o->epochs = 1;
   training::train_report r1, r2, r3;
   ASSERT_FALSE(training::train(per_label, r1, sink));
@@ -326,12 +396,8 @@ TEST_F(TinyTraining, SqrtLossWeightingKeepsTheScalesAndSoftensTheFactor) {
   ASSERT_EQ(a.value->tensors.size(), b.value->tensors.size());
   for (std::size_t i = 0; i < a.value->tensors.size(); ++i)
     for (std::size_t k = 0; k < a.value->tensors[i].values.size(); ++k)
-      ASSERT_NEAR(a.value->tensors[i].values[k], b.value->tensors[i].values[k], 1e-4) << a.value->tensors[i].name;
-  training::train_options bad = root;
-  bad.loss_weighting = "cubic";
-  auto e = training::train(bad, r1, sink);
-  ASSERT_TRUE(e);
-  EXPECT_NE(e->find("unknown loss weighting 'cubic'"), std::string::npos) << *e;
+      ASSERT_NEAR(a.value->tensors[i].values[k], b.value->tensors[i].values[k], 1e-4)
+          << a.value->tensors[i].name;
 }
 
 // The FNV-1a 64 hash written out here (offset basis and prime of the published definition), as
@@ -412,9 +478,9 @@ TEST_F(TinyTraining, InitWithoutTrainingReproducesTheInitModel) {
 TEST_F(TinyTraining, InitKeepsTheInitModelsPerLabelScales) {
   std::ostringstream sink;
   auto base = tiny("forecaster", "scaled-base.safetensors");
-  base.target = "second_difference";
-  base.delta_scaling = "per_label";
-  base.lr_schedule = "cosine";
+  base.target = forecast_target::second_difference;
+  base.delta_scaling = delta_scaling::per_label;
+  base.lr_schedule = training::lr_schedule::cosine;
   base.epochs = 1;
   training::train_report rb;
   ASSERT_FALSE(training::train(base, rb, sink));
@@ -459,7 +525,7 @@ TEST_F(TinyTraining, InitKeepsTheInitModelsNormalisation) {
   auto tuned = fewer;
   tuned.output = dir / "norm-tuned.safetensors";
   tuned.init = base.output;
-  tuned.loss_weighting = "per_label";
+  tuned.loss_weighting = training::loss_weighting::per_label;
   ASSERT_FALSE(training::train(tuned, r, sink));
   auto t = read_model_file(tuned.output);
   ASSERT_TRUE(t);
@@ -482,7 +548,7 @@ TEST_F(TinyTraining, FineTuningOnOneThreadGivesTheSameBytesOnRerun) {
     o->init = base.output;
     o->epochs = 2;
     o->learning_rate = 1e-3;
-    o->loss_weighting = "sqrt_per_label";
+    o->loss_weighting = training::loss_weighting::sqrt_per_label;
     ASSERT_FALSE(training::train(*o, r, sink));
   }
   EXPECT_EQ(bytes(x.output), bytes(y.output));
@@ -520,10 +586,10 @@ TEST_F(TinyTraining, MismatchedInitModelIsRejected) {
   fewer_labels.labels = {"I_to_A"};
   expect_refused(fewer_labels, "labels");
   auto other_target = o;
-  other_target.target = "second_difference";
+  other_target.target = forecast_target::second_difference;
   expect_refused(other_target, "target");
   auto other_scaling = o;
-  other_scaling.delta_scaling = "per_label";
+  other_scaling.delta_scaling = delta_scaling::per_label;
   expect_refused(other_scaling, "delta_scaling global where this training has per_label");
   auto from_classifier = o;
   from_classifier.init = classifier.output;
@@ -547,7 +613,7 @@ TEST_F(TinyTraining, MismatchedInitModelIsRejected) {
 // samples (closed form); at the usual rate the loss falls and the file records its target.
 TEST_F(TinyTraining, SecondDifferenceTargetStartsAtConstantVelocityAndLearns) {
   auto o = tiny("forecaster", "second-still.safetensors");
-  o.target = "second_difference";
+  o.target = forecast_target::second_difference;
   o.epochs = 1;
   o.learning_rate = 1e-10;
   training::train_report r;
@@ -561,7 +627,7 @@ TEST_F(TinyTraining, SecondDifferenceTargetStartsAtConstantVelocityAndLearns) {
   ASSERT_FALSE((*f.value)->forecast(h, 0, out));
   EXPECT_LE(test::constant_velocity_deviation(h, out, 3), 1e-5);
   auto learned = tiny("forecaster", "second.safetensors");
-  learned.target = "second_difference";
+  learned.target = forecast_target::second_difference;
   training::train_report rl;
   ASSERT_FALSE(training::train(learned, rl, sink));
   ASSERT_GE(rl.epochs.size(), 2u);
@@ -579,18 +645,18 @@ TEST_F(TinyTraining, CosineScheduleFallsFromTheRateToZero) {
   training::train_options o;
   o.learning_rate = 0.004;
   o.epochs = 4;
-  o.lr_schedule = "cosine";
+  o.lr_schedule = training::lr_schedule::cosine;
   EXPECT_DOUBLE_EQ(training::scheduled_learning_rate(o, 1, 0, 10), 0.004);
   EXPECT_NEAR(training::scheduled_learning_rate(o, 3, 0, 10), 0.002, 1e-15);
   EXPECT_NEAR(training::scheduled_learning_rate(o, 2, 0, 10), 0.004 * (1 + std::cos(M_PI / 4)) / 2, 1e-15);
   EXPECT_NEAR(training::scheduled_learning_rate(o, 4, 9, 10), 0.004 * (1 + std::cos(M_PI * 39 / 40)) / 2, 1e-15);
   EXPECT_LT(training::scheduled_learning_rate(o, 4, 9, 10), 0.004 * 0.01);
-  o.lr_schedule = "constant";
+  o.lr_schedule = training::lr_schedule::constant;
   EXPECT_DOUBLE_EQ(training::scheduled_learning_rate(o, 4, 9, 10), 0.004);
 
   auto a = tiny("forecaster", "constant.safetensors"), b = tiny("forecaster", "cosine.safetensors");
   a.epochs = b.epochs = 2;
-  b.lr_schedule = "cosine";
+  b.lr_schedule = training::lr_schedule::cosine;
   training::train_report ra, rb;
   std::ostringstream sink;
   ASSERT_FALSE(training::train(a, ra, sink));
@@ -600,12 +666,6 @@ TEST_F(TinyTraining, CosineScheduleFallsFromTheRateToZero) {
   EXPECT_EQ(fb.value->metadata.at("lr_schedule"), "cosine");
   // The first batch has the same rate in both runs, the rest a lower one with cosine.
   EXPECT_NE(fa.value->find("output.weight")->values, fb.value->find("output.weight")->values);
-  auto bad = tiny("forecaster", "bad-schedule.safetensors");
-  bad.lr_schedule = "linear";
-  auto e = training::train(bad, ra, sink);
-  ASSERT_TRUE(e);
-  EXPECT_NE(e->find("unknown learning-rate schedule 'linear'"), std::string::npos) << *e;
-  EXPECT_FALSE(fs::exists(bad.output));
 }
 
 TEST_F(TinyTraining, ClassifierLowersTheLossAndWritesALoadableFile) {
@@ -662,7 +722,7 @@ TEST_F(TinyTraining, RidgeBaselineFitsItsTrainingWindowsBetterThanHoldingTheLast
 
 TEST_F(TinyTraining, ConstantVelocityBaselineGetsItsResidualCovariance) {
   auto o = tiny("baseline", "cv.safetensors");
-  o.baseline = "constant_velocity";
+  o.baseline = training::baseline::constant_velocity;
   training::train_report r;
   std::ostringstream sink;
   ASSERT_FALSE(training::train(o, r, sink));

@@ -14,6 +14,7 @@
 
 #include "maherp/runtime/dataset.hpp"
 #include "maherp/runtime/model_file.hpp"
+#include "maherp/training/options.hpp"
 
 namespace maherp::training {
 
@@ -22,13 +23,13 @@ struct transformer_size {
 };
 
 struct train_options {
-  std::string kind;  // forecaster, classifier, baseline
+  predictor_kind kind = predictor_kind::forecaster;
   std::filesystem::path data;
   std::string dataset = "D-0";
   std::vector<std::string> labels;   // data-set labels used (all when empty)
   std::vector<std::string> classes;  // classifier: class name per label (the labels when empty)
   std::filesystem::path output;
-  std::string baseline = "dct_ridge";  // baseline: dct_ridge or constant_velocity
+  training::baseline baseline = training::baseline::dct_ridge;  // what `train baseline` fits
   int basis = 8;                       // dct_ridge: DCT coefficients per channel
   double ridge = 1e-6;                 // dct_ridge: penalty lambda
   int window = 100, horizon = 50;      // forecasters: W and P
@@ -36,18 +37,19 @@ struct train_options {
   int stride = 10;                     // samples between consecutive training windows
   int epochs = 20, batch = 64, patience = 3;
   double learning_rate = 1e-3;
-  std::string lr_schedule = "constant";  // or "cosine": from learning_rate to 0 over the planned batches
-  // forecaster: what the output head predicts, "difference" (the normalised one-step difference)
-  // or "second_difference" (its change from the last token's difference); docs/models.md
-  std::string target = "difference";
-  // forecaster: the scale one-step differences are measured in, "global" (delta_std per channel)
-  // or "per_label" (each label's own RMS difference per channel, clamped; docs/models.md)
-  std::string delta_scaling = "global";
+  // constant, or cosine: from learning_rate to 0 over the planned batches
+  training::lr_schedule lr_schedule = training::lr_schedule::constant;
+  // forecaster: what the output head predicts, the normalised one-step difference or its change
+  // from the last token's difference; docs/models.md
+  runtime::forecast_target target = runtime::forecast_target::difference;
+  // forecaster: the scale one-step differences are measured in, global (delta_std per channel)
+  // or per_label (each label's own RMS difference per channel, clamped; docs/models.md)
+  runtime::delta_scaling delta_scaling = runtime::delta_scaling::global;
   double validation = 0.1;             // fraction of the training trajectories held out
   int max_trajectories = 0;            // per label, 0 for all (tiny runs and tests)
-  // forecaster: "global" (one scale per channel), "per_label" (residuals scaled per (label,
-  // channel)) or "sqrt_per_label" (by the square root of the per-label factor); docs/models.md
-  std::string loss_weighting = "global";
+  // forecaster: global (one scale per channel), per_label (residuals scaled per (label,
+  // channel)) or sqrt_per_label (by the square root of the per-label factor); docs/models.md
+  training::loss_weighting loss_weighting = training::loss_weighting::global;
   // forecaster: start from this model file's weights and normalisation instead of a random
   // initialisation (same architecture, sizes, W, P, channels and labels); empty for none
   std::filesystem::path init;
