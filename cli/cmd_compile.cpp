@@ -8,6 +8,7 @@
 #include "maherp/compiler/lower.hpp"
 #include "maherp/runtime/atomic_file.hpp"
 #include "maherp/runtime/tables_binary.hpp"
+#include "maherp/runtime/tables_encoding.hpp"
 #include "maherp/runtime/tables_json.hpp"
 
 namespace maherp::cli {
@@ -46,9 +47,11 @@ int run_compile(std::span<const std::string_view> argv, io& io) {
   if (a.positional().size() != 1) throw usage_error{"compile takes exactly one task file"};
   auto output = a.output();
   if (!output || output->empty()) throw usage_error{"compile needs an output file: -o TABLES.json"};
-  const std::string format = a.value("format").value_or("json");
-  if (format != "json" && format != "binary")
-    throw usage_error{fmt::format("--format '{}': it must be json or binary", format)};
+  const std::string format_name = a.value("format").value_or("json");
+  const auto format = runtime::parse_tables_encoding(format_name);
+  if (!format)
+    throw usage_error{
+        fmt::format("--format '{}': it must be {}", format_name, runtime::tables_encoding_choices)};
   const std::string& path = a.positional().front();
   diagnostics_options dopts{a.has("json"), a.has("werror"), a.has("quiet")};
 
@@ -64,8 +67,7 @@ int run_compile(std::span<const std::string_view> argv, io& io) {
   }
   print_diagnostics(io, sources, sink, dopts);
   if (sink.has_errors() || !tables) return exit_input_errors;
-  const std::string bytes =
-      format == "binary" ? runtime::write_tables_binary(*tables) : runtime::write_tables(*tables);
+  const std::string bytes = runtime::encode_tables(*tables, *format);
   if (auto err = runtime::write_file_atomically(*output, bytes)) {
     io.err << "maherp: " << *err << "\n";
     return exit_usage;

@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "maherp/runtime/atomic_file.hpp"
 #include "maherp/runtime/tables_binary.hpp"
+#include "maherp/runtime/tables_encoding.hpp"
 #include "maherp/runtime/tables_json.hpp"
 
 namespace maherp::cli {
@@ -34,21 +35,23 @@ int run_convert(std::span<const std::string_view> argv, io& io) {
   if (a.positional().size() != 1) throw usage_error{"convert takes exactly one tables file"};
   auto output = a.output();
   if (!output || output->empty()) throw usage_error{"convert needs an output file: -o OUT"};
-  const std::string format = a.value("format").value_or("json");
-  if (format != "json" && format != "binary")
-    throw usage_error{fmt::format("--format '{}': it must be json or binary", format)};
+  const std::string format_name = a.value("format").value_or("json");
+  const auto format = runtime::parse_tables_encoding(format_name);
+  if (!format)
+    throw usage_error{
+        fmt::format("--format '{}': it must be {}", format_name, runtime::tables_encoding_choices)};
 
   const std::string& path = a.positional().front();
   auto loaded = runtime::load_tables_file(path);
   if (!loaded) return report_problems(io, path, loaded);
-  const std::string bytes = format == "binary" ? runtime::write_tables_binary(*loaded.value)
-                                               : runtime::write_tables(*loaded.value);
+  const std::string bytes = runtime::encode_tables(*loaded.value, *format);
   if (auto err = runtime::write_file_atomically(*output, bytes)) {
     io.err << "maherp: " << *err << "\n";
     return exit_usage;
   }
   if (!a.has("quiet")) {
-    io.out << fmt::format("{}: wrote {} ({}, {} bytes)\n", path, *output, format, bytes.size());
+    io.out << fmt::format("{}: wrote {} ({}, {} bytes)\n", path, *output, format_name,
+                          bytes.size());
   }
   return exit_ok;
 }

@@ -10,6 +10,7 @@
 #include "maherp/runtime/read_file.hpp"
 #include "maherp/runtime/sampler.hpp"
 #include "maherp/runtime/tables_binary.hpp"
+#include "maherp/runtime/tables_encoding.hpp"
 
 namespace maherp::python {
 namespace {
@@ -122,7 +123,8 @@ void bind_tables(py::module_& m) {
           },
           py::arg("path"), "Loads tables from a file, JSON or binary (told apart by the magic).")
       .def_static(
-          "from_json", [](const std::string& text) { return from_result(runtime::load_tables(text), "<json>"); },
+          "from_json",
+          [](const std::string& text) { return from_result(runtime::load_tables(text), "<json>"); },
           py::arg("text"), "Parses tables from their JSON text.")
       .def_static(
           "from_bytes",
@@ -133,128 +135,163 @@ void bind_tables(py::module_& m) {
                                "<bytes>");
           },
           py::arg("data"), "Decodes tables from bytes: the binary encoding or JSON text.")
-      .def("to_json", [](const tables& t) { return runtime::write_tables(t); },
-           "The deterministic JSON text (what `maherp compile` writes).")
-      .def("to_bytes", [](const tables& t) { return py::bytes(runtime::write_tables_binary(t)); },
-           "The binary encoding (what `maherp compile --format binary` writes).")
+      .def(
+          "to_json", [](const tables& t) { return runtime::write_tables(t); },
+          "The deterministic JSON text (what `maherp compile` writes).")
+      .def(
+          "to_bytes", [](const tables& t) { return py::bytes(runtime::write_tables_binary(t)); },
+          "The binary encoding (what `maherp compile --format binary` writes).")
       .def(
           "save",
           [](const tables& t, py::handle path, const std::string& format) {
-            if (format != "json" && format != "binary")
-              throw py::value_error(fmt::format("format '{}': it must be json or binary", format));
+            const auto f = runtime::parse_tables_encoding(format);
+            if (!f)
+              throw py::value_error(fmt::format("format '{}': it must be {}", format,
+                                                runtime::tables_encoding_choices));
             const std::string p = py::str(py::module_::import("os").attr("fspath")(path));
-            const std::string bytes =
-                format == "binary" ? runtime::write_tables_binary(t) : runtime::write_tables(t);
+            const std::string bytes = runtime::encode_tables(t, *f);
             if (auto err = runtime::write_file_atomically(p, bytes)) raise_io_error(*err);
           },
           py::arg("path"), py::arg("format") = "json", "Writes the tables atomically.")
-      .def("__eq__", [](const tables& a, const tables& b) { return a == b; }, py::is_operator())
+      .def(
+          "__eq__", [](const tables& a, const tables& b) { return a == b; }, py::is_operator())
       .def_property_readonly("task", [](const tables& t) { return t.task; })
-      .def_property_readonly("dt", [](const tables& t) { return t.dt; }, "Seconds per sample.")
+      .def_property_readonly(
+          "dt", [](const tables& t) { return t.dt; }, "Seconds per sample.")
       .def_property_readonly("source_file", [](const tables& t) { return t.source_file; })
       .def_property_readonly("source_hash", [](const tables& t) { return t.source_hash; })
-      .def_property_readonly("labels", [](const tables& t) {
-        std::vector<std::string> names;
-        for (const auto& l : t.labels) names.push_back(l.name);
-        return names;
-      }, "Every label's name, in table index order (level-0 labels and composites).")
-      .def_property_readonly("label_levels", [](const tables& t) {
-        std::vector<std::int32_t> v;
-        for (const auto& l : t.labels) v.push_back(l.level);
-        return to_array(v);
-      })
-      .def_property_readonly("label_streams", [](const tables& t) {
-        std::vector<std::int32_t> v;
-        for (const auto& l : t.labels) v.push_back(l.stream);
-        return to_array(v);
-      }, "Each label's stream index; -1 for a composite.")
-      .def_property_readonly("channels", [](const tables& t) {
-        py::list out;
-        for (const auto& c : t.channels) out.append(py::make_tuple(c.name, c.unit));
-        return out;
-      })
-      .def_property_readonly("streams", [](const tables& t) {
-        py::list out;
-        for (const auto& s : t.streams) {
-          py::dict d;
-          d["name"] = s.name;
-          d["labels"] = s.labels;
-          d["initial"] = to_array(s.initial);
-          d["transitions"] = to_array(s.transitions, static_cast<py::ssize_t>(s.labels.size()),
-                                      static_cast<py::ssize_t>(s.columns()));
-          out.append(d);
-        }
-        return out;
-      }, "Per stream: name, labels, initial distribution and transitions [n, n + 1] (last column: end).")
-      .def_property_readonly("levels", [](const tables& t) {
-        py::list out;
-        for (const auto& l : t.levels) {
-          py::dict d;
-          d["index"] = l.index;
-          d["name"] = l.name;
-          d["labels"] = l.labels;
-          py::list rules;
-          for (const auto& r : l.composition) rules.append(rule_dict(r));
-          d["composition"] = rules;
-          out.append(d);
-        }
-        return out;
-      })
-      .def_property_readonly("durations", [](const tables& t) {
-        py::list out;
-        for (const auto& l : t.labels) out.append(duration_dict(l.duration));
-        return out;
-      }, "Per label: min, max and the pmf, survival and hazard over [min, max] as arrays.")
-      .def("duration", [](const tables& t, py::handle label) {
-        int i = -1;
-        if (py::isinstance<py::str>(label)) {
-          auto k = t.find_label(label.cast<std::string>());
-          if (!k) throw py::key_error(fmt::format("no label '{}'", label.cast<std::string>()));
-          i = *k;
-        } else {
-          i = label.cast<int>();
-          if (i < 0 || i >= static_cast<int>(t.label_count()))
-            throw py::index_error(fmt::format("label index {} out of range 0..{}", i, t.label_count() - 1));
-        }
-        return duration_dict(t.labels[static_cast<std::size_t>(i)].duration);
-      }, py::arg("label"), "The duration distribution of one label (name or index).")
-      .def_property_readonly("admissible", [](const tables& t) {
-        return to_array(t.admissible.masks, static_cast<py::ssize_t>(t.label_count()),
-                        static_cast<py::ssize_t>(t.label_count()));
-      }, "The hard admissible masks A[i, j] (13-bit Allen relation sets, uint16) [L, L].")
-      .def_property_readonly("soft_rules", [](const tables& t) {
-        py::list out;
-        for (const auto& r : t.admissible.soft) out.append(rule_dict(r));
-        return out;
-      })
+      .def_property_readonly(
+          "labels",
+          [](const tables& t) {
+            std::vector<std::string> names;
+            for (const auto& l : t.labels) names.push_back(l.name);
+            return names;
+          },
+          "Every label's name, in table index order (level-0 labels and composites).")
+      .def_property_readonly("label_levels",
+                             [](const tables& t) {
+                               std::vector<std::int32_t> v;
+                               for (const auto& l : t.labels) v.push_back(l.level);
+                               return to_array(v);
+                             })
+      .def_property_readonly(
+          "label_streams",
+          [](const tables& t) {
+            std::vector<std::int32_t> v;
+            for (const auto& l : t.labels) v.push_back(l.stream);
+            return to_array(v);
+          },
+          "Each label's stream index; -1 for a composite.")
+      .def_property_readonly("channels",
+                             [](const tables& t) {
+                               py::list out;
+                               for (const auto& c : t.channels)
+                                 out.append(py::make_tuple(c.name, c.unit));
+                               return out;
+                             })
+      .def_property_readonly(
+          "streams",
+          [](const tables& t) {
+            py::list out;
+            for (const auto& s : t.streams) {
+              py::dict d;
+              d["name"] = s.name;
+              d["labels"] = s.labels;
+              d["initial"] = to_array(s.initial);
+              d["transitions"] = to_array(s.transitions, static_cast<py::ssize_t>(s.labels.size()),
+                                          static_cast<py::ssize_t>(s.columns()));
+              out.append(d);
+            }
+            return out;
+          },
+          "Per stream: name, labels, initial distribution and transitions [n, n + 1] (last column: "
+          "end).")
+      .def_property_readonly("levels",
+                             [](const tables& t) {
+                               py::list out;
+                               for (const auto& l : t.levels) {
+                                 py::dict d;
+                                 d["index"] = l.index;
+                                 d["name"] = l.name;
+                                 d["labels"] = l.labels;
+                                 py::list rules;
+                                 for (const auto& r : l.composition) rules.append(rule_dict(r));
+                                 d["composition"] = rules;
+                                 out.append(d);
+                               }
+                               return out;
+                             })
+      .def_property_readonly(
+          "durations",
+          [](const tables& t) {
+            py::list out;
+            for (const auto& l : t.labels) out.append(duration_dict(l.duration));
+            return out;
+          },
+          "Per label: min, max and the pmf, survival and hazard over [min, max] as arrays.")
+      .def(
+          "duration",
+          [](const tables& t, py::handle label) {
+            int i = -1;
+            if (py::isinstance<py::str>(label)) {
+              auto k = t.find_label(label.cast<std::string>());
+              if (!k) throw py::key_error(fmt::format("no label '{}'", label.cast<std::string>()));
+              i = *k;
+            } else {
+              i = label.cast<int>();
+              if (i < 0 || i >= static_cast<int>(t.label_count()))
+                throw py::index_error(
+                    fmt::format("label index {} out of range 0..{}", i, t.label_count() - 1));
+            }
+            return duration_dict(t.labels[static_cast<std::size_t>(i)].duration);
+          },
+          py::arg("label"), "The duration distribution of one label (name or index).")
+      .def_property_readonly(
+          "admissible",
+          [](const tables& t) {
+            return to_array(t.admissible.masks, static_cast<py::ssize_t>(t.label_count()),
+                            static_cast<py::ssize_t>(t.label_count()));
+          },
+          "The hard admissible masks A[i, j] (13-bit Allen relation sets, uint16) [L, L].")
+      .def_property_readonly("soft_rules",
+                             [](const tables& t) {
+                               py::list out;
+                               for (const auto& r : t.admissible.soft) out.append(rule_dict(r));
+                               return out;
+                             })
       .def("plausibility", &tables::plausibility, py::arg("a"), py::arg("b"), py::arg("relation"),
            "psi(a, b, k): 1 or 0 for a hard rule, c or 1 - c for a soft one.")
-      .def_property_readonly("composites", [](const tables& t) {
-        py::list out;
-        for (const auto& c : t.composites) {
-          py::dict d;
-          d["name"] = c.name;
-          d["level"] = c.level;
-          d["label"] = c.label;
-          py::list slots;
-          for (const auto& s : c.slots) slots.append(py::make_tuple(s.name, s.labels));
-          d["slots"] = slots;
-          d["relations"] = to_array(c.relations, static_cast<py::ssize_t>(c.slot_count()),
-                                    static_cast<py::ssize_t>(c.slot_count()));
-          d["closed"] = c.closed;
-          d["duration_min"] = c.duration_min;
-          d["duration_max"] = c.duration_max;
-          d["duration_source"] = c.duration_source == runtime::hull_source::network ? "network"
-                                 : c.duration_source == runtime::hull_source::within ? "within"
-                                                                                      : "slots";
-          out.append(d);
-        }
-        return out;
-      })
-      .def("find_label", [](const tables& t, const std::string& name) -> py::object {
-        auto k = t.find_label(name);
-        return k ? py::cast(*k) : py::none();
-      }, py::arg("name"))
+      .def_property_readonly(
+          "composites",
+          [](const tables& t) {
+            py::list out;
+            for (const auto& c : t.composites) {
+              py::dict d;
+              d["name"] = c.name;
+              d["level"] = c.level;
+              d["label"] = c.label;
+              py::list slots;
+              for (const auto& s : c.slots) slots.append(py::make_tuple(s.name, s.labels));
+              d["slots"] = slots;
+              d["relations"] = to_array(c.relations, static_cast<py::ssize_t>(c.slot_count()),
+                                        static_cast<py::ssize_t>(c.slot_count()));
+              d["closed"] = c.closed;
+              d["duration_min"] = c.duration_min;
+              d["duration_max"] = c.duration_max;
+              d["duration_source"] = c.duration_source == runtime::hull_source::network  ? "network"
+                                     : c.duration_source == runtime::hull_source::within ? "within"
+                                                                                         : "slots";
+              out.append(d);
+            }
+            return out;
+          })
+      .def(
+          "find_label",
+          [](const tables& t, const std::string& name) -> py::object {
+            auto k = t.find_label(name);
+            return k ? py::cast(*k) : py::none();
+          },
+          py::arg("name"))
       .def(
           "sample",
           [](const tables& t, std::uint64_t seed, std::optional<double> seconds,
@@ -305,7 +342,8 @@ void bind_tables(py::module_& m) {
             if (auto err = runtime::write_file_atomically(p, runtime::write_evidence(t, e)))
               raise_io_error(*err);
           },
-          py::arg("path"), py::arg("evidence"), "Writes evidence [T, L] as a maherp.evidence CSV file.")
+          py::arg("path"), py::arg("evidence"),
+          "Writes evidence [T, L] as a maherp.evidence CSV file.")
       .def("__repr__", [](const tables& t) {
         return fmt::format("<Tables '{}': {} labels, {} composites, {} streams, dt={}>", t.task,
                            t.label_count() - t.composites.size(), t.composites.size(),

@@ -13,10 +13,11 @@
 #include <sstream>
 
 #include "../../../bench/synthetic_task.hpp"
+#include "../test_files.hpp"
 #include "helpers.hpp"
 #include "maherp/runtime/tables_binary.hpp"
+#include "maherp/runtime/tables_encoding.hpp"
 #include "maherp/runtime/tables_json.hpp"
-#include "../test_files.hpp"
 
 namespace maherp::tables_test {
 namespace {
@@ -136,6 +137,22 @@ TEST(tables_binary, the_synthetic_task_round_trips) {
   EXPECT_TRUE(*back.value == t);
   // Far smaller than the JSON text, which spells every number out.
   EXPECT_LT(bytes.size(), runtime::write_tables(t).size());
+}
+
+// --format and Python's format=: both names round-trip and give the encoder of that name.
+TEST(tables_encoding, every_name_round_trips_and_selects_its_encoder) {
+  ASSERT_EQ(runtime::tables_encoding_names.size(), 2u);
+  for (std::string_view name : {"json", "binary"}) {
+    auto f = runtime::parse_tables_encoding(name);
+    ASSERT_TRUE(f) << name;
+    EXPECT_EQ(runtime::tables_encoding_name(*f), name);
+  }
+  EXPECT_EQ(runtime::tables_encoding_choices, "json or binary");
+  for (std::string_view bad : {"", "JSON", "bin", "msgpack"})
+    EXPECT_FALSE(runtime::parse_tables_encoding(bad)) << bad;
+  const auto t = tables_of(handover_task);
+  EXPECT_EQ(runtime::encode_tables(t, runtime::tables_encoding::json), runtime::write_tables(t));
+  EXPECT_EQ(runtime::encode_tables(t, runtime::tables_encoding::binary), write_tables_binary(t));
 }
 
 TEST(tables_binary, output_is_deterministic) {
