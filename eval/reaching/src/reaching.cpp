@@ -332,12 +332,18 @@ std::optional<std::string> run_reaching_eval(const reaching_eval_options& o) {
     json report;
     report["format"] = "maherp.eval";
     report["version"] = 1;
-    report["protocol"] = {{"window", o.window},           {"horizon", o.horizon},
-                          {"stride", o.stride},           {"pcc_min_sd", o.pcc_min_sd},
-                          {"class_window", o.class_window}, {"class_stride", o.class_stride},
-                          {"prefix_step", o.prefix_step}, {"reaches", o.reaches},
-                          {"table_reaches", o.table_reaches}, {"loop_stride", o.loop_stride},
-                          {"dynamics", o.dynamics},       {"dynamics_floor", o.dynamics_floor},
+    report["protocol"] = {{"window", o.window},
+                          {"horizon", o.horizon},
+                          {"stride", o.stride},
+                          {"pcc_min_sd", o.pcc_min_sd},
+                          {"class_window", o.class_window},
+                          {"class_stride", o.class_stride},
+                          {"prefix_step", o.prefix_step},
+                          {"reaches", o.reaches},
+                          {"table_reaches", o.table_reaches},
+                          {"loop_stride", o.loop_stride},
+                          {"dynamics", std::string(dynamics_model_name(o.dynamics))},
+                          {"dynamics_floor", o.dynamics_floor},
                           {"dynamics_weight", o.dynamics_weight},
                           {"seed", o.seed},
                           {"timing", o.timing}};

@@ -275,6 +275,8 @@ TEST_F(tiny_run, report_structure_finite_and_byte_identical) {
   ASSERT_FALSE(ev::run_reaching_eval(o));
   const auto r = read_json(o.output / "report.json");
   expect_finite(r, "");
+  // The options by name, as --dynamics takes them.
+  EXPECT_EQ(r["protocol"]["dynamics"], "ridge");
   for (const auto& label : sim::standard_labels())
     for (const char* model : {"transformer", "dct_ridge", "constant_velocity"}) {
       const auto& row = r["forecast"]["D-0"][label][model];
