@@ -91,8 +91,8 @@ void bm_reaching_evidence_parse(benchmark::State& state) {
   const std::string csv = r::write_evidence(rec.t, rec.e);
   for (auto _ : state) {
     auto read = r::parse_evidence(csv, rec.t);
-    if (!read.evidence) state.SkipWithError("the evidence did not parse");
-    benchmark::DoNotOptimize(read.evidence);
+    if (!read) state.SkipWithError("the evidence did not parse");
+    benchmark::DoNotOptimize(read.value);
   }
   state.counters["bytes"] = static_cast<double>(csv.size());
 }

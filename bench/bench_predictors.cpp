@@ -38,7 +38,7 @@ model_file make(std::string_view arch, int length) {
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<float> u(-0.15f, 0.15f);
   auto want = expected_tensors(m, "bench");
-  if (!want) throw std::runtime_error(want.error);
+  if (!want) throw std::runtime_error(want.error());
   for (const auto& [name, shape] : *want.value) {
     std::size_t n = 1;
     for (auto d : shape) n *= std::size_t(d);

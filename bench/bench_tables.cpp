@@ -89,7 +89,7 @@ void bm_load_tables(benchmark::State& state) {
   const std::string text = r::write_tables(compile_once(true, state));
   for (auto _ : state) {
     auto loaded = r::load_tables(text);
-    if (!loaded.value) state.SkipWithError(loaded.problem->message().c_str());
+    if (!loaded.value) state.SkipWithError(loaded.error().c_str());
     benchmark::DoNotOptimize(loaded);
   }
   state.counters["bytes"] = static_cast<double>(text.size());
@@ -114,7 +114,7 @@ void bm_load_tables_binary(benchmark::State& state) {
   const std::string data = r::write_tables_binary(compile_once(true, state));
   for (auto _ : state) {
     auto loaded = r::load_tables_binary(data);
-    if (!loaded.value) state.SkipWithError(loaded.problem->message().c_str());
+    if (!loaded.value) state.SkipWithError(loaded.error().c_str());
     benchmark::DoNotOptimize(loaded);
   }
   state.counters["bytes"] = static_cast<double>(data.size());
@@ -133,7 +133,7 @@ void bm_load_tables_binary_file(benchmark::State& state) {
   }
   for (auto _ : state) {
     auto loaded = r::load_tables_file(path);
-    if (!loaded.value) state.SkipWithError(loaded.problem->message().c_str());
+    if (!loaded.value) state.SkipWithError(loaded.error().c_str());
     benchmark::DoNotOptimize(loaded);
   }
   std::filesystem::remove(path);

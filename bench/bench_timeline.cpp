@@ -76,7 +76,7 @@ void bm_render_ten_minutes(benchmark::State& state) {
   for (auto _ : state) {
     auto png = timeline::render_timeline(file, options);
     if (!png) {
-      state.SkipWithError(png.error.c_str());
+      state.SkipWithError(png.error().c_str());
       return;
     }
     bytes = png->size();
