@@ -14,6 +14,16 @@
 
 namespace maherp::test {
 
+// The names joined as the messages list them ("a, b or c"): the reference the option tests
+// hold every *_choices string to, as the messages list the names.
+template <class names>
+inline std::string choices_of(const names& n) {
+  std::string s;
+  for (std::size_t i = 0; i < n.size(); ++i)
+    s += std::string(i == 0 ? "" : i + 1 == n.size() ? " or " : ", ") + std::string(n[i]);
+  return s;
+}
+
 using runtime::model_file;
 
 inline model_file transformer_meta(std::string_view arch, int labels, int d, int heads, int layers, int ffn,

@@ -7,20 +7,13 @@
 #include <string_view>
 #include <vector>
 
+#include "helpers.hpp"
 #include "maherp/runtime/predictors.hpp"
 
 namespace {
 
 using namespace maherp::runtime;
-
-// "a, b or c", as the messages list the names.
-template <class names>
-std::string choices_of(const names& n) {
-  std::string s;
-  for (std::size_t i = 0; i < n.size(); ++i)
-    s += std::string(i == 0 ? "" : i + 1 == n.size() ? " or " : ", ") + std::string(n[i]);
-  return s;
-}
+using maherp::test::choices_of;
 
 TEST(ForecastTarget, EveryDocumentedNameRoundTrips) {
   const std::vector<std::string_view> file{"difference", "second_difference"};

@@ -17,6 +17,8 @@
 
 namespace {
 
+using maherp::test::choices_of;
+
 using namespace maherp;
 using namespace maherp::runtime;
 namespace fs = std::filesystem;
@@ -29,15 +31,6 @@ std::vector<float> reach_like(int n, int C, double phase) {
 }
 
 // Parity on fixed inputs, with the paper's W = 100, P = 50 and realistic sizes.
-// "a, b or c", as the messages list the names.
-template <class names>
-std::string choices_of(const names& n) {
-  std::string s;
-  for (std::size_t i = 0; i < n.size(); ++i)
-    s += std::string(i == 0 ? "" : i + 1 == n.size() ? " or " : ", ") + std::string(n[i]);
-  return s;
-}
-
 // Every documented name of `maherp train`'s enum options parses and names its value back; the
 // model file's and the command line's spellings stay apart where they differ (docs/models.md).
 TEST(TrainOptions, EveryDocumentedNameRoundTrips) {
