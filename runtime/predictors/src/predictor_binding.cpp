@@ -37,11 +37,6 @@ std::optional<std::string> check(const tables& t, const predictor_table& p, cons
   return std::nullopt;
 }
 
-template <class T>
-result<T> failed(std::string e) {
-  return result<T>::fail(std::move(e));
-}
-
 }  // namespace
 
 result<bound_predictors> load_bound_predictors(const tables& t) {
@@ -51,13 +46,15 @@ result<bound_predictors> load_bound_predictors(const tables& t) {
       auto f = load_forecaster(p.path);
       if (!f) return result<bound_predictors>::fail(f);
       bound_forecaster b{p.path, std::move(*f.value), {}};
-      if (auto e = check(t, p, b.model->info(), b.bindings)) return failed<bound_predictors>(*e);
+      if (auto e = check(t, p, b.model->info(), b.bindings))
+        return result<bound_predictors>::fail(*e);
       out.forecasters.push_back(std::move(b));
     } else {
       auto c = load_classifier(p.path);
       if (!c) return result<bound_predictors>::fail(c);
       bound_classifier b{p.path, std::move(*c.value), {}};
-      if (auto e = check(t, p, b.model->info(), b.bindings)) return failed<bound_predictors>(*e);
+      if (auto e = check(t, p, b.model->info(), b.bindings))
+        return result<bound_predictors>::fail(*e);
       out.classifiers.push_back(std::move(b));
     }
   }

@@ -697,11 +697,6 @@ class dct_ridge final : public forecaster {
   Eigen::RowVectorXf phi_, y_;
 };
 
-template <class T>
-result<T> failed(std::string e) {
-  return result<T>::fail(std::move(e));
-}
-
 }  // namespace
 
 int predictor_info::label_index(std::string_view label) const {
@@ -725,7 +720,7 @@ const architecture_info* find_architecture(std::string_view name) {
 
 result<tensor_list> expected_tensors(const model_file& m, std::string_view source) {
   common_meta c;
-  if (auto e = parse_meta(m, source, c)) return failed<tensor_list>(*e);
+  if (auto e = parse_meta(m, source, c)) return result<tensor_list>::fail(*e);
   result<tensor_list> r;
   r.value = tensors_for(c);
   return r;
@@ -734,10 +729,11 @@ result<tensor_list> expected_tensors(const model_file& m, std::string_view sourc
 result<std::unique_ptr<forecaster>> make_forecaster(model_file m, std::string_view source) {
   using R = std::unique_ptr<forecaster>;
   common_meta c;
-  if (auto e = parse_meta(m, source, c)) return failed<R>(*e);
+  if (auto e = parse_meta(m, source, c)) return result<R>::fail(*e);
   if (c.info.kind != model_kind::forecaster)
-    return failed<R>(std::string(source) + ": architecture " + c.info.architecture + " is a classifier, not a forecaster");
-  if (auto e = check_tensors(m, c, source)) return failed<R>(*e);
+    return result<R>::fail(std::string(source) + ": architecture " + c.info.architecture +
+                           " is a classifier, not a forecaster");
+  if (auto e = check_tensors(m, c, source)) return result<R>::fail(*e);
   result<R> r;
   if (c.info.architecture == transformer_forecaster_name) {
     auto p = std::make_unique<transformer_forecaster>(std::move(m), c);
@@ -754,10 +750,11 @@ result<std::unique_ptr<forecaster>> make_forecaster(model_file m, std::string_vi
 result<std::unique_ptr<classifier>> make_classifier(model_file m, std::string_view source) {
   using R = std::unique_ptr<classifier>;
   common_meta c;
-  if (auto e = parse_meta(m, source, c)) return failed<R>(*e);
+  if (auto e = parse_meta(m, source, c)) return result<R>::fail(*e);
   if (c.info.kind != model_kind::classifier)
-    return failed<R>(std::string(source) + ": architecture " + c.info.architecture + " is a forecaster, not a classifier");
-  if (auto e = check_tensors(m, c, source)) return failed<R>(*e);
+    return result<R>::fail(std::string(source) + ": architecture " + c.info.architecture +
+                           " is a forecaster, not a classifier");
+  if (auto e = check_tensors(m, c, source)) return result<R>::fail(*e);
   result<R> r;
   r.value = std::make_unique<transformer_classifier>(std::move(m), c);
   return r;
